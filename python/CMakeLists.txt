@@ -1,0 +1,15 @@
+# pybind11 module `hourglass._core` built next to the pure-Python package.
+if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian interpreter that sees python3-* packages")
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 CONFIG REQUIRED)
+file(GLOB HOURGLASS_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(HOURGLASS_PY_SOURCES)
+  pybind11_add_module(_core ${HOURGLASS_PY_SOURCES})
+  target_link_libraries(_core PRIVATE hourglass)
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/hourglass)
+  # Copy the pure-Python files beside the compiled module so one PYTHONPATH entry serves both.
+  add_custom_command(TARGET _core POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/hourglass ${PROJECT_BINARY_DIR}/python/hourglass)
+endif()

@@ -1,0 +1,2 @@
+# The analysis module.
+hourglass_module(analysis DEPENDS hourglass_cg hourglass_io hourglass_core)

@@ -1,0 +1,2 @@
+# The core module.
+hourglass_module(core)

@@ -1,0 +1,2 @@
+# The dem module.
+hourglass_module(dem DEPENDS hourglass_io hourglass_core)

@@ -1,0 +1,2 @@
+# The io module.
+hourglass_module(io DEPENDS hourglass_core)

@@ -1,0 +1,276 @@
+#include "hourglass/io/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "hourglass/core/error.hpp"
+
+namespace hourglass {
+
+namespace {
+
+std::string format_bound(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:g}", v);
+}
+
+std::string line_of(const toml::node* node) {
+  const auto& src = node->source();
+  if (src.begin.line == 0) return {};
+  return fmt::format(" (line {})", src.begin.line);
+}
+
+const char* type_name(const toml::node* node) {
+  switch (node->type()) {
+    case toml::node_type::table: return "table";
+    case toml::node_type::array: return "array";
+    case toml::node_type::string: return "string";
+    case toml::node_type::integer: return "integer";
+    case toml::node_type::floating_point: return "number";
+    case toml::node_type::boolean: return "boolean";
+    default: return "date/time";
+  }
+}
+
+}  // namespace
+
+bool Range::contains(double v) const {
+  if (std::isnan(v)) return false;
+  if (min_exclusive ? !(v > min) : !(v >= min)) return false;
+  if (max_exclusive ? !(v < max) : !(v <= max)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  return fmt::format("{}{}, {}{}", min_exclusive ? "(" : "[", format_bound(min), format_bound(max),
+                     max_exclusive || std::isinf(max) ? ")" : "]");
+}
+
+// ---- ConfigSection -------------------------------------------------------------------------
+
+std::string ConfigSection::full_key(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string ConfigSection::where(std::string_view key) const {
+  const toml::node* node = table_ ? table_->get(key) : nullptr;
+  return fmt::format("{}: key '{}'{}", file_->name_, full_key(key), node ? line_of(node) : std::string{});
+}
+
+const toml::node* ConfigSection::lookup(std::string_view key) const {
+  file_->mark_used(full_key(key));
+  if (!table_) return nullptr;
+  return table_->get(key);
+}
+
+bool ConfigSection::has(std::string_view key) const { return table_ && table_->get(key) != nullptr; }
+
+double ConfigSection::number(std::string_view key, double fallback, Range range, std::string_view unit) const {
+  const toml::node* node = lookup(key);
+  if (!node) return fallback;
+  double value = 0.0;
+  if (auto f = node->as_floating_point()) {
+    value = f->get();
+  } else if (auto i = node->as_integer()) {
+    value = static_cast<double>(i->get());
+  } else {
+    throw ConfigError(fmt::format("{} must be a number [{}], got a {}", where(key), unit, type_name(node)));
+  }
+  if (!range.contains(value)) {
+    throw ConfigError(fmt::format("{} = {:g} is out of range: allowed {} {}", where(key), value,
+                                  range.describe(), unit));
+  }
+  return value;
+}
+
+double ConfigSection::required_number(std::string_view key, Range range, std::string_view unit) const {
+  if (!has(key)) {
+    file_->mark_used(full_key(key));
+    throw ConfigError(fmt::format("{}: required key '{}' is missing (a number in {} {})", file_->name_,
+                                  full_key(key), range.describe(), unit));
+  }
+  return number(key, 0.0, range, unit);
+}
+
+std::int64_t ConfigSection::integer(std::string_view key, std::int64_t fallback, std::int64_t min,
+                                    std::int64_t max) const {
+  const toml::node* node = lookup(key);
+  if (!node) return fallback;
+  auto i = node->as_integer();
+  if (!i) throw ConfigError(fmt::format("{} must be an integer, got a {}", where(key), type_name(node)));
+  const std::int64_t value = i->get();
+  if (value < min || value > max) {
+    throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}]", where(key), value, min, max));
+  }
+  return value;
+}
+
+std::int64_t ConfigSection::required_integer(std::string_view key, std::int64_t min, std::int64_t max) const {
+  if (!has(key)) {
+    file_->mark_used(full_key(key));
+    throw ConfigError(fmt::format("{}: required key '{}' is missing (an integer in [{}, {}])", file_->name_,
+                                  full_key(key), min, max));
+  }
+  return integer(key, 0, min, max);
+}
+
+bool ConfigSection::boolean(std::string_view key, bool fallback) const {
+  const toml::node* node = lookup(key);
+  if (!node) return fallback;
+  auto b = node->as_boolean();
+  if (!b) throw ConfigError(fmt::format("{} must be true or false, got a {}", where(key), type_name(node)));
+  return b->get();
+}
+
+namespace {
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "'" : ", '") + s + "'";
+  return out;
+}
+}  // namespace
+
+std::string ConfigSection::string(std::string_view key, std::string_view fallback,
+                                  const std::vector<std::string>& allowed) const {
+  const toml::node* node = lookup(key);
+  if (!node) return std::string(fallback);
+  auto s = node->as_string();
+  if (!s) throw ConfigError(fmt::format("{} must be a string, got a {}", where(key), type_name(node)));
+  std::string value = s->get();
+  if (!allowed.empty()) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == value;
+    if (!ok) throw ConfigError(fmt::format("{} = '{}' is not one of {}", where(key), value, join(allowed)));
+  }
+  return value;
+}
+
+std::string ConfigSection::required_string(std::string_view key, const std::vector<std::string>& allowed) const {
+  if (!has(key)) {
+    file_->mark_used(full_key(key));
+    throw ConfigError(fmt::format("{}: required key '{}' is missing{}", file_->name_, full_key(key),
+                                  allowed.empty() ? std::string{} : " (one of " + join(allowed) + ")"));
+  }
+  return string(key, "", allowed);
+}
+
+std::vector<double> ConfigSection::number_list(std::string_view key, const std::vector<double>& fallback,
+                                               Range range, std::string_view unit) const {
+  const toml::node* node = lookup(key);
+  if (!node) return fallback;
+  auto arr = node->as_array();
+  if (!arr) throw ConfigError(fmt::format("{} must be an array of numbers [{}]", where(key), unit));
+  std::vector<double> out;
+  for (std::size_t n = 0; n < arr->size(); ++n) {
+    const toml::node& item = *arr->get(n);
+    double v = 0.0;
+    if (auto f = item.as_floating_point()) v = f->get();
+    else if (auto i = item.as_integer()) v = static_cast<double>(i->get());
+    else throw ConfigError(fmt::format("{} element {} must be a number [{}]", where(key), n, unit));
+    if (!range.contains(v)) {
+      throw ConfigError(fmt::format("{} element {} = {:g} is out of range: allowed {} {}", where(key), n, v,
+                                    range.describe(), unit));
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> ConfigSection::string_list(std::string_view key,
+                                                    const std::vector<std::string>& fallback) const {
+  const toml::node* node = lookup(key);
+  if (!node) return fallback;
+  auto arr = node->as_array();
+  if (!arr) throw ConfigError(fmt::format("{} must be an array of strings", where(key)));
+  std::vector<std::string> out;
+  for (std::size_t n = 0; n < arr->size(); ++n) {
+    auto s = arr->get(n)->as_string();
+    if (!s) throw ConfigError(fmt::format("{} element {} must be a string", where(key), n));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+ConfigSection ConfigSection::section(std::string_view key) const {
+  const toml::node* node = lookup(key);
+  if (!node) return ConfigSection(file_, nullptr, full_key(key));
+  auto t = node->as_table();
+  if (!t) throw ConfigError(fmt::format("{} must be a table ([{}]), got a {}", where(key), full_key(key),
+                                        type_name(node)));
+  return ConfigSection(file_, t, full_key(key));
+}
+
+std::vector<ConfigSection> ConfigSection::section_list(std::string_view key) const {
+  const toml::node* node = lookup(key);
+  std::vector<ConfigSection> out;
+  if (!node) return out;
+  auto arr = node->as_array();
+  if (!arr) throw ConfigError(fmt::format("{} must be an array of tables ([[{}]])", where(key), full_key(key)));
+  for (std::size_t n = 0; n < arr->size(); ++n) {
+    auto t = arr->get(n)->as_table();
+    if (!t) throw ConfigError(fmt::format("{} element {} must be a table", where(key), n));
+    const std::string p = fmt::format("{}[{}]", full_key(key), n);
+    file_->mark_used(p);
+    out.push_back(ConfigSection(file_, t, p));
+  }
+  return out;
+}
+
+// ---- ConfigFile ----------------------------------------------------------------------------
+
+ConfigFile::ConfigFile() : table_(std::make_unique<toml::table>()) {}
+ConfigFile::ConfigFile(ConfigFile&&) noexcept = default;
+ConfigFile& ConfigFile::operator=(ConfigFile&&) noexcept = default;
+ConfigFile::~ConfigFile() = default;
+
+ConfigFile ConfigFile::parse(std::string_view text, const std::string& name) {
+  ConfigFile file;
+  file.name_ = name;
+  file.text_ = std::string(text);
+  try {
+    *file.table_ = toml::parse(file.text_, name);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", name, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+  return file;
+}
+
+ConfigFile ConfigFile::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(fmt::format("cannot open config file '{}'", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), path);
+}
+
+ConfigSection ConfigFile::root() const { return ConfigSection(this, table_.get(), ""); }
+
+void ConfigFile::mark_used(const std::string& full_key) const { used_.insert(full_key); }
+
+namespace {
+void find_unknown(const toml::table& table, const std::string& prefix, const std::set<std::string>& used,
+                  const std::string& file) {
+  for (auto&& [k, v] : table) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (!used.count(key)) {
+      throw ConfigError(fmt::format("{}: unknown key '{}'{}", file, key, line_of(&v)));
+    }
+    if (auto t = v.as_table()) {
+      find_unknown(*t, key, used, file);
+    } else if (auto a = v.as_array(); a && used.count(key + "[0]")) {
+      for (std::size_t n = 0; n < a->size(); ++n) {
+        if (auto at = a->get(n)->as_table()) find_unknown(*at, fmt::format("{}[{}]", key, n), used, file);
+      }
+    }
+  }
+}
+}  // namespace
+
+void ConfigFile::reject_unknown_keys() const { find_unknown(*table_, "", used_, name_); }
+
+}  // namespace hourglass

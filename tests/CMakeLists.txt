@@ -1,0 +1,28 @@
+# One GoogleTest executable per module: tests/<module>/test_*.cpp -> test_<module>.
+include(GoogleTest)
+# A module's tests link only that module (and what it depends on); the apps tests drive the
+# built `hourglass` command and get its path as HOURGLASS_BINARY.
+foreach(module core io dem cg analysis apps)
+  file(GLOB module_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  if(module_tests)
+    add_executable(test_${module} ${module_tests})
+    if(module STREQUAL "apps")
+      target_link_libraries(test_${module} PRIVATE hourglass hourglass_warnings GTest::gtest_main)
+      target_compile_definitions(test_${module} PRIVATE HOURGLASS_BINARY="$<TARGET_FILE:hourglass_cli>")
+      add_dependencies(test_${module} hourglass_cli)
+    else()
+      target_link_libraries(test_${module} PRIVATE hourglass_${module} hourglass_warnings GTest::gtest_main)
+    endif()
+    target_compile_definitions(test_${module} PRIVATE HOURGLASS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+# The Python layer's tests run through pytest on Debian's interpreter.
+if(HOURGLASS_BUILD_PYTHON)
+  add_test(NAME python_tests
+           COMMAND /usr/bin/python3 -m pytest -q ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_tests PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python;HOURGLASS_BINARY=$<TARGET_FILE:hourglass_cli>"
+    TIMEOUT 600)
+endif()

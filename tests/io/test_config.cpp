@@ -1,0 +1,59 @@
+#include <gtest/gtest.h>
+
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/config.hpp"
+
+using namespace hourglass;
+
+namespace {
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, ReadsValuesAndDefaults) {
+  auto file = ConfigFile::parse("a = 2\n[contact]\nkn = 1e8\nmodel = 'hooke'\n", "t.toml");
+  auto root = file.root();
+  EXPECT_EQ(root.integer("a", 0, 0, 10), 2);
+  auto contact = root.section("contact");
+  EXPECT_DOUBLE_EQ(contact.number("kn", 1.0, Range::positive(), "N/m"), 1e8);
+  EXPECT_DOUBLE_EQ(contact.number("kt", 5.0, Range::positive(), "N/m"), 5.0);
+  EXPECT_EQ(contact.string("model", "", {"hooke", "hertz"}), "hooke");
+  EXPECT_NO_THROW(file.reject_unknown_keys());
+}
+
+TEST(Config, UnknownKeyNamesKeyAndLine) {
+  auto file = ConfigFile::parse("[contact]\nkn = 1e8\nknn = 3\n", "t.toml");
+  file.root().section("contact").number("kn", 1.0, Range::positive(), "N/m");
+  const auto msg = message_of([&] { file.reject_unknown_keys(); });
+  EXPECT_NE(msg.find("unknown key 'contact.knn'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
+}
+
+TEST(Config, OutOfRangeAndWrongType) {
+  auto file = ConfigFile::parse("kn = -1.0\nname = 3\n", "t.toml");
+  auto msg = message_of([&] { file.root().number("kn", 1.0, Range::positive(), "N/m"); });
+  EXPECT_NE(msg.find("'kn' (line 1) = -1 is out of range: allowed (0, inf) N/m"), std::string::npos) << msg;
+  msg = message_of([&] { file.root().string("name", ""); });
+  EXPECT_NE(msg.find("must be a string"), std::string::npos) << msg;
+}
+
+TEST(Config, SyntaxErrorHasLine) {
+  const auto msg = message_of([] { ConfigFile::parse("a = 1\nb = = 2\n", "bad.toml"); });
+  EXPECT_NE(msg.find("bad.toml:2:"), std::string::npos) << msg;
+}
+
+TEST(Config, ArraysOfTablesAreCheckedForUnknownKeys) {
+  auto file = ConfigFile::parse("[[wall]]\ntype='plane'\n[[wall]]\ntype='cylinder'\nradius=1\n", "t.toml");
+  auto walls = file.root().section_list("wall");
+  ASSERT_EQ(walls.size(), 2u);
+  walls[0].string("type", "");
+  walls[1].string("type", "");
+  const auto msg = message_of([&] { file.reject_unknown_keys(); });
+  EXPECT_NE(msg.find("'wall[1].radius'"), std::string::npos) << msg;
+}
