@@ -1,0 +1,43 @@
+#pragma once
+// Snapshot files: one HDF5 file per instant in the H5MD layout, plus a contacts group, written
+// atomically (temporary file, then rename), so a crash loses at most the snapshot being written.
+//
+// Layout of one file (N particles, M pair contacts, K wall contacts):
+//   /h5md                       version, author, creator attributes (H5MD 1.1)
+//   /particles/all/box          dimension, boundary; edges [m]
+//   /particles/all/{position,velocity,angular_velocity}/{step,time,value}   value: (1, N, 3)
+//   /particles/all/{id,radius,mass}/{step,time,value}                       value: (1, N)
+//   /contacts/pair/{i,j}        (M) int64 particle ids
+//   /contacts/pair/force        (M, 3) force on i from j [N]
+//   /contacts/pair/branch       (M, 3) r_i - r_j [m]
+//   /contacts/wall/{id,wall}    (K) int64 particle id, int32 wall index
+//   /contacts/wall/force        (K, 3) force on the particle [N]
+//   /contacts/wall/point        (K, 3) contact point [m]
+//   /parameters                 attributes: config text, wall names, dim
+#include <string>
+#include <vector>
+
+#include "hourglass/core/snapshot.hpp"
+
+namespace hourglass {
+
+struct SnapshotMetadata {
+  std::string config_text;              // the input deck that produced the run
+  std::vector<std::string> wall_names;  // index -> human-readable wall description
+  Vec3 box_lo, box_hi;                  // bounding box of the domain [m]
+};
+
+// Writes `snap` to `path` atomically. Throws IoError naming the path on failure.
+void write_snapshot_file(const std::string& path, const Snapshot& snap, const SnapshotMetadata& meta);
+
+// Reads a snapshot file. Throws IoError naming the path and what is missing or malformed.
+Snapshot read_snapshot_file(const std::string& path, SnapshotMetadata* meta = nullptr);
+
+// The snapshot files of an output directory (snapshots/snap_<step>.h5), in time order.
+std::vector<std::string> list_snapshot_files(const std::string& directory);
+
+// (Re)writes `<directory>/snapshots.xdmf`: an XDMF temporal collection over the given snapshot
+// files that ParaView opens as points with velocity, angular velocity, radius, mass and id.
+void write_xdmf_index(const std::string& directory, const std::vector<std::string>& snapshot_files);
+
+}  // namespace hourglass
