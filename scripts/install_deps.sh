@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs hourglass's build and run dependencies from Debian 12 packages (see README.md for what
+# each one is for). Runs apt-get as root, or through sudo when invoked as a normal user.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev
+  libgtest-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
+)
+as_root=()
+if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  "${as_root[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "all dependencies already installed"
+fi
