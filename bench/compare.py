@@ -1,0 +1,363 @@
+#!/usr/bin/python3
+"""Side-by-side throughput of hourglass and its peers (issue 4), and the flow-rate cross-check.
+
+  compare.py throughput CASE [--threads 1 2] [--pairs 5] [--steps S] [--quick] ...
+  compare.py flowrate [--radii 8 12] [--window 0.2 0.8] ...
+  compare.py scan [--sizes 5000 10000 20000 60000 100000 200000] [--threads 1 2] ...
+
+CASE   peer                                          hourglass
+flow20k  LIGGGHTS in.bench from restart flow_R8_b    same grains (dump of that restart), R = 8 r_p open,
+         (~21.4k grains, 0.4 s after opening)       re-insertion band 0.70-0.80 m, dt = 1e-6
+flow60k  LIGGGHTS in.bench from flow60k_R8_a         same, band 2.03-2.13 m
+closed20k LAMMPS in.lammps_closed, data.settled20k   same grains, outlet closed, dt = 1e-6
+closed60k LAMMPS on data.fill60k                     same grains, outlet closed
+
+Each pair runs the peer and hourglass back to back, the order alternating between pairs (peer first
+in even pairs), at the same number of workers (MPI ranks for the peer, threads for hourglass). Peer
+throughput = atoms x steps / loop time of the timed run (its 200-step warm-up run excluded);
+hourglass throughput = the particle-steps/s its run reports for the stepping loop, or, when its
+output has none, N x steps / wall time of the whole process (start-up and output included, so it
+understates hourglass; the output says which was used). Peak memory per grain = sum over ranks of
+max RSS (/usr/bin/time -v) / N. Ratio = hourglass / peer within a pair; median and min..max over
+pairs are printed, with each code's median.
+
+The peer states come from bench/peer_prepare.sh (run it first); the hourglass states and configs
+are made by this script from them (bench/hg_cases/*.toml templates, @KEY@ placeholders).
+Results: JSON under bench/peer_results/ (raw per-run numbers), logs under $SCRATCH/cmp/.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+PEER_DECKS = Path(os.environ.get("PEER_DECKS", "/work/shared/peers/liggghts"))
+SCRATCH = Path(os.environ.get("SCRATCH", "/work/scratch/bench"))
+PY = "/usr/bin/python3"
+NICE = os.environ.get("NICE", "5")
+
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+RSS = re.compile(r"Maximum resident set size \(kbytes\): (\d+)")
+WALL = re.compile(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (?:(\d+):)?(\d+):([0-9.]+)")
+# hourglass's own throughput report; the last match in its output counts
+HG_RATE = re.compile(r"([0-9.]+(?:[eE][+-]?\d+)?)\s*particle[- ]steps/s")
+
+CASES = {
+    "flow20k": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b",
+                    zins=(0.70, 0.80), template="flow.toml", outlet_rp=8),
+    "flow60k": dict(peer="liggghts", steps=10000, quick_steps=1000, restart="flow60k_R8_a",
+                    zins=(2.03, 2.13), template="flow.toml", outlet_rp=8),
+    "closed20k": dict(peer="lmp", steps=20000, quick_steps=2000, data="data.settled20k",
+                      dump="dump.settled20k", template="closed.toml"),
+    "closed60k": dict(peer="lmp", steps=10000, quick_steps=1000, data="data.fill60k",
+                      dump="dump.fill60k", template="closed.toml"),
+}
+
+
+def sh(cmd, cwd, log=None):
+    """Run cmd (list) at lower priority; return wall seconds. Raises with the log tail on failure."""
+    t0 = time.monotonic()
+    with open(log, "w") if log else open(os.devnull, "w") as out:
+        rc = subprocess.call(["nice", "-n", NICE] + cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT)
+    wall = time.monotonic() - t0
+    if rc != 0:
+        tail = Path(log).read_text(errors="replace")[-2000:] if log else ""
+        raise RuntimeError(f"command failed (rc {rc}): {' '.join(map(str, cmd))}\n{tail}")
+    return wall
+
+
+def time_records(prefix):
+    rss, wall = [], None
+    for fn in sorted(Path(prefix).parent.glob(Path(prefix).name + ".time.*")):
+        txt = fn.read_text()
+        m = RSS.search(txt)
+        if m:
+            rss.append(int(m.group(1)) * 1024)
+        m = WALL.search(txt)
+        if m:
+            wall = (int(m.group(1) or 0) * 3600 + int(m.group(2)) * 60 + float(m.group(3)))
+    return rss, wall
+
+
+def timed(prefix, np_, exe_args, mpi):
+    """Wrap exe_args so each process (rank) writes its /usr/bin/time -v record to prefix.time.<rank>."""
+    inner = ["sh", "-c", 'exec /usr/bin/time -v -o "$0.time.${OMPI_COMM_WORLD_RANK:-0}" "$@"', str(prefix)]
+    if mpi:
+        return ["mpirun", "--allow-run-as-root", "-np", str(np_)] + inner + exe_args
+    return inner + exe_args
+
+
+# ---------------------------------------------------------------- peer side
+def run_peer(case, np_, steps, tag):
+    c = CASES[case]
+    prefix = SCRATCH / "cmp" / tag
+    prefix.parent.mkdir(parents=True, exist_ok=True)
+    log = SCRATCH / "cmp" / f"log.{tag}"
+    if c["peer"] == "liggghts":
+        args = ["liggghts", "-log", str(log), "-in", str(PEER_DECKS / "in.bench"),
+                "-var", "RESTART", f"restart/{c['restart']}.restart", "-var", "PLATE", "meshes/plate_R8.stl",
+                "-var", "NRUN", str(steps), "-var", "THERMO", "5000",
+                "-var", "ZINS0", str(c["zins"][0]), "-var", "ZINS1", str(c["zins"][1])]
+    else:
+        args = ["lmp", "-log", str(log), "-in", str(PEER_DECKS / "in.lammps_closed"),
+                "-var", "DATA", c["data"], "-var", "NRUN", str(steps), "-var", "THERMO", "5000"]
+    for old in prefix.parent.glob(prefix.name + ".time.*"):
+        old.unlink()
+    sh(timed(prefix, np_, args, mpi=True), cwd=SCRATCH, log=str(prefix) + ".out")
+    txt = log.read_text(errors="replace")
+    loops = LOOP.findall(txt)
+    if not loops:
+        raise RuntimeError(f"{log}: no Loop time line")
+    t, procs, st, atoms = loops[-1]
+    t, st, atoms = float(t), int(st), int(atoms)
+    rss, _ = time_records(prefix)
+    return {"code": c["peer"], "workers": int(procs), "atoms": atoms, "steps": st, "loop_s": t,
+            "pss": atoms * st / t, "timing": "loop", "rss_bytes": sum(rss),
+            "bytes_per_grain": sum(rss) / atoms, "log": str(log)}
+
+
+# ---------------------------------------------------------------- hourglass side
+def hourglass_binary(arg):
+    for cand in [arg, REPO / "build-bench/bin/hourglass", REPO / "build/bin/hourglass"]:
+        if cand and Path(cand).is_file() and os.access(cand, os.X_OK):
+            return str(cand)
+    raise SystemExit("no hourglass binary: build target hourglass_cli in build-bench (see bench/README.md) "
+                     "or pass --hourglass PATH")
+
+
+def fill_template(name, values):
+    text = (HERE / "hg_cases" / name).read_text()
+    for k, v in values.items():
+        text = text.replace(f"@{k}@", str(v))
+    left = sorted(set(re.findall(r"@([A-Z0-9_]+)@", text)))
+    if left:
+        raise SystemExit(f"hg_cases/{name}: placeholders without a value: {left}")
+    return text
+
+
+def hg_state(case):
+    """hourglass initial state with the peer's grains (made once, from a LIGGGHTS dump)."""
+    c = CASES[case]
+    out = SCRATCH / "hg" / f"{case}_initial.h5"
+    if out.exists():
+        return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if "restart" in c:
+        dump = SCRATCH / "hg" / f"dump.{c['restart']}"
+        if not dump.exists():
+            sh(["liggghts", "-log", str(SCRATCH / "hg" / f"log.dump_{c['restart']}"), "-in",
+                str(HERE / "in.dump_state"), "-var", "RESTART", f"restart/{c['restart']}.restart",
+                "-var", "DUMPF", str(dump)], cwd=SCRATCH, log=str(dump) + ".out")
+    else:
+        dump = SCRATCH / c["dump"]
+    sh([PY, str(HERE / "liggghts_to_snapshot.py"), str(dump), str(out)], cwd=SCRATCH,
+       log=str(out) + ".out")
+    return out
+
+
+def hg_values(case, steps):
+    c = CASES[case]
+    v = {"STATE": hg_state(case), "STEPS": steps, "DT": "1.0e-6", "T_RUN": f"{steps * 1e-6:.9g}"}
+    if "zins" in c:
+        v.update({"ZINS0": c["zins"][0], "ZINS1": c["zins"][1],
+                  "OUTLET_RADIUS": c["outlet_rp"] * 0.015625})
+    return v
+
+
+def run_hourglass(binary, case, threads, steps, tag, extra_set=()):
+    c = CASES[case]
+    d = SCRATCH / "cmp" / tag
+    if d.exists():
+        shutil.rmtree(d)
+    d.mkdir(parents=True)
+    cfg = d / "config.in.toml"
+    cfg.write_text(fill_template(c["template"], hg_values(case, steps)))
+    args = [binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(threads)]
+    for s in extra_set:
+        args += ["--set", s]
+    prefix = d / "hg"
+    wall = sh(timed(prefix, 1, args, mpi=False), cwd=d, log=str(d / "hg.out"))
+    out = (d / "hg.out").read_text(errors="replace")
+    info = json.loads((d / "out" / "run_info.json").read_text())
+    n = int(info["n_particles"])
+    rss, twall = time_records(prefix)
+    rates = HG_RATE.findall(out)
+    if rates:
+        pss, timing = float(rates[-1]), "reported"
+    else:
+        pss, timing = n * steps / (twall or wall), "wall (incl. start-up)"
+    return {"code": "hourglass", "workers": threads, "atoms": n, "steps": steps, "wall_s": twall or wall,
+            "pss": pss, "timing": timing, "rss_bytes": sum(rss), "bytes_per_grain": sum(rss) / n,
+            "dir": str(d)}
+
+
+# ---------------------------------------------------------------- reporting
+def spread(xs):
+    return f"{statistics.median(xs):.3g} [{min(xs):.3g}..{max(xs):.3g}]"
+
+
+def cmd_throughput(a):
+    c = CASES[a.case]
+    steps = a.steps or (c["quick_steps"] if a.quick else c["steps"])
+    pairs = a.pairs or (2 if a.quick else 5)
+    binary = None if a.peer_only else hourglass_binary(a.hourglass)
+    rows = []
+    for threads in a.threads:
+        for k in range(pairs):
+            order = ["peer", "hg"] if k % 2 == 0 else ["hg", "peer"]
+            pair = {"case": a.case, "workers": threads, "pair": k, "order": order}
+            for who in order:
+                tag = f"{a.case}_w{threads}_p{k}_{who}"
+                if who == "peer":
+                    pair["peer"] = run_peer(a.case, threads, steps, tag)
+                elif binary:
+                    pair["hg"] = run_hourglass(binary, a.case, threads, steps, tag)
+            if "hg" in pair:
+                pair["ratio"] = pair["hg"]["pss"] / pair["peer"]["pss"]
+            rows.append(pair)
+            p, h = pair["peer"], pair.get("hg")
+            print(f"{a.case} w={threads} pair {k} ({'/'.join(order)}): {p['code']} {p['pss']:.3e} p-s/s "
+                  f"({p['bytes_per_grain']:.0f} B/grain)"
+                  + (f" | hourglass {h['pss']:.3e} p-s/s [{h['timing']}] ({h['bytes_per_grain']:.0f} B/grain)"
+                     f" | ratio {pair['ratio']:.2f}" if h else ""), flush=True)
+    print(f"\nsummary {a.case}, {steps} steps/run, median [min..max] over pairs")
+    summary = []
+    for threads in a.threads:
+        sel = [r for r in rows if r["workers"] == threads]
+        s = {"workers": threads, "pairs": len(sel),
+             "peer_pss_median": statistics.median(r["peer"]["pss"] for r in sel),
+             "peer_bytes_per_grain": statistics.median(r["peer"]["bytes_per_grain"] for r in sel)}
+        line = f"  {threads} worker(s): {sel[0]['peer']['code']} {spread([r['peer']['pss'] for r in sel])} p-s/s"
+        if all("ratio" in r for r in sel) and sel:
+            s.update({"hg_pss_median": statistics.median(r["hg"]["pss"] for r in sel),
+                      "hg_bytes_per_grain": statistics.median(r["hg"]["bytes_per_grain"] for r in sel),
+                      "ratio_median": statistics.median(r["ratio"] for r in sel),
+                      "ratio_min": min(r["ratio"] for r in sel), "ratio_max": max(r["ratio"] for r in sel)})
+            line += (f"; hourglass {spread([r['hg']['pss'] for r in sel])} p-s/s; "
+                     f"ratio {spread([r['ratio'] for r in sel])}; memory {s['peer_bytes_per_grain']:.0f} vs "
+                     f"{s['hg_bytes_per_grain']:.0f} B/grain")
+        summary.append(s)
+        print(line)
+    if len(a.threads) > 1 and all("hg_pss_median" in s for s in summary):
+        base = summary[0]["hg_pss_median"]
+        for s in summary[1:]:
+            print(f"  hourglass speed-up {s['workers']} vs {summary[0]['workers']} worker(s): "
+                  f"{s['hg_pss_median'] / base:.2f}")
+    out = Path(a.json or HERE / "peer_results" / f"compare_{a.case}{'_quick' if a.quick else ''}.json")
+    out.write_text(json.dumps({"case": a.case, "steps": steps, "load_at_start": os.getloadavg(),
+                               "summary": summary, "pairs": rows}, indent=1) + "\n")
+    print(f"wrote {out}")
+
+
+def cmd_flowrate(a):
+    """LIGGGHTS rates from the peer_prepare discharge logs; hourglass from its own discharge runs."""
+    binary = None if a.peer_only else hourglass_binary(a.hourglass)
+    results = []
+    for R in a.radii:
+        logs = [str(SCRATCH / f"log.flowR{R}{s}") for s in "bc"]
+        js = HERE / "peer_results" / f"flowrate_liggghts_R{R}.json"
+        subprocess.check_call([PY, str(HERE / "flowrate_blocks.py"), "liggghts", *logs, "--open-log",
+                               str(SCRATCH / f"log.flowR{R}a"), "--dt", "5e-6", "--window", *map(str, a.window),
+                               "--label", f"LIGGGHTS R={R} r_p", "--json", str(js)])
+        peer = json.loads(js.read_text())
+        row = {"R_over_rp": R, "liggghts": peer}
+        if binary:
+            d = SCRATCH / "cmp" / f"flowrate_hg_R{R}"
+            if d.exists() and not a.reuse:
+                shutil.rmtree(d)
+            if not (d / "out" / "discharge.csv").exists():
+                d.mkdir(parents=True, exist_ok=True)
+                cfg = d / "config.in.toml"
+                cfg.write_text(fill_template("flowrate.toml", {
+                    "OUTLET_RADIUS": R * 0.015625, "T_AFTER_OPEN": a.window[1], "SEED": a.seed}))
+                sh([binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(a.threads)],
+                   cwd=d, log=str(d / "hg.out"))
+            jh = HERE / "peer_results" / f"flowrate_hourglass_R{R}.json"
+            subprocess.check_call([PY, str(HERE / "flowrate_blocks.py"), "hourglass",
+                                   str(d / "out" / "discharge.csv"), "--window", *map(str, a.window),
+                                   "--label", f"hourglass R={R} r_p", "--json", str(jh)])
+            hg = json.loads(jh.read_text())
+            comb = math.hypot(hg["stderr_kg_s"], peer["stderr_kg_s"])
+            diff = hg["rate_kg_s"] - peer["rate_kg_s"]
+            row.update({"hourglass": hg, "difference_kg_s": diff, "combined_err_kg_s": comb,
+                        "agree_within_combined_error": abs(diff) <= comb})
+            print(f"R={R} r_p: hourglass {hg['rate_kg_s']:.1f} +- {hg['stderr_kg_s']:.1f}, LIGGGHTS "
+                  f"{peer['rate_kg_s']:.1f} +- {peer['stderr_kg_s']:.1f} kg/s; difference {diff:+.1f} = "
+                  f"{diff / comb:+.2f} combined sigma -> {'agree' if abs(diff) <= comb else 'DISAGREE'}")
+        results.append(row)
+    (HERE / "peer_results" / "flowrate_compare.json").write_text(json.dumps(results, indent=1) + "\n")
+
+
+def cmd_scan(a):
+    """hourglass throughput against N on closed columns cut / stacked from the settled 20k column."""
+    binary = hourglass_binary(a.hourglass)
+    rows = []
+    for n in a.sizes:
+        state = SCRATCH / "hg" / f"scan_{n}.h5"
+        if not state.exists():
+            state.parent.mkdir(parents=True, exist_ok=True)
+            copies = max(1, math.ceil(n / 19000))
+            sh([PY, str(HERE / "liggghts_to_snapshot.py"), str(SCRATCH / "dump.settled20k"), str(state),
+                "--zmax", "0.70", "--copies", str(copies), "--dz", "0.732", "--count", str(n)],
+               cwd=SCRATCH, log=str(state) + ".out")
+        steps = max(500, int(a.particle_steps / n))
+        for threads in a.threads:
+            d = SCRATCH / "cmp" / f"scan_{n}_w{threads}"
+            if d.exists():
+                shutil.rmtree(d)
+            d.mkdir(parents=True)
+            cfg = d / "config.in.toml"
+            cfg.write_text(fill_template("closed.toml", {"STATE": state, "STEPS": steps, "DT": "1.0e-6",
+                                                         "T_RUN": f"{steps * 1e-6:.9g}"}))
+            wall = sh(timed(d / "hg", 1, [binary, "run", str(cfg), "--out", str(d / "out"),
+                                          "--threads", str(threads)], mpi=False), cwd=d, log=str(d / "hg.out"))
+            out = (d / "hg.out").read_text(errors="replace")
+            rates = HG_RATE.findall(out)
+            rss, twall = time_records(d / "hg")
+            pss = float(rates[-1]) if rates else n * steps / (twall or wall)
+            rows.append({"n": n, "threads": threads, "steps": steps, "pss": pss,
+                         "timing": "reported" if rates else "wall", "bytes_per_grain": sum(rss) / n})
+            print(f"N={n:7d} threads={threads} steps={steps:6d}: {pss:.3e} p-s/s "
+                  f"({rows[-1]['timing']}), {rows[-1]['bytes_per_grain']:.0f} B/grain", flush=True)
+    (HERE / "peer_results" / "hg_scan.json").write_text(json.dumps(rows, indent=1) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    t = sub.add_parser("throughput")
+    t.add_argument("case", choices=sorted(CASES))
+    t.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    t.add_argument("--pairs", type=int)
+    t.add_argument("--steps", type=int)
+    t.add_argument("--quick", action="store_true", help="2 pairs, 1/10 of the steps: smoke test")
+    t.add_argument("--peer-only", action="store_true", help="no hourglass run (peer numbers only)")
+    t.add_argument("--hourglass")
+    t.add_argument("--json")
+    f = sub.add_parser("flowrate")
+    f.add_argument("--radii", type=int, nargs="+", default=[8, 12])
+    f.add_argument("--window", type=float, nargs=2, default=[0.2, 0.8])
+    f.add_argument("--threads", type=int, default=2)
+    f.add_argument("--seed", type=int, default=12345)
+    f.add_argument("--peer-only", action="store_true")
+    f.add_argument("--reuse", action="store_true", help="keep an existing hourglass discharge run")
+    f.add_argument("--hourglass")
+    s = sub.add_parser("scan")
+    s.add_argument("--sizes", type=int, nargs="+", default=[5000, 10000, 20000, 60000, 100000, 200000])
+    s.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    s.add_argument("--particle-steps", type=float, default=2e8, help="work per run: N x steps")
+    s.add_argument("--hourglass")
+    a = ap.parse_args()
+    {"throughput": cmd_throughput, "flowrate": cmd_flowrate, "scan": cmd_scan}[a.cmd](a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,139 @@
+#!/usr/bin/python3
+"""Steady mass flow rate with an error bar, from the thermo output of the LIGGGHTS discharge deck
+(in.discharge: 'step time atoms f_mflow[1] f_mflow[2] ...', f_mflow[1] = cumulative mass through
+the counting disk) or from an hourglass discharge.csv (time,step,discharged_mass,...).
+
+Time is measured from the opening of the outlet: for LIGGGHTS logs it is (step - step_open) * dt,
+with step_open the first thermo step of --open-log (the run that removed the plug), because the
+'time' column of a restarted LIGGGHTS run does not tell reliably when the outlet opened.
+
+Rate and error: the window [t0, t1] is cut into K blocks of length tau; each block gives a rate
+(mass crossing in that block) / tau; the rate is their mean (= total mass / window length) and the
+error bar is the standard error of the mean, std(ddof=1) / sqrt(K). The error is printed for a
+range of block lengths: blocks shorter than the correlation time of the flow underestimate it, so
+the quoted error bar is the largest over block lengths with K >= 8 (a plateau when the window is
+long enough). The least-squares slope of M(t) is printed as a check.
+
+usage:
+  flowrate_blocks.py liggghts --open-log LOG_A --dt DT --window T0 T1 LOG [LOG ...] [--json OUT]
+  flowrate_blocks.py hourglass --window T0 T1 DIR/discharge.csv [--json OUT]
+"""
+import argparse
+import json
+import math
+
+import numpy as np
+
+GRAIN_MASS = 7520.0 * math.pi / 6.0 * (1.0 / 32.0) ** 3   # kg, the benchmark grain
+
+
+def thermo_rows(path):
+    """(step, mass) rows of LIGGGHTS thermo blocks whose header starts 'Step Time Atoms f_mflow[1]'."""
+    rows, in_block = [], False
+    with open(path, errors="replace") as f:
+        for line in f:
+            p = line.split()
+            if p[:4] == ["Step", "Time", "Atoms", "f_mflow[1]"]:
+                in_block = True
+                continue
+            if in_block:
+                if p and p[0].isdigit():
+                    try:
+                        rows.append((int(p[0]), float(p[3])))
+                    except (ValueError, IndexError):
+                        in_block = False
+                else:
+                    in_block = False
+    return rows
+
+
+def first_step(path):
+    rows = thermo_rows(path)
+    if not rows:
+        raise SystemExit(f"{path}: no massflow thermo rows")
+    return rows[0][0]
+
+
+def liggghts_series(logs, open_log, dt):
+    step_open = first_step(open_log)
+    by_step = {}
+    for lg in logs:
+        for step, mass in thermo_rows(lg):
+            by_step[step] = mass   # restarts repeat the boundary step: same value
+    steps = np.array(sorted(by_step))
+    return (steps - step_open) * dt, np.array([by_step[s] for s in steps])
+
+
+def hourglass_series(csv_path):
+    data = np.genfromtxt(csv_path, delimiter=",", names=True)
+    return np.asarray(data["time"], float), np.asarray(data["discharged_mass"], float)
+
+
+def block_rates(t, m, t0, t1, tau):
+    k = int(math.floor((t1 - t0) / tau + 1e-9))
+    edges = t0 + tau * np.arange(k + 1)
+    me = np.interp(edges, t, m)
+    return np.diff(me) / tau
+
+
+def analyse(t, m, t0, t1):
+    sel = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    if sel.sum() < 10:
+        raise SystemExit(f"only {sel.sum()} samples in window [{t0}, {t1}] (data covers {t[0]:.4f}..{t[-1]:.4f} s)")
+    ts, ms = t[sel], m[sel]
+    slope, _ = np.polyfit(ts, ms, 1)
+    sample_dt = float(np.median(np.diff(ts)))
+    scan = []
+    for tau in (0.01, 0.02, 0.025, 0.04, 0.05, 0.075, 0.1, 0.15, 0.2):
+        if tau < sample_dt * 0.999:
+            continue
+        r = block_rates(t, m, t0, t1, tau)
+        if len(r) < 4:
+            continue
+        scan.append({"tau_s": tau, "blocks": len(r), "rate_kg_s": float(r.mean()),
+                     "stderr_kg_s": float(r.std(ddof=1) / math.sqrt(len(r)))})
+    trusted = [s for s in scan if s["blocks"] >= 8]
+    if not trusted:
+        raise SystemExit("window too short for 8 blocks")
+    err = max(s["stderr_kg_s"] for s in trusted)
+    rate = (np.interp(t1, t, m) - np.interp(t0, t, m)) / (t1 - t0)
+    return {"window_s": [t0, t1], "samples": int(sel.sum()), "sample_interval_s": sample_dt,
+            "rate_kg_s": float(rate), "stderr_kg_s": float(err), "rel_err": float(err / rate),
+            "rate_grains_s": float(rate / GRAIN_MASS), "lsq_slope_kg_s": float(slope),
+            "mass_in_window_kg": float(np.interp(t1, t, m) - np.interp(t0, t, m)),
+            "block_scan": scan}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("kind", choices=["liggghts", "hourglass"])
+    ap.add_argument("files", nargs="+")
+    ap.add_argument("--open-log")
+    ap.add_argument("--dt", type=float)
+    ap.add_argument("--window", type=float, nargs=2, required=True, metavar=("T0", "T1"),
+                    help="seconds after the outlet opened")
+    ap.add_argument("--label", default="")
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    if a.kind == "liggghts":
+        if not a.open_log or not a.dt:
+            ap.error("liggghts needs --open-log and --dt")
+        t, m = liggghts_series(a.files, a.open_log, a.dt)
+    else:
+        t, m = hourglass_series(a.files[0])
+    res = analyse(t, m, *a.window)
+    res.update({"source": a.kind, "files": a.files, "label": a.label})
+    print(f"{a.label or a.kind}: window {res['window_s'][0]:.3f}-{res['window_s'][1]:.3f} s after opening, "
+          f"{res['samples']} samples every {res['sample_interval_s']:.4f} s, {res['mass_in_window_kg']:.1f} kg")
+    for s in res["block_scan"]:
+        print(f"   tau {s['tau_s']:.3f} s  K={s['blocks']:3d}  rate {s['rate_kg_s']:8.2f}  +- {s['stderr_kg_s']:6.2f} kg/s")
+    print(f"  W = {res['rate_kg_s']:.2f} +- {res['stderr_kg_s']:.2f} kg/s ({100 * res['rel_err']:.1f} %), "
+          f"{res['rate_grains_s']:.0f} grains/s; least-squares slope {res['lsq_slope_kg_s']:.2f} kg/s")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(res, f, indent=1)
+            f.write("\n")
+
+
+if __name__ == "__main__":
+    main()
