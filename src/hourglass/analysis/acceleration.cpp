@@ -1,0 +1,166 @@
+#include "hourglass/analysis/acceleration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+#include "hourglass/analysis/least_squares.hpp"
+#include "hourglass/core/error.hpp"
+
+namespace hourglass::analysis {
+
+AxialAccelerationAccumulator::AxialAccelerationAccumulator(AxialBinning binning) : binning_(binning) {
+  if (!(binning_.bin_width > 0.0)) throw Error("acceleration bins: bin width must be positive");
+  if (binning_.n_bins == 0) throw Error("acceleration bins: need at least one bin");
+  if (binning_.dim != 2 && binning_.dim != 3) throw Error("acceleration bins: dim must be 2 or 3");
+  sum_.assign(binning_.n_bins, 0.0);
+  sum_sq_.assign(binning_.n_bins, 0.0);
+  count_.assign(binning_.n_bins, 0);
+}
+
+std::size_t AxialAccelerationAccumulator::add_pair(std::span<const std::int64_t> id_a,
+                                                   std::span<const double> pos_a, std::span<const double> vel_a,
+                                                   std::span<const std::int64_t> id_b,
+                                                   std::span<const double> pos_b, std::span<const double> vel_b,
+                                                   double dt) {
+  if (!(dt > 0.0)) throw Error("acceleration: the snapshot interval must be positive");
+  if (pos_a.size() != 3 * id_a.size() || vel_a.size() != 3 * id_a.size() || pos_b.size() != 3 * id_b.size() ||
+      vel_b.size() != 3 * id_b.size())
+    throw Error("acceleration: positions and velocities need 3 values per grain");
+  std::unordered_map<std::int64_t, std::size_t> index_b;
+  index_b.reserve(id_b.size());
+  for (std::size_t n = 0; n < id_b.size(); ++n) index_b.emplace(id_b[n], n);
+
+  const double w = binning_.bin_width, half = 0.5 * w;
+  std::size_t added = 0;
+  for (std::size_t n = 0; n < id_a.size(); ++n) {
+    const auto found = index_b.find(id_a[n]);
+    if (found == index_b.end()) continue;
+    const std::size_t m = found->second;
+    const double xa = pos_a[3 * n], ya = pos_a[3 * n + 1], za = pos_a[3 * n + 2];
+    const double xb = pos_b[3 * m], yb = pos_b[3 * m + 1], zb = pos_b[3 * m + 2];
+    const double vza = vel_a[3 * n + 2], vzb = vel_b[3 * m + 2];
+    // The trapezoid of the velocities predicts the displacement to O(a dt^2); a jump of more than a
+    // bin means the grain left and came back in between.
+    const double expected = 0.5 * (vza + vzb) * dt;
+    if (std::abs((zb - za) - expected) > w) {
+      ++rejected_;
+      continue;
+    }
+    const double x = 0.5 * (xa + xb), y = 0.5 * (ya + yb), z = 0.5 * (za + zb);
+    if (std::abs(x - binning_.axis_x) >= half) continue;
+    if (binning_.dim == 3 && std::abs(y - binning_.axis_y) >= half) continue;
+    const double level = (z - binning_.z_bottom) / w;
+    if (level < 0.0 || level >= static_cast<double>(binning_.n_bins)) continue;
+    const auto bin = static_cast<std::size_t>(level);
+    const double a = -(vzb - vza) / dt;
+    sum_[bin] += a;
+    sum_sq_[bin] += a * a;
+    ++count_[bin];
+    ++added;
+  }
+  ++pairs_;
+  return added;
+}
+
+AccelerationProfile AxialAccelerationAccumulator::profile() const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  AccelerationProfile p;
+  const std::size_t nb = binning_.n_bins;
+  p.z.resize(nb);
+  p.mean.assign(nb, nan);
+  p.error.assign(nb, nan);
+  p.count = count_;
+  for (std::size_t b = 0; b < nb; ++b) {
+    p.z[b] = binning_.z_bottom + (static_cast<double>(b) + 0.5) * binning_.bin_width;
+    const auto n = static_cast<double>(count_[b]);
+    if (count_[b] == 0) continue;
+    p.mean[b] = sum_[b] / n;
+    if (count_[b] < 2) continue;
+    const double variance = std::max(0.0, (sum_sq_[b] - n * p.mean[b] * p.mean[b]) / (n - 1.0));
+    p.error[b] = std::sqrt(variance / n);
+  }
+  return p;
+}
+
+GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f, std::span<const double> sigma,
+                            const GammaOptions& options) {
+  if (h.size() != f.size() || sigma.size() != f.size())
+    throw Error("integrate_gamma: h, a/g and errors differ in length");
+  std::vector<std::size_t> usable;
+  for (std::size_t i = 0; i < h.size(); ++i)
+    if (std::isfinite(h[i]) && std::isfinite(f[i]) && std::isfinite(sigma[i]) && sigma[i] >= 0.0 && h[i] >= 0.0)
+      usable.push_back(i);
+  std::sort(usable.begin(), usable.end(), [&](std::size_t a, std::size_t b) { return h[a] < h[b]; });
+  if (usable.size() < 2) throw Error("integrate_gamma: fewer than two bins hold a measured acceleration");
+
+  // Cut: the first bin from which `consecutive` bins in a row are below noise.
+  const std::size_t need = std::max<std::size_t>(1, options.consecutive);
+  std::size_t end = usable.size();  // one past the last bin integrated
+  for (std::size_t k = 0; k + need <= usable.size(); ++k) {
+    bool all_noise = true;
+    for (std::size_t q = k; q < k + need; ++q) {
+      const std::size_t i = usable[q];
+      if (!(f[i] < options.n_sigma * sigma[i])) all_noise = false;
+    }
+    if (all_noise) {
+      end = std::max<std::size_t>(k + 1, 2);  // include the first noise bin as the closing node
+      break;
+    }
+  }
+
+  GammaResult out;
+  std::vector<double> weight(end, 0.0);
+  // F constant from h = 0 to the first centre, then trapezoids between centres.
+  weight[0] += h[usable[0]];
+  for (std::size_t k = 0; k + 1 < end; ++k) {
+    const double span = h[usable[k + 1]] - h[usable[k]];
+    weight[k] += 0.5 * span;
+    weight[k + 1] += 0.5 * span;
+  }
+  double variance = 0.0;
+  for (std::size_t k = 0; k < end; ++k) {
+    const std::size_t i = usable[k];
+    out.gamma += weight[k] * f[i];
+    variance += weight[k] * weight[k] * sigma[i] * sigma[i];
+  }
+  out.error = std::sqrt(variance);
+  out.h_cut = h[usable[end - 1]];
+  out.bins_used = end;
+  for (std::size_t k = end; k < usable.size(); ++k) {
+    const std::size_t i0 = usable[k - 1], i1 = usable[k];
+    out.tail_beyond_cut += 0.5 * (h[i1] - h[i0]) * (f[i0] + f[i1]);
+  }
+  return out;
+}
+
+OutletVelocityPrediction predicted_outlet_velocity(double gamma, double gamma_error, double g, double radius) {
+  if (!(gamma > 0.0) || !(g > 0.0) || !(radius > 0.0))
+    throw Error("predicted outlet velocity: gamma, g and R must be positive");
+  OutletVelocityPrediction p;
+  p.v = std::sqrt(2.0 * gamma * g * radius);
+  p.error = p.v * gamma_error / (2.0 * gamma);
+  return p;
+}
+
+GammaFromVelocities gamma_from_outlet_velocities(std::span<const double> radius, std::span<const double> v,
+                                                 std::span<const double> v_error, double g) {
+  if (radius.size() != v.size() || (!v_error.empty() && v_error.size() != v.size()))
+    throw Error("gamma from outlet velocities: R, v_c and errors differ in length");
+  std::vector<double> design(radius.size()), y(radius.size()), sigma;
+  for (std::size_t i = 0; i < radius.size(); ++i) {
+    design[i] = 2.0 * g * radius[i];
+    y[i] = v[i] * v[i];
+    if (!v_error.empty()) sigma.push_back(std::max(2.0 * std::abs(v[i]) * v_error[i], 1e-300));
+  }
+  auto fit = linear_least_squares(design, 1, y, sigma);
+  GammaFromVelocities out;
+  out.gamma = fit.parameters[0];
+  out.reduced_chi2 = fit.reduced_chi2();
+  out.error = fit.errors[0] * (sigma.empty() ? 1.0 : std::sqrt(std::max(1.0, out.reduced_chi2)));
+  return out;
+}
+
+}  // namespace hourglass::analysis

@@ -1,0 +1,89 @@
+#pragma once
+// The effective acceleration on the silo axis (SPEC §4, paper Fig. 5): each grain's velocity in
+// two snapshots dt_s apart gives a = -(v_z(t + dt_s) - v_z(t)) / dt_s, counted positive downwards so
+// that free fall reads a/g = 1; samples are averaged in cubic bins of width `bin_width` (2 r_p in the
+// paper) stacked along the axis from the outlet plane up. gamma = ∫_0^∞ a/g dh with h = z/R.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace hourglass::analysis {
+
+struct AxialBinning {
+  double bin_width = 0.0;  // [m] edge of the cubic (3D) or square (2D) bins
+  std::size_t n_bins = 0;  // bins stacked from z_bottom upwards
+  double z_bottom = 0.0;   // [m] lower face of the first bin (the outlet plane)
+  double axis_x = 0.0;     // [m] the axis position (3D: x = axis_x, y = axis_y; slab: x = axis_x)
+  double axis_y = 0.0;
+  int dim = 3;  // 3: cubic bins |x-ax|, |y-ay| < w/2; 2: square bins in x-z, any y (the slab)
+};
+
+struct AccelerationProfile {
+  std::vector<double> z;        // [m] bin centres
+  std::vector<double> mean;     // [m/s^2] mean downward acceleration; NaN in an empty bin
+  std::vector<double> error;    // [m/s^2] standard error of the mean; NaN with fewer than 2 samples
+  std::vector<std::size_t> count;
+};
+
+// Accumulates samples over many snapshot pairs. A grain is placed at the midpoint of its two
+// positions (the finite difference is centred there). Grains present in only one snapshot are
+// skipped, and so are grains whose displacement disagrees with their velocities by more than a bin
+// width: those were re-inserted at the top between the two snapshots.
+class AxialAccelerationAccumulator {
+ public:
+  explicit AxialAccelerationAccumulator(AxialBinning binning);
+
+  // Positions and velocities interleaved xyz (3 per grain). Returns the number of samples added.
+  std::size_t add_pair(std::span<const std::int64_t> id_a, std::span<const double> position_a,
+                       std::span<const double> velocity_a, std::span<const std::int64_t> id_b,
+                       std::span<const double> position_b, std::span<const double> velocity_b, double dt);
+
+  AccelerationProfile profile() const;
+  std::size_t pairs() const { return pairs_; }
+  std::size_t rejected() const { return rejected_; }  // grains skipped as re-inserted (anywhere)
+  const AxialBinning& binning() const { return binning_; }
+
+ private:
+  AxialBinning binning_;
+  std::vector<double> sum_, sum_sq_;
+  std::vector<std::size_t> count_;
+  std::size_t pairs_ = 0, rejected_ = 0;
+};
+
+struct GammaOptions {
+  // The integral stops at the first height from which `consecutive` successive bins all lie below
+  // n_sigma times their own error: beyond it the profile is indistinguishable from zero.
+  double n_sigma = 2.0;
+  std::size_t consecutive = 2;
+};
+
+struct GammaResult {
+  double gamma = 0.0;
+  double error = 0.0;           // statistical, from the bin errors (bins independent)
+  double h_cut = 0.0;           // upper end of the integral [units of R]
+  std::size_t bins_used = 0;
+  double tail_beyond_cut = 0.0;  // trapezoid of the remaining data above h_cut (noise, shown for reference)
+};
+
+// gamma = ∫ F dh over h in [0, h_cut] by the trapezoid rule through the bin centres, with F held at
+// its first bin value between h = 0 and the first centre. h, F = a/g and sigma_F as from an
+// AccelerationProfile scaled by 1/R and 1/g; bins with non-finite values or errors are skipped.
+GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f, std::span<const double> sigma,
+                            const GammaOptions& options = {});
+
+// v_c = sqrt(2 gamma g R) and its error from gamma's.
+struct OutletVelocityPrediction {
+  double v = 0.0, error = 0.0;
+};
+OutletVelocityPrediction predicted_outlet_velocity(double gamma, double gamma_error, double g, double outlet_radius);
+
+// gamma from measured outlet velocities across outlet radii: the one-parameter weighted fit of
+// v_c^2 = 2 gamma g R. Returns {gamma, error} (error scaled by the residual scatter if chi2/dof > 1).
+struct GammaFromVelocities {
+  double gamma = 0.0, error = 0.0, reduced_chi2 = 0.0;
+};
+GammaFromVelocities gamma_from_outlet_velocities(std::span<const double> outlet_radius, std::span<const double> v,
+                                                 std::span<const double> v_error, double g);
+
+}  // namespace hourglass::analysis
