@@ -1,0 +1,123 @@
+#pragma once
+// The contact law, as separable stateless pieces over a small per-contact history (the tangential
+// spring). One implementation serves particle-particle contacts (m_eff = m_i m_j / (m_i + m_j))
+// and particle-wall contacts (m_eff = m of the particle). Adding Hertz-Mindlin or rolling
+// resistance means adding a piece here and composing it in evaluate_contact(); the loops in
+// forces.cpp call only evaluate_contact().
+#include <cmath>
+
+namespace hourglass::dem {
+
+struct ContactParams {
+  double kn = 1e8;        // normal stiffness [N/m]
+  double kt = 2e8 / 7;    // tangential stiffness [N/m]
+  double nu_n = 1e3;      // normal damping rate [1/s]: force -m_eff nu_n v_n
+  double nu_t = 1e3 / 3;  // tangential damping rate [1/s]
+  double mu = 0.5;        // Coulomb friction coefficient
+};
+
+// Tangential spring elongation [m], stored flat (3 doubles per contact) next to the neighbour list.
+struct TangentialHistory {
+  double* s;  // points at 3 doubles
+};
+
+// Linear spring normal force magnitude (positive = repulsive).
+inline double normal_elastic(const ContactParams& p, double overlap) { return p.kn * overlap; }
+
+// Linear dashpot; vn is the normal relative velocity (v_i - v_j) . n, negative when approaching.
+inline double normal_damping(const ContactParams& p, double m_eff, double vn) { return -m_eff * p.nu_n * vn; }
+
+// Magnitude of the total normal force, never attractive.
+inline double normal_force(const ContactParams& p, double m_eff, double overlap, double vn) {
+  const double f = normal_elastic(p, overlap) + normal_damping(p, m_eff, vn);
+  return f > 0.0 ? f : 0.0;
+}
+
+// Cundall-Strack tangential spring with viscous damping and a Coulomb cap.
+// Inputs: contact normal n (unit, from j to i), tangential relative velocity vt (at the contact
+// point, component in the contact plane), normal force magnitude fn. Updates the spring s in place
+// and writes the tangential force on i into ft.
+inline void tangential_force(const ContactParams& p, double m_eff, double dt, double fn, double nx,
+                             double ny, double nz, double vtx, double vty, double vtz, double* s,
+                             double& ftx, double& fty, double& ftz) {
+  // Keep the spring in the current contact plane: drop its normal part, keep its length.
+  double sx = s[0], sy = s[1], sz = s[2];
+  const double s2_before = sx * sx + sy * sy + sz * sz;
+  if (s2_before > 0.0) {
+    const double sn = sx * nx + sy * ny + sz * nz;
+    sx -= sn * nx; sy -= sn * ny; sz -= sn * nz;
+    const double s2_after = sx * sx + sy * sy + sz * sz;
+    if (s2_after > 0.0) {
+      const double scale = std::sqrt(s2_before / s2_after);
+      sx *= scale; sy *= scale; sz *= scale;
+    }
+  }
+  sx += vtx * dt; sy += vty * dt; sz += vtz * dt;
+  const double damp = m_eff * p.nu_t;
+  ftx = -p.kt * sx - damp * vtx;
+  fty = -p.kt * sy - damp * vty;
+  ftz = -p.kt * sz - damp * vtz;
+  const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+  const double cap = p.mu * fn;
+  if (ft2 > cap * cap) {
+    // Sliding: the force sits on the Coulomb cone and the spring is set to what would give it.
+    const double scale = ft2 > 0.0 ? cap / std::sqrt(ft2) : 0.0;
+    ftx *= scale; fty *= scale; ftz *= scale;
+    const double inv_kt = p.kt > 0.0 ? 1.0 / p.kt : 0.0;
+    sx = -(ftx + damp * vtx) * inv_kt;
+    sy = -(fty + damp * vty) * inv_kt;
+    sz = -(ftz + damp * vtz) * inv_kt;
+  }
+  s[0] = sx; s[1] = sy; s[2] = sz;
+}
+
+// Result of one contact: force on i and torque on i; the partner gets -force and its own torque.
+struct ContactOutput {
+  double fx, fy, fz;     // force on i [N]
+  double tix, tiy, tiz;  // torque on i [N m]
+  double tjx, tjy, tjz;  // torque on j [N m] (unused for walls)
+};
+
+// Full contact evaluation. n = (r_i - r_j)/|r_i - r_j| (for a wall: from the contact point to the
+// centre of i), dist = |r_i - r_j|, ri, rj the radii (rj = 0 for a wall: the lever arm of the
+// wall is zero), (v, w) velocities and angular velocities of both bodies (zero for a wall).
+inline ContactOutput evaluate_contact(const ContactParams& p, double m_eff, double dt, double nx, double ny,
+                                      double nz, double overlap, double ri, double rj, double vix, double viy,
+                                      double viz, double wix, double wiy, double wiz, double vjx, double vjy,
+                                      double vjz, double wjx, double wjy, double wjz, double* s) {
+  // Lever arms from the centres to the middle of the overlap region.
+  const double ai = ri - 0.5 * overlap;
+  const double aj = rj > 0.0 ? rj - 0.5 * overlap : 0.0;
+  // Velocity of i's surface minus j's surface at the contact point: c_i = -ai n, c_j = +aj n.
+  const double vrx = (vix - vjx) + (-ai) * (wiy * nz - wiz * ny) - aj * (wjy * nz - wjz * ny);
+  const double vry = (viy - vjy) + (-ai) * (wiz * nx - wix * nz) - aj * (wjz * nx - wjx * nz);
+  const double vrz = (viz - vjz) + (-ai) * (wix * ny - wiy * nx) - aj * (wjx * ny - wjy * nx);
+  const double vn = vrx * nx + vry * ny + vrz * nz;
+  const double fn = normal_force(p, m_eff, overlap, vn);
+  const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+  double ftx, fty, ftz;
+  tangential_force(p, m_eff, dt, fn, nx, ny, nz, vtx, vty, vtz, s, ftx, fty, ftz);
+  ContactOutput out;
+  out.fx = fn * nx + ftx;
+  out.fy = fn * ny + fty;
+  out.fz = fn * nz + ftz;
+  // torque_i = c_i x F = -ai n x ft ; torque_j = c_j x (-F) = -aj n x ft
+  const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+  out.tix = -ai * cx; out.tiy = -ai * cy; out.tiz = -ai * cz;
+  out.tjx = -aj * cx; out.tjy = -aj * cy; out.tjz = -aj * cz;
+  return out;
+}
+
+// Analytic linear spring-dashpot collision: contact time and normal restitution for a given m_eff.
+struct CollisionFigures {
+  double contact_time;  // [s]
+  double restitution;
+};
+inline CollisionFigures linear_dashpot_collision(double kn, double nu_n, double m_eff) {
+  const double omega2 = kn / m_eff - 0.25 * nu_n * nu_n;
+  if (omega2 <= 0.0) return {INFINITY, 0.0};
+  const double tc = M_PI / std::sqrt(omega2);
+  return {tc, std::exp(-0.5 * nu_n * tc)};
+}
+
+}  // namespace hourglass::dem

@@ -1,0 +1,590 @@
+#include "hourglass/dem/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <omp.h>
+
+namespace hourglass::dem {
+
+Engine::Engine(EngineSettings s) : settings(s) {}
+
+void Engine::set_threads(int n) {
+  threads_ = std::max(1, n);
+  if (ready_) partition();
+}
+
+void Engine::ensure_ready() {
+  if (ready_) return;
+  rebuild();
+  // First evaluation: forces at the starting positions, with no kick and no spring advance.
+  const double dt = settings.dt;
+  const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
+  settings.gravity[0] = settings.gravity[1] = settings.gravity[2] = 0.0;
+  settings.dt = 0.0;
+  std::vector<double> shear_keep = pair_shear_, wall_keep = wall_shear_;
+  compute_forces_and_kick<false>();
+  pair_shear_ = std::move(shear_keep);
+  wall_shear_ = std::move(wall_keep);
+  settings.dt = dt;
+  for (int k = 0; k < 3; ++k) settings.gravity[k] = g[k];
+  ready_ = true;
+}
+
+void Engine::run(std::int64_t n) {
+  ensure_ready();
+  for (std::int64_t s = 0; s < n; ++s) {
+    drift_and_kick();
+    if (rebuild_pending_ || offsets_.size() != particles.size() + 1 ||
+        4.0 * max_disp2_ > settings.skin * settings.skin)
+      rebuild();
+    if (record_) {
+      compute_forces_and_kick<true>();
+      record_ = false;
+      recorded_valid_ = true;
+    } else {
+      compute_forces_and_kick<false>();
+      recorded_valid_ = false;
+    }
+    ++step_;
+    time_ = static_cast<double>(step_) * settings.dt;
+  }
+}
+
+// First half kick and drift, tracking the largest displacement since the last build.
+void Engine::drift_and_kick() {
+  const std::size_t n = particles.n_owned;
+  const double dt = settings.dt, h = 0.5 * dt;
+  const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
+  ParticleStore& p = particles;
+  double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
+  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
+  double* __restrict wx = p.wx.data(); double* __restrict wy = p.wy.data(); double* __restrict wz = p.wz.data();
+  const double* __restrict fx = p.fx.data(); const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data(); const double* __restrict tx = p.tx.data();
+  const double* __restrict ty = p.ty.data(); const double* __restrict tz = p.tz.data();
+  const double* __restrict im = p.inv_mass.data(); const double* __restrict ii = p.inv_inertia.data();
+  const double* __restrict rx = ref_x_.data(); const double* __restrict ry = ref_y_.data();
+  const double* __restrict rz = ref_z_.data();
+  double worst = 0.0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : worst) if (threads_ > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] += h * (fx[i] * im[i] + gx);
+    vy[i] += h * (fy[i] * im[i] + gy);
+    vz[i] += h * (fz[i] * im[i] + gz);
+    wx[i] += h * tx[i] * ii[i];
+    wy[i] += h * ty[i] * ii[i];
+    wz[i] += h * tz[i] * ii[i];
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+  }
+  max_disp2_ = worst;
+}
+
+template <bool Record>
+void Engine::compute_forces_and_kick() {
+  const std::size_t n = particles.size();
+  const int T = static_cast<int>(part_begin_.size()) - 1;
+  ParticleStore& p = particles;
+  const double dt = settings.dt, h = 0.5 * dt;
+  const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
+  const ContactParams pp = settings.particle, pw = settings.wall;
+  const double* __restrict X = p.x.data(); const double* __restrict Y = p.y.data();
+  const double* __restrict Z = p.z.data(); const double* __restrict VX = p.vx.data();
+  const double* __restrict VY = p.vy.data(); const double* __restrict VZ = p.vz.data();
+  const double* __restrict WX = p.wx.data(); const double* __restrict WY = p.wy.data();
+  const double* __restrict WZ = p.wz.data(); const double* __restrict RAD = p.radius.data();
+  const double* __restrict M = p.mass.data();
+  const std::uint32_t* __restrict off = offsets_.data();
+  const std::uint32_t* __restrict nbr = partners_.data();
+  double* __restrict S = pair_shear_.data();
+  double* __restrict WS = wall_shear_.data();
+  if constexpr (Record) {
+    rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
+    rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
+  }
+
+#pragma omp parallel num_threads(T) if (T > 1)
+  {
+    const int t = omp_get_thread_num();
+    double* __restrict B = buffers_[static_cast<std::size_t>(t)].data();
+    const std::uint32_t lo = touch_lo_[t], hi = touch_hi_[t];
+    std::fill(B + 6 * static_cast<std::size_t>(lo), B + 6 * static_cast<std::size_t>(hi), 0.0);
+    for (std::uint32_t i = part_begin_[t]; i < part_begin_[t + 1]; ++i) {
+      const double xi = X[i], yi = Y[i], zi = Z[i], ri = RAD[i], mi = M[i];
+      const double vxi = VX[i], vyi = VY[i], vzi = VZ[i], wxi = WX[i], wyi = WY[i], wzi = WZ[i];
+      double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
+      for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+        const std::uint32_t j = nbr[k];
+        const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double rs = ri + RAD[j];
+        double* s = S + 3 * static_cast<std::size_t>(k);
+        if (r2 >= rs * rs) {
+          if (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) s[0] = s[1] = s[2] = 0.0;
+          continue;
+        }
+        const double dist = std::sqrt(r2);
+        const double inv = 1.0 / dist;
+        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+        const double mj = M[j];
+        const double meff = mi * mj / (mi + mj);
+        const ContactOutput c = evaluate_contact(pp, meff, dt, nx, ny, nz, rs - dist, ri, RAD[j], vxi, vyi, vzi, wxi,
+                                                 wyi, wzi, VX[j], VY[j], VZ[j], WX[j], WY[j], WZ[j], s);
+        fxi += c.fx; fyi += c.fy; fzi += c.fz;
+        txi += c.tix; tyi += c.tiy; tzi += c.tiz;
+        double* bj = B + 6 * static_cast<std::size_t>(j);
+        bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
+        bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
+        if constexpr (Record) {
+          PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
+          rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
+          rp.force.insert(rp.force.end(), {c.fx, c.fy, c.fz});
+          rp.branch.insert(rp.branch.end(), {dx, dy, dz});
+        }
+      }
+      double* bi = B + 6 * static_cast<std::size_t>(i);
+      bi[0] += fxi; bi[1] += fyi; bi[2] += fzi;
+      bi[3] += txi; bi[4] += tyi; bi[5] += tzi;
+    }
+    for (std::uint32_t c = wall_begin_[t]; c < wall_begin_[t + 1]; ++c) {
+      const std::uint32_t i = wall_particle_[c];
+      const Wall& w = walls[static_cast<std::size_t>(wall_index_[c])];
+      double* s = WS + 3 * static_cast<std::size_t>(c);
+      double qx, qy, qz;
+      const double ri = RAD[i];
+      bool touching = w.closest_point(X[i], Y[i], Z[i], qx, qy, qz);
+      double dx = 0, dy = 0, dz = 0, r2 = 0;
+      if (touching) {
+        dx = X[i] - qx; dy = Y[i] - qy; dz = Z[i] - qz;
+        r2 = dx * dx + dy * dy + dz * dz;
+        touching = r2 < ri * ri && r2 > 0.0;
+      }
+      if (!touching) {
+        if (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) s[0] = s[1] = s[2] = 0.0;
+        continue;
+      }
+      const double dist = std::sqrt(r2);
+      const double inv = 1.0 / dist;
+      const ContactOutput co = evaluate_contact(pw, M[i], dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, VX[i],
+                                                VY[i], VZ[i], WX[i], WY[i], WZ[i], 0, 0, 0, 0, 0, 0, s);
+      double* bi = B + 6 * static_cast<std::size_t>(i);
+      bi[0] += co.fx; bi[1] += co.fy; bi[2] += co.fz;
+      bi[3] += co.tix; bi[4] += co.tiy; bi[5] += co.tiz;
+      if constexpr (Record) {
+        WallContacts& rw = rec_walls_[static_cast<std::size_t>(t)];
+        rw.id.push_back(p.id[i]); rw.wall.push_back(wall_index_[c]);
+        rw.force.insert(rw.force.end(), {co.fx, co.fy, co.fz});
+        rw.point.insert(rw.point.end(), {qx, qy, qz});
+      }
+    }
+#pragma omp barrier
+    // Sum the buffers in thread order and apply the second half kick.
+    double* __restrict FX = p.fx.data(); double* __restrict FY = p.fy.data(); double* __restrict FZ = p.fz.data();
+    double* __restrict TX = p.tx.data(); double* __restrict TY = p.ty.data(); double* __restrict TZ = p.tz.data();
+    double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
+    double* __restrict wx = p.wx.data(); double* __restrict wy = p.wy.data(); double* __restrict wz = p.wz.data();
+    const double* __restrict im = p.inv_mass.data(); const double* __restrict ii = p.inv_inertia.data();
+    const std::uint32_t own_end = static_cast<std::uint32_t>(p.n_owned);
+    const std::uint32_t b0 = part_begin_[t], b1 = std::min(part_begin_[t + 1], own_end);
+    for (std::uint32_t i = b0; i < b1; ++i) {
+      double f[6] = {0, 0, 0, 0, 0, 0};
+      for (int u = 0; u < T; ++u) {
+        if (i < touch_lo_[u] || i >= touch_hi_[u]) continue;
+        const double* bu = buffers_[static_cast<std::size_t>(u)].data() + 6 * static_cast<std::size_t>(i);
+        for (int q = 0; q < 6; ++q) f[q] += bu[q];
+      }
+      FX[i] = f[0]; FY[i] = f[1]; FZ[i] = f[2]; TX[i] = f[3]; TY[i] = f[4]; TZ[i] = f[5];
+      vx[i] += h * (f[0] * im[i] + gx);
+      vy[i] += h * (f[1] * im[i] + gy);
+      vz[i] += h * (f[2] * im[i] + gz);
+      wx[i] += h * f[3] * ii[i];
+      wy[i] += h * f[4] * ii[i];
+      wz[i] += h * f[5] * ii[i];
+    }
+  }
+  (void)n;
+}
+
+void Engine::capture_history() {
+  if (history_captured_) return;
+  carried_pairs_.clear();
+  carried_walls_.clear();
+  const std::size_t n = std::min(particles.size() + 1, offsets_.size()) ;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const double* s = &pair_shear_[3 * static_cast<std::size_t>(k)];
+      if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) continue;
+      const std::int64_t a = particles.id[i], b = particles.id[partners_[k]];
+      PairKey key{};
+      const double sign = a < b ? 1.0 : -1.0;
+      key.lo = std::min(a, b); key.hi = std::max(a, b);
+      for (int q = 0; q < 3; ++q) key.s[q] = sign * s[q];
+      carried_pairs_.push_back(key);
+    }
+  }
+  for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
+    const double* s = &wall_shear_[3 * c];
+    if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) continue;
+    WallKey key{};
+    key.id = particles.id[wall_particle_[c]];
+    key.wall = wall_index_[c];
+    for (int q = 0; q < 3; ++q) key.s[q] = s[q];
+    carried_walls_.push_back(key);
+  }
+  std::sort(carried_pairs_.begin(), carried_pairs_.end(),
+            [](const PairKey& l, const PairKey& r) { return l.lo != r.lo ? l.lo < r.lo : l.hi < r.hi; });
+  std::sort(carried_walls_.begin(), carried_walls_.end(),
+            [](const WallKey& l, const WallKey& r) { return l.id != r.id ? l.id < r.id : l.wall < r.wall; });
+  history_captured_ = true;
+  // The old list no longer matches once indices change.
+  offsets_.clear();
+  partners_.clear();
+  pair_shear_.clear();
+  wall_particle_.clear();
+  wall_index_.clear();
+  wall_shear_.clear();
+}
+
+void Engine::remove_particles(const std::vector<char>& keep) {
+  capture_history();
+  particles.compact(keep);
+  // Rebuild now: the list must match the indices whenever a checkpoint may be taken.
+  if (ready_) rebuild();
+  else rebuild_pending_ = true;
+}
+
+void Engine::invalidate_forces() {
+  ready_ = false;
+  rebuild_pending_ = true;
+}
+
+void Engine::rebuild() {
+  capture_history();
+  ParticleStore& p = particles;
+  const std::size_t n = p.size();
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
+  const double cell = std::max(2.0 * rmax + settings.skin, 1e-12);
+  int dims[3];
+  for (int k = 0; k < 3; ++k) {
+    const double span = settings.domain_hi[k] - settings.domain_lo[k];
+    dims[k] = std::clamp(static_cast<int>(std::floor(span / cell)), 1, 1 << 10);
+  }
+  // Cells are at least `cell` wide: cap the grid at ~64M cells by widening them if needed.
+  double width[3];
+  for (int k = 0; k < 3; ++k) width[k] = (settings.domain_hi[k] - settings.domain_lo[k]) / dims[k];
+  const std::size_t ncell = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  auto cell_coord = [&](double v, int k) {
+    const int c = static_cast<int>(std::floor((v - settings.domain_lo[k]) / width[k]));
+    return std::clamp(c, 0, dims[k] - 1);
+  };
+  cell_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = cell_coord(p.x[i], 0), cy = cell_coord(p.y[i], 1), cz = cell_coord(p.z[i], 2);
+    cell_of_[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * dims[1] + cy) * dims[0] + cx);
+  }
+  // Counting sort by cell: particles of a cell become contiguous, neighbours close in memory.
+  cell_start_.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  order_.resize(n);
+  {
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  p.permute(order_, scratch_, id_scratch_);
+  // Cell of each (reordered) particle.
+  for (std::size_t c = 0; c < ncell; ++c)
+    for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) cell_of_[k] = static_cast<std::uint32_t>(c);
+
+  offsets_.assign(n + 1, 0);
+  partners_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t c = cell_of_[i];
+    const int cx = static_cast<int>(c % dims[0]);
+    const int cy = static_cast<int>((c / dims[0]) % dims[1]);
+    const int cz = static_cast<int>(c / (static_cast<std::size_t>(dims[0]) * dims[1]));
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int zz = cz + dz;
+      if (zz < 0 || zz >= dims[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = cy + dy;
+        if (yy < 0 || yy >= dims[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = cx + dx;
+          if (xx < 0 || xx >= dims[0]) continue;
+          const std::size_t cc = (static_cast<std::size_t>(zz) * dims[1] + yy) * dims[0] + xx;
+          for (std::uint32_t j = std::max<std::uint32_t>(cell_start_[cc], static_cast<std::uint32_t>(i + 1));
+               j < cell_start_[cc + 1]; ++j) {
+            const double ex = xi - p.x[j], ey = yi - p.y[j], ez = zi - p.z[j];
+            const double cut = ri + p.radius[j] + settings.skin;
+            if (ex * ex + ey * ey + ez * ez < cut * cut) partners_.push_back(j);
+          }
+        }
+      }
+    }
+    // Keep partners ascending so memory access walks forward.
+    std::sort(partners_.begin() + offsets_[i], partners_.end());
+    offsets_[i + 1] = static_cast<std::uint32_t>(partners_.size());
+  }
+  pair_shear_.assign(3 * partners_.size(), 0.0);
+  if (!carried_pairs_.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::int64_t a = p.id[i], b = p.id[partners_[k]];
+        const PairKey probe{std::min(a, b), std::max(a, b), {0, 0, 0}};
+        auto it = std::lower_bound(carried_pairs_.begin(), carried_pairs_.end(), probe,
+                                   [](const PairKey& l, const PairKey& r) { return l.lo != r.lo ? l.lo < r.lo : l.hi < r.hi; });
+        if (it == carried_pairs_.end() || it->lo != probe.lo || it->hi != probe.hi) continue;
+        const double sign = a < b ? 1.0 : -1.0;
+        for (int q = 0; q < 3; ++q) pair_shear_[3 * static_cast<std::size_t>(k) + q] = sign * it->s[q];
+      }
+    }
+  }
+  // Wall candidates, ordered by particle index.
+  wall_particle_.clear();
+  wall_index_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      double qx, qy, qz;
+      if (!walls[w].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
+      const double ex = p.x[i] - qx, ey = p.y[i] - qy, ez = p.z[i] - qz;
+      const double cut = p.radius[i] + settings.skin;
+      if (ex * ex + ey * ey + ez * ez < cut * cut) {
+        wall_particle_.push_back(static_cast<std::uint32_t>(i));
+        wall_index_.push_back(static_cast<std::int32_t>(w));
+      }
+    }
+  }
+  wall_shear_.assign(3 * wall_particle_.size(), 0.0);
+  if (!carried_walls_.empty()) {
+    for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
+      const WallKey probe{p.id[wall_particle_[c]], wall_index_[c], {0, 0, 0}};
+      auto it = std::lower_bound(carried_walls_.begin(), carried_walls_.end(), probe,
+                                 [](const WallKey& l, const WallKey& r) { return l.id != r.id ? l.id < r.id : l.wall < r.wall; });
+      if (it == carried_walls_.end() || it->id != probe.id || it->wall != probe.wall) continue;
+      for (int q = 0; q < 3; ++q) wall_shear_[3 * c + q] = it->s[q];
+    }
+  }
+  carried_pairs_.clear();
+  carried_walls_.clear();
+  history_captured_ = false;
+  ref_x_ = p.x;
+  ref_y_ = p.y;
+  ref_z_ = p.z;
+  max_disp2_ = 0.0;
+  rebuild_pending_ = false;
+  ++rebuilds_;
+  partition();
+}
+
+void Engine::partition() {
+  const std::size_t n = particles.size();
+  const int T = threads_;
+  part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
+  // Balance by work: pair candidates plus wall candidates plus one per particle.
+  std::vector<std::uint32_t> wall_count(n + 1, 0);
+  for (std::uint32_t i : wall_particle_) ++wall_count[i];
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) total += 1.0 + (offsets_[i + 1] - offsets_[i]) + 2.0 * wall_count[i];
+  double acc = 0.0;
+  int t = 1;
+  for (std::size_t i = 0; i < n && t < T; ++i) {
+    acc += 1.0 + (offsets_[i + 1] - offsets_[i]) + 2.0 * wall_count[i];
+    while (t < T && acc >= total * t / T) part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
+  }
+  for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
+  part_begin_[static_cast<std::size_t>(T)] = static_cast<std::uint32_t>(n);
+  wall_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
+  touch_lo_.assign(static_cast<std::size_t>(T), 0);
+  touch_hi_.assign(static_cast<std::size_t>(T), 0);
+  for (int u = 0; u <= T; ++u) {
+    wall_begin_[static_cast<std::size_t>(u)] = static_cast<std::uint32_t>(
+        std::lower_bound(wall_particle_.begin(), wall_particle_.end(), part_begin_[static_cast<std::size_t>(u)]) -
+        wall_particle_.begin());
+  }
+  for (int u = 0; u < T; ++u) {
+    const std::uint32_t b0 = part_begin_[static_cast<std::size_t>(u)], b1 = part_begin_[static_cast<std::size_t>(u) + 1];
+    std::uint32_t hi = b1;
+    for (std::uint32_t i = b0; i < b1; ++i)
+      if (offsets_[i + 1] > offsets_[i]) hi = std::max(hi, partners_[offsets_[i + 1] - 1] + 1);
+    touch_lo_[static_cast<std::size_t>(u)] = b0;
+    touch_hi_[static_cast<std::size_t>(u)] = hi;
+  }
+  buffers_.resize(static_cast<std::size_t>(T));
+  for (auto& b : buffers_)
+    if (b.size() < 6 * n) b.resize(6 * n);
+}
+
+Snapshot Engine::snapshot(bool with_contacts) const {
+  Snapshot s;
+  const ParticleStore& p = particles;
+  const std::size_t n = p.n_owned;
+  s.time = time_;
+  s.step = step_;
+  s.id.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
+  s.position.resize(3 * n);
+  s.velocity.resize(3 * n);
+  s.angular_velocity.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.position[3 * i] = p.x[i]; s.position[3 * i + 1] = p.y[i]; s.position[3 * i + 2] = p.z[i];
+    s.velocity[3 * i] = p.vx[i]; s.velocity[3 * i + 1] = p.vy[i]; s.velocity[3 * i + 2] = p.vz[i];
+    s.angular_velocity[3 * i] = p.wx[i]; s.angular_velocity[3 * i + 1] = p.wy[i];
+    s.angular_velocity[3 * i + 2] = p.wz[i];
+  }
+  s.radius.assign(p.radius.begin(), p.radius.begin() + static_cast<std::ptrdiff_t>(n));
+  s.mass.assign(p.mass.begin(), p.mass.begin() + static_cast<std::ptrdiff_t>(n));
+  if (with_contacts && recorded_valid_) {
+    s.has_contacts = true;
+    for (const auto& rp : rec_pairs_) {
+      s.pair_contacts.i.insert(s.pair_contacts.i.end(), rp.i.begin(), rp.i.end());
+      s.pair_contacts.j.insert(s.pair_contacts.j.end(), rp.j.begin(), rp.j.end());
+      s.pair_contacts.force.insert(s.pair_contacts.force.end(), rp.force.begin(), rp.force.end());
+      s.pair_contacts.branch.insert(s.pair_contacts.branch.end(), rp.branch.begin(), rp.branch.end());
+    }
+    for (const auto& rw : rec_walls_) {
+      s.wall_contacts.id.insert(s.wall_contacts.id.end(), rw.id.begin(), rw.id.end());
+      s.wall_contacts.wall.insert(s.wall_contacts.wall.end(), rw.wall.begin(), rw.wall.end());
+      s.wall_contacts.force.insert(s.wall_contacts.force.end(), rw.force.begin(), rw.force.end());
+      s.wall_contacts.point.insert(s.wall_contacts.point.end(), rw.point.begin(), rw.point.end());
+    }
+  }
+  return s;
+}
+
+double Engine::translational_energy() const {
+  double e = 0.0;
+  const ParticleStore& p = particles;
+  for (std::size_t i = 0; i < p.n_owned; ++i)
+    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+  return e;
+}
+
+double Engine::rotational_energy() const {
+  double e = 0.0;
+  const ParticleStore& p = particles;
+  for (std::size_t i = 0; i < p.n_owned; ++i)
+    e += 0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+  return e;
+}
+
+double Engine::elastic_energy() const {
+  const ParticleStore& p = particles;
+  double e = 0.0;
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double ov = p.radius[i] + p.radius[j] - d;
+      if (ov <= 0.0) continue;
+      const double* s = &pair_shear_[3 * static_cast<std::size_t>(k)];
+      e += 0.5 * settings.particle.kn * ov * ov + 0.5 * settings.particle.kt * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    }
+  }
+  for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
+    const std::uint32_t i = wall_particle_[c];
+    double qx, qy, qz;
+    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
+    const double d = std::sqrt((p.x[i] - qx) * (p.x[i] - qx) + (p.y[i] - qy) * (p.y[i] - qy) + (p.z[i] - qz) * (p.z[i] - qz));
+    const double ov = p.radius[i] - d;
+    if (ov <= 0.0) continue;
+    const double* s = &wall_shear_[3 * c];
+    e += 0.5 * settings.wall.kn * ov * ov + 0.5 * settings.wall.kt * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  }
+  return e;
+}
+
+void Engine::contacts_per_particle(std::vector<std::uint32_t>& out) const {
+  const ParticleStore& p = particles;
+  out.assign(p.size(), 0);
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double rs = p.radius[i] + p.radius[j];
+      if (dx * dx + dy * dy + dz * dz < rs * rs) { ++out[i]; ++out[j]; }
+    }
+  }
+  for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
+    const std::uint32_t i = wall_particle_[c];
+    double qx, qy, qz;
+    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
+    const double d2 = (p.x[i] - qx) * (p.x[i] - qx) + (p.y[i] - qy) * (p.y[i] - qy) + (p.z[i] - qz) * (p.z[i] - qz);
+    if (d2 < p.radius[i] * p.radius[i]) ++out[i];
+  }
+}
+
+std::size_t Engine::contact_count() const {
+  std::vector<std::uint32_t> per;
+  contacts_per_particle(per);
+  // Pairs count twice, walls once: recount directly.
+  const ParticleStore& p = particles;
+  std::size_t pairs = 0, wallc = 0;
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i)
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double rs = p.radius[i] + p.radius[j];
+      if (dx * dx + dy * dy + dz * dz < rs * rs) ++pairs;
+    }
+  std::size_t total = 0;
+  for (auto c : per) total += c;
+  wallc = total - 2 * pairs;
+  return pairs + wallc;
+}
+
+EngineState Engine::export_state() const {
+  EngineState s;
+  s.time = time_;
+  s.step = step_;
+  s.particles = particles;
+  s.ref_x = ref_x_; s.ref_y = ref_y_; s.ref_z = ref_z_;
+  s.offsets = offsets_; s.partners = partners_; s.pair_shear = pair_shear_;
+  s.wall_particle = wall_particle_; s.wall_index = wall_index_; s.wall_shear = wall_shear_;
+  s.ready = ready_ && offsets_.size() == particles.size() + 1;
+  s.rebuild_pending = rebuild_pending_;
+  s.rebuilds = rebuilds_;
+  return s;
+}
+
+void Engine::import_state(EngineState s) {
+  time_ = s.time;
+  step_ = s.step;
+  particles = std::move(s.particles);
+  rebuilds_ = s.rebuilds;
+  history_captured_ = false;
+  carried_pairs_.clear();
+  carried_walls_.clear();
+  if (s.ready && s.offsets.size() == particles.size() + 1) {
+    ref_x_ = std::move(s.ref_x); ref_y_ = std::move(s.ref_y); ref_z_ = std::move(s.ref_z);
+    offsets_ = std::move(s.offsets); partners_ = std::move(s.partners); pair_shear_ = std::move(s.pair_shear);
+    wall_particle_ = std::move(s.wall_particle); wall_index_ = std::move(s.wall_index);
+    wall_shear_ = std::move(s.wall_shear);
+    ready_ = true;
+    rebuild_pending_ = s.rebuild_pending;
+    max_disp2_ = 0.0;
+    for (std::size_t i = 0; i < particles.n_owned; ++i) {
+      const double dx = particles.x[i] - ref_x_[i], dy = particles.y[i] - ref_y_[i], dz = particles.z[i] - ref_z_[i];
+      max_disp2_ = std::max(max_disp2_, dx * dx + dy * dy + dz * dz);
+    }
+    partition();
+  } else {
+    offsets_ = std::move(s.offsets); partners_ = std::move(s.partners); pair_shear_ = std::move(s.pair_shear);
+    wall_particle_ = std::move(s.wall_particle); wall_index_ = std::move(s.wall_index);
+    wall_shear_ = std::move(s.wall_shear);
+    if (offsets_.size() != particles.size() + 1) {
+      offsets_.clear(); partners_.clear(); pair_shear_.clear();
+      wall_particle_.clear(); wall_index_.clear(); wall_shear_.clear();
+    }
+    ready_ = false;
+    rebuild_pending_ = true;
+  }
+}
+
+}  // namespace hourglass::dem

@@ -1,1 +1,0 @@
-// Keeps the dem module's source list non-empty until its sources land.

@@ -1,0 +1,132 @@
+#include "hourglass/dem/silo_config.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/config.hpp"
+
+namespace hourglass::dem {
+
+double SiloConfig::particle_mass() const { return density * 4.0 / 3.0 * M_PI * radius * radius * radius; }
+
+double SiloConfig::layer_area() const {
+  if (geometry == Geometry::cylinder) return M_PI * silo_radius * silo_radius;
+  return 2.0 * half_width * gap;
+}
+
+SiloConfig parse_silo_config(const ConfigFile& file) {
+  SiloConfig c;
+  c.config_text = file.text();
+  c.config_name = file.name();
+  const ConfigSection root = file.root();
+  const Range pos = Range::positive(), nonneg = Range::non_negative();
+
+  const ConfigSection particles = root.section("particles");
+  c.count = particles.required_integer("count", 1, 50'000'000);
+  c.radius = particles.required_number("radius", Range{1e-6, 1.0, false, false}, "m");
+  c.density = particles.required_number("density", Range{1.0, 1e5, false, false}, "kg/m^3");
+  const double d = 2.0 * c.radius;
+
+  const ConfigSection run = root.section("run");
+  c.seed = static_cast<std::uint64_t>(run.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  c.dt = run.number("dt", 1e-6, pos, "s");
+  c.gravity = run.number("gravity", 9.81, nonneg, "m/s^2");
+  c.discharge_time = run.required_number("discharge_time", nonneg, "s");
+
+  const ConfigSection contact = root.section("contact");
+  c.particle.kn = contact.number("kn", 1e8, pos, "N/m");
+  c.particle.kt = contact.number("kt", 2.0 / 7.0 * c.particle.kn, nonneg, "N/m");
+  c.particle.nu_n = contact.number("nu_n", 1e3, nonneg, "1/s");
+  c.particle.nu_t = contact.number("nu_t", c.particle.nu_n / 3.0, nonneg, "1/s");
+  c.particle.mu = contact.number("mu", 0.5, Range{0.0, 10.0, false, false}, "(dimensionless)");
+  c.wall = c.particle;
+  c.wall.mu = contact.number("wall_mu", c.particle.mu, Range{0.0, 10.0, false, false}, "(dimensionless)");
+
+  const ConfigSection silo = root.section("silo");
+  const std::string geometry = silo.required_string("geometry", {"cylinder", "slab"});
+  c.geometry = geometry == "cylinder" ? Geometry::cylinder : Geometry::slab;
+  const ConfigSection outlet = root.section("outlet");
+  if (c.geometry == Geometry::cylinder) {
+    c.silo_radius = silo.required_number("radius", pos, "m");
+    c.outlet = outlet.required_number("radius", nonneg, "m");
+    if (c.silo_radius < 2.0 * d)
+      throw ConfigError(fmt::format("{} = {:g} m is too small: the silo must be at least two grain diameters "
+                                    "(>= {:g} m) in radius", silo.where("radius"), c.silo_radius, 2.0 * d));
+    if (c.outlet >= c.silo_radius)
+      throw ConfigError(fmt::format("{} = {:g} m is not smaller than the silo radius silo.radius = {:g} m",
+                                    outlet.where("radius"), c.outlet, c.silo_radius));
+  } else {
+    c.half_width = silo.required_number("half_width", pos, "m");
+    c.gap = silo.required_number("gap", pos, "m");
+    c.outlet = outlet.required_number("half_width", nonneg, "m");
+    if (c.gap <= d)
+      throw ConfigError(fmt::format("{} = {:g} m must exceed the grain diameter {:g} m", silo.where("gap"), c.gap, d));
+    if (c.half_width < 2.0 * d)
+      throw ConfigError(fmt::format("{} = {:g} m is too small: at least two grain diameters ({:g} m)",
+                                    silo.where("half_width"), c.half_width, 2.0 * d));
+    if (c.outlet >= c.half_width)
+      throw ConfigError(fmt::format("{} = {:g} m is not smaller than the silo half-width silo.half_width = {:g} m",
+                                    outlet.where("half_width"), c.outlet, c.half_width));
+  }
+  c.height = silo.required_number("height", pos, "m");
+
+  const ConfigSection fill = root.section("fill");
+  c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.45, false, false}, "(dimensionless)");
+  const double m = c.particle_mass();
+  // Default: the energy of a grain moving at 1% of sqrt(g d).
+  c.settle_energy = fill.number("settle_energy", 0.5 * m * 1e-4 * c.gravity * d, pos, "J per grain");
+  c.settle_min_time = fill.number("settle_min_time", 0.1, nonneg, "s");
+  c.settle_max_time = fill.number("settle_max_time", 5.0, nonneg, "s");
+  if (c.settle_max_time < c.settle_min_time)
+    throw ConfigError(fmt::format("{} = {:g} s is below fill.settle_min_time = {:g} s", fill.where("settle_max_time"),
+                                  c.settle_max_time, c.settle_min_time));
+
+  const ConfigSection reinsert = root.section("reinsert");
+  c.reinsert = reinsert.boolean("enabled", true);
+  c.reinsert_margin = reinsert.number("margin", 2.0 * d, pos, "m");
+  c.band_gap = reinsert.number("band_gap", 2.0 * d, nonneg, "m");
+  c.band_height = reinsert.number("band_height", 4.0 * d, Range{d, INFINITY, false, false}, "m");
+  c.reinsert_velocity = reinsert.number("velocity", 0.0, Range{-100.0, 0.0, false, false}, "m/s");
+  c.reinsert_interval = reinsert.number("check_interval", 1e-3, pos, "s");
+
+  const ConfigSection neighbor = root.section("neighbor");
+  c.skin = neighbor.number("skin", 0.1 * c.radius, Range{0.0, c.radius * 2.0, true, false}, "m");
+
+  const ConfigSection output = root.section("output");
+  c.log_interval = output.number("log_interval", 0.01, pos, "s");
+  c.snapshot_interval = output.number("snapshot_interval", 0.0, nonneg, "s");
+  c.snapshot_start = output.number("snapshot_start", 0.0, nonneg, "s");
+  c.snapshot_contacts = output.boolean("snapshot_contacts", true);
+  c.checkpoint_interval = output.number("checkpoint_interval", 0.1, nonneg, "s");
+
+  const ConfigSection initial = root.section("initial");
+  c.initial_state = initial.string("state", "");
+
+  file.reject_unknown_keys();
+
+  // Cross-checks that need several keys.
+  const CollisionFigures pair = linear_dashpot_collision(c.particle.kn, c.particle.nu_n, 0.5 * m);
+  if (!std::isfinite(pair.contact_time))
+    throw ConfigError(fmt::format("{}: contact.nu_n = {:g} 1/s overdamps the contact (kn = {:g} N/m, m_eff = {:g} kg): "
+                                  "need nu_n < 2 sqrt(kn/m_eff) = {:g} 1/s", file.name(), c.particle.nu_n,
+                                  c.particle.kn, 0.5 * m, 2.0 * std::sqrt(c.particle.kn / (0.5 * m))));
+  const double dt_max = pair.contact_time / 10.0;
+  if (c.dt > dt_max)
+    throw ConfigError(fmt::format("{}: run.dt = {:g} s is unstable: it must not exceed a tenth of the pair contact "
+                                  "time t_c = {:g} s (kn = {:g} N/m, m_eff = {:g} kg), i.e. dt <= {:g} s",
+                                  run.where("dt"), c.dt, pair.contact_time, c.particle.kn, 0.5 * m, dt_max));
+  const double grain_volume = 4.0 / 3.0 * M_PI * c.radius * c.radius * c.radius;
+  double usable_area = 0.0;
+  if (c.geometry == Geometry::cylinder) usable_area = M_PI * (c.silo_radius - c.radius) * (c.silo_radius - c.radius);
+  else usable_area = (2.0 * c.half_width - d) * c.gap;
+  const double gas_height = static_cast<double>(c.count) * grain_volume / (c.fill_fraction * usable_area);
+  if (gas_height + d > c.height)
+    throw ConfigError(fmt::format("{}: particles.count = {} grains do not fit: as a gas at fill.volume_fraction = {:g} "
+                                  "they need a column {:.4g} m high, but silo.height = {:g} m",
+                                  file.name(), c.count, c.fill_fraction, gas_height + d, c.height));
+  return c;
+}
+
+}  // namespace hourglass::dem

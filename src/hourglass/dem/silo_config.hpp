@@ -1,0 +1,70 @@
+#pragma once
+// The validated settings of one silo run (`hourglass run CONFIG`). Every key, its unit, range and
+// default is documented in docs/config_run.md; parse_silo_config() is the only reader.
+#include <cstdint>
+#include <string>
+
+#include "hourglass/dem/contact_law.hpp"
+
+namespace hourglass {
+class ConfigFile;
+}
+
+namespace hourglass::dem {
+
+enum class Geometry { cylinder, slab };
+
+struct SiloConfig {
+  // [run]
+  std::uint64_t seed = 1;
+  double dt = 1e-6;              // [s]
+  double gravity = 9.81;         // [m/s^2], along -z
+  double discharge_time = 1.0;   // [s] simulated after the outlet opens
+  // [particles]
+  std::int64_t count = 0;
+  double radius = 0.0;           // [m]
+  double density = 0.0;          // [kg/m^3]
+  // [contact]
+  ContactParams particle, wall;
+  // [silo]
+  Geometry geometry = Geometry::cylinder;
+  double silo_radius = 0.0;      // cylinder [m]
+  double half_width = 0.0;       // slab: lateral walls at x = +-half_width [m]
+  double gap = 0.0;              // slab: plates at y = +-gap/2 [m]
+  double height = 0.0;           // domain top [m]
+  // [outlet]
+  double outlet = 0.0;           // orifice radius (cylinder) or slit half-width (slab) [m]
+  // [fill]
+  double fill_fraction = 0.3;    // solid fraction of the initial gas
+  double settle_energy = 0.0;    // kinetic energy per grain that ends settling [J]
+  double settle_min_time = 0.1;  // [s]
+  double settle_max_time = 5.0;  // [s]
+  // [reinsert]
+  bool reinsert = true;
+  double reinsert_margin = 0.0;  // [m] below the outlet plane
+  double band_gap = 0.0;         // [m] above the column top
+  double band_height = 0.0;      // [m]
+  double reinsert_velocity = 0.0;  // [m/s], vertical (negative = downward)
+  double reinsert_interval = 1e-3; // [s]
+  // [neighbor]
+  double skin = 0.0;             // [m]
+  // [output]
+  double log_interval = 0.01;        // [s]
+  double snapshot_interval = 0.0;    // [s]; 0 = none
+  double snapshot_start = 0.0;       // [s] after the outlet opens
+  bool snapshot_contacts = true;
+  double checkpoint_interval = 0.1;  // [s] simulated; 0 = only at the end
+  // [initial]
+  std::string initial_state;     // checkpoint of another run to start from
+
+  std::string config_text;       // the deck, for the outputs
+  std::string config_name;
+
+  double particle_mass() const;
+  double layer_area() const;     // horizontal cross-section of the silo [m^2]
+};
+
+// Reads and validates every key; throws ConfigError naming the key and the allowed range.
+SiloConfig parse_silo_config(const ConfigFile& file);
+
+}  // namespace hourglass::dem

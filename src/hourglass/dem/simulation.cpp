@@ -1,0 +1,518 @@
+#include "hourglass/dem/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/archive.hpp"
+
+namespace hourglass::dem {
+
+namespace {
+
+EngineSettings engine_settings(const SiloConfig& c) {
+  EngineSettings s;
+  s.dt = c.dt;
+  s.gravity[0] = 0.0; s.gravity[1] = 0.0; s.gravity[2] = -c.gravity;
+  s.particle = c.particle;
+  s.wall = c.wall;
+  s.skin = c.skin;
+  return s;
+}
+
+std::int64_t next_multiple(std::int64_t s, std::int64_t k) { return (s / k + 1) * k; }
+
+constexpr const char* kCheckpointFormat = "hourglass-dem-checkpoint-1";
+
+}  // namespace
+
+SiloSimulation::SiloSimulation(SiloConfig config, int threads)
+    : config_(std::move(config)), engine_(engine_settings(config_)), rng_(config_.seed) {
+  engine_.set_threads(threads);
+  double lo[3], hi[3];
+  domain(lo, hi);
+  for (int k = 0; k < 3; ++k) {
+    engine_.settings.domain_lo[k] = lo[k];
+    engine_.settings.domain_hi[k] = hi[k];
+  }
+  build_walls();
+}
+
+void SiloSimulation::domain(double lo[3], double hi[3]) const {
+  const double r = config_.radius;
+  if (config_.geometry == Geometry::cylinder) {
+    lo[0] = lo[1] = -config_.silo_radius - r;
+    hi[0] = hi[1] = config_.silo_radius + r;
+  } else {
+    lo[0] = -config_.half_width - r; hi[0] = config_.half_width + r;
+    lo[1] = -0.5 * config_.gap - r; hi[1] = 0.5 * config_.gap + r;
+  }
+  lo[2] = -config_.reinsert_margin - 4.0 * r;
+  hi[2] = config_.height + 2.0 * r;
+}
+
+void SiloSimulation::build_walls() {
+  auto& walls = engine_.walls;
+  walls.clear();
+  if (config_.geometry == Geometry::cylinder) {
+    Wall bottom;
+    bottom.kind = WallKind::orifice_plane;
+    bottom.name = fmt::format("bottom: plane z = 0 with a circular orifice of radius {:g} m on the axis", config_.outlet);
+    bottom.hole = config_.outlet;
+    bottom.open = false;
+    walls.push_back(bottom);
+    Wall side;
+    side.kind = WallKind::cylinder;
+    side.name = fmt::format("side: cylinder of radius {:g} m around the z axis", config_.silo_radius);
+    side.radius = config_.silo_radius;
+    side.lo[2] = 0.0;
+    side.hi[2] = config_.height;
+    walls.push_back(side);
+  } else {
+    Wall bottom;
+    bottom.kind = WallKind::slit_plane;
+    bottom.name = fmt::format("bottom: plane z = 0 with a slit |x| < {:g} m", config_.outlet);
+    bottom.hole = config_.outlet;
+    walls.push_back(bottom);
+    for (int side = -1; side <= 1; side += 2) {
+      Wall plate;
+      plate.kind = WallKind::plane;
+      plate.name = fmt::format("plate: plane y = {:g} m", side * 0.5 * config_.gap);
+      plate.origin[1] = side * 0.5 * config_.gap;
+      plate.normal[0] = 0; plate.normal[1] = 1; plate.normal[2] = 0;
+      walls.push_back(plate);
+    }
+    for (int side = -1; side <= 1; side += 2) {
+      Wall lateral;
+      lateral.kind = WallKind::plane;
+      lateral.name = fmt::format("lateral wall: plane x = {:g} m", side * config_.half_width);
+      lateral.origin[0] = side * config_.half_width;
+      lateral.normal[0] = 1; lateral.normal[1] = 0; lateral.normal[2] = 0;
+      walls.push_back(lateral);
+    }
+  }
+  bottom_wall_ = 0;
+}
+
+std::vector<std::string> SiloSimulation::wall_names() const {
+  std::vector<std::string> names;
+  for (const auto& w : engine_.walls) names.push_back(w.name);
+  return names;
+}
+
+std::int64_t SiloSimulation::steps_of(double seconds) const {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(seconds / config_.dt)));
+}
+
+void SiloSimulation::initialize() {
+  if (!config_.initial_state.empty()) load_initial_state(config_.initial_state);
+  else fill_gas();
+}
+
+// Random non-overlapping positions, by rejection against a grid of cells one diameter wide.
+void SiloSimulation::fill_gas() {
+  const double r = config_.radius, d = 2.0 * r;
+  const double m = config_.particle_mass();
+  const double grain_volume = 4.0 / 3.0 * M_PI * r * r * r;
+  double usable_area = 0.0;
+  if (config_.geometry == Geometry::cylinder) usable_area = M_PI * (config_.silo_radius - r) * (config_.silo_radius - r);
+  else usable_area = (2.0 * config_.half_width - d) * config_.gap;
+  const double top = r + static_cast<double>(config_.count) * grain_volume / (config_.fill_fraction * usable_area);
+  double lo[3], hi[3];
+  domain(lo, hi);
+  hi[2] = top + d;
+  lo[2] = 0.0;
+  int dims[3];
+  for (int k = 0; k < 3; ++k) dims[k] = std::max(1, static_cast<int>((hi[k] - lo[k]) / d));
+  const std::size_t ncell = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  std::vector<std::int64_t> head(ncell, -1), next;
+  std::vector<double> px, py, pz;
+  auto cell = [&](double v, int k) { return std::clamp(static_cast<int>((v - lo[k]) / (hi[k] - lo[k]) * dims[k]), 0, dims[k] - 1); };
+  const std::int64_t max_attempts = 2000 * config_.count + 100000;
+  std::int64_t attempts = 0;
+  while (static_cast<std::int64_t>(px.size()) < config_.count) {
+    if (++attempts > max_attempts)
+      throw ConfigError(fmt::format("{}: could only place {} of particles.count = {} grains as a gas at "
+                                    "fill.volume_fraction = {:g}; lower one of them or raise silo.height",
+                                    config_.config_name, px.size(), config_.count, config_.fill_fraction));
+    double x, y;
+    if (config_.geometry == Geometry::cylinder) {
+      const double R = config_.silo_radius - r;
+      do { x = rng_.uniform(-R, R); y = rng_.uniform(-R, R); } while (x * x + y * y > R * R);
+    } else {
+      x = rng_.uniform(-config_.half_width + r, config_.half_width - r);
+      y = rng_.uniform(-0.5 * config_.gap + r, 0.5 * config_.gap - r);
+    }
+    const double z = rng_.uniform(r, top);
+    const int cx = cell(x, 0), cy = cell(y, 1), cz = cell(z, 2);
+    bool free = true;
+    for (int ez = std::max(0, cz - 1); free && ez <= std::min(dims[2] - 1, cz + 1); ++ez)
+      for (int ey = std::max(0, cy - 1); free && ey <= std::min(dims[1] - 1, cy + 1); ++ey)
+        for (int ex = std::max(0, cx - 1); free && ex <= std::min(dims[0] - 1, cx + 1); ++ex)
+          for (std::int64_t q = head[(static_cast<std::size_t>(ez) * dims[1] + ey) * dims[0] + ex]; q >= 0; q = next[q]) {
+            const double dx = x - px[q], dy = y - py[q], dz = z - pz[q];
+            if (dx * dx + dy * dy + dz * dz < d * d) { free = false; break; }
+          }
+    if (!free) continue;
+    const std::size_t c = (static_cast<std::size_t>(cz) * dims[1] + cy) * dims[0] + cx;
+    next.push_back(head[c]);
+    head[c] = static_cast<std::int64_t>(px.size());
+    px.push_back(x); py.push_back(y); pz.push_back(z);
+  }
+  for (std::size_t k = 0; k < px.size(); ++k)
+    engine_.particles.add(static_cast<std::int64_t>(k), px[k], py[k], pz[k], r, m);
+  engine_.particles_changed();
+}
+
+void SiloSimulation::open_outlet() {
+  engine_.walls[bottom_wall_].open = true;
+  engine_.request_rebuild();
+  phase_ = Phase::discharge;
+  t_open_ = engine_.time();
+  open_step_ = engine_.step_count();
+}
+
+double SiloSimulation::column_height() const {
+  std::vector<std::uint32_t> per;
+  engine_.contacts_per_particle(per);
+  const auto& p = engine_.particles;
+  std::vector<double> z;
+  for (std::size_t i = 0; i < p.n_owned; ++i)
+    if (per[i] > 0 && p.z[i] > 0.0) z.push_back(p.z[i]);
+  if (z.empty()) return 0.0;
+  const double r = config_.radius;
+  const double layer = 0.6 * config_.layer_area() * 2.0 * r / (4.0 / 3.0 * M_PI * r * r * r);
+  const std::size_t k = std::min(z.size() - 1, static_cast<std::size_t>(std::max(0.0, std::floor(0.5 * layer))));
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(k), z.end(), std::greater<double>());
+  return z[k] + r;
+}
+
+double SiloSimulation::bulk_packing_fraction() const {
+  const double r = config_.radius, d = 2.0 * r;
+  const double h = column_height();
+  const double z0 = 3.0 * d, z1 = h - 3.0 * d;
+  if (z1 <= z0) return 0.0;
+  const auto& p = engine_.particles;
+  double volume = 0.0;
+  double region = 0.0;
+  if (config_.geometry == Geometry::cylinder) {
+    const double R = config_.silo_radius - 2.0 * d;
+    if (R <= 0.0) return 0.0;
+    region = M_PI * R * R * (z1 - z0);
+    for (std::size_t i = 0; i < p.n_owned; ++i)
+      if (p.z[i] > z0 && p.z[i] < z1 && p.x[i] * p.x[i] + p.y[i] * p.y[i] < R * R)
+        volume += 4.0 / 3.0 * M_PI * p.radius[i] * p.radius[i] * p.radius[i];
+  } else {
+    const double X = config_.half_width - 2.0 * d;
+    if (X <= 0.0) return 0.0;
+    region = 2.0 * X * config_.gap * (z1 - z0);
+    for (std::size_t i = 0; i < p.n_owned; ++i)
+      if (p.z[i] > z0 && p.z[i] < z1 && std::fabs(p.x[i]) < X)
+        volume += 4.0 / 3.0 * M_PI * p.radius[i] * p.radius[i] * p.radius[i];
+  }
+  return volume / region;
+}
+
+DischargeRecord SiloSimulation::record() const {
+  DischargeRecord rec{};
+  rec.time = engine_.time();
+  rec.step = engine_.step_count();
+  rec.discharged_mass = discharged_mass_;
+  rec.discharged_count = discharged_count_;
+  rec.column_height = column_height();
+  rec.kinetic_energy = kinetic_energy();
+  rec.contacts = static_cast<std::int64_t>(engine_.contact_count());
+  return rec;
+}
+
+void SiloSimulation::reinsert_or_remove() {
+  auto& p = engine_.particles;
+  std::vector<std::uint32_t> gone;
+  for (std::size_t i = 0; i < p.n_owned; ++i)
+    if (p.z[i] < -config_.reinsert_margin) gone.push_back(static_cast<std::uint32_t>(i));
+  if (gone.empty()) return;
+  if (!config_.reinsert) {
+    std::vector<char> keep(p.size(), 1);
+    for (auto i : gone) {
+      keep[i] = 0;
+      discharged_mass_ += p.mass[i];
+      ++discharged_count_;
+    }
+    engine_.remove_particles(keep);
+    return;
+  }
+  const double r = config_.radius;
+  const double h = column_height();
+  double band_hi = std::min(h + config_.band_gap + config_.band_height, config_.height - r);
+  double band_lo = std::max(r, std::min(h + config_.band_gap, band_hi - 2.0 * r));
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
+  std::vector<double> bx, by, bz, br;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.z[i] > band_lo - 2.0 * rmax && p.z[i] < band_hi + 2.0 * rmax) {
+      bx.push_back(p.x[i]); by.push_back(p.y[i]); bz.push_back(p.z[i]); br.push_back(p.radius[i]);
+    }
+  bool moved = false;
+  for (auto i : gone) {
+    const double ri = p.radius[i];
+    bool placed = false;
+    for (int attempt = 0; attempt < 200 && !placed; ++attempt) {
+      double x, y;
+      if (config_.geometry == Geometry::cylinder) {
+        const double R = config_.silo_radius - ri;
+        do { x = rng_.uniform(-R, R); y = rng_.uniform(-R, R); } while (x * x + y * y > R * R);
+      } else {
+        x = rng_.uniform(-config_.half_width + ri, config_.half_width - ri);
+        y = rng_.uniform(-0.5 * config_.gap + ri, 0.5 * config_.gap - ri);
+      }
+      const double z = rng_.uniform(band_lo, band_hi);
+      bool free = true;
+      for (std::size_t q = 0; q < bx.size() && free; ++q) {
+        const double dx = x - bx[q], dy = y - by[q], dz = z - bz[q], s = ri + br[q];
+        free = dx * dx + dy * dy + dz * dz >= s * s;
+      }
+      if (!free) continue;
+      placed = true;
+      discharged_mass_ += p.mass[i];
+      ++discharged_count_;
+      p.x[i] = x; p.y[i] = y; p.z[i] = z;
+      p.vx[i] = 0.0; p.vy[i] = 0.0; p.vz[i] = config_.reinsert_velocity;
+      p.wx[i] = p.wy[i] = p.wz[i] = 0.0;
+      p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+      p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+      bx.push_back(x); by.push_back(y); bz.push_back(z); br.push_back(ri);
+      moved = true;
+    }
+    // A grain that found no room stays below and is tried again at the next check.
+  }
+  if (moved) engine_.particles_changed();
+}
+
+bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
+  const std::int64_t log_steps = steps_of(config_.log_interval);
+  const std::int64_t reinsert_steps = steps_of(config_.reinsert_interval);
+  const std::int64_t ckpt_steps = config_.checkpoint_interval > 0 ? steps_of(config_.checkpoint_interval) : 0;
+  const std::int64_t snap_steps = config_.snapshot_interval > 0 ? steps_of(config_.snapshot_interval) : 0;
+  const std::int64_t poll_steps = 2000;
+  const std::int64_t settle_min = static_cast<std::int64_t>(std::llround(config_.settle_min_time / config_.dt));
+  const std::int64_t settle_max = static_cast<std::int64_t>(std::llround(config_.settle_max_time / config_.dt));
+  const auto t0 = std::chrono::steady_clock::now();
+  while (true) {
+    const std::int64_t s = engine_.step_count();
+    std::int64_t end_step = -1, snap0 = -1;
+    if (phase_ == Phase::discharge) {
+      end_step = open_step_ + static_cast<std::int64_t>(std::llround(config_.discharge_time / config_.dt));
+      if (s >= end_step) {
+        phase_ = Phase::done;
+        return true;
+      }
+      if (snap_steps > 0) snap0 = open_step_ + static_cast<std::int64_t>(std::llround(config_.snapshot_start / config_.dt));
+    }
+    std::int64_t next = next_multiple(s, log_steps);
+    next = std::min(next, next_multiple(s, poll_steps));
+    if (phase_ == Phase::discharge) next = std::min(next, next_multiple(s, reinsert_steps));
+    if (ckpt_steps > 0) next = std::min(next, next_multiple(s, ckpt_steps));
+    if (end_step >= 0) next = std::min(next, end_step);
+    std::int64_t snap_next = -1;
+    if (snap0 >= 0) {
+      snap_next = s < snap0 ? snap0 : snap0 + ((s - snap0) / snap_steps + 1) * snap_steps;
+      next = std::min(next, snap_next);
+    }
+    const bool snapshot_due = snap_next == next;
+    if (snapshot_due && config_.snapshot_contacts) {
+      engine_.run(next - s - 1);
+      engine_.record_next_step();
+      engine_.run(1);
+    } else {
+      engine_.run(next - s);
+    }
+    if (snapshot_due && hooks.on_snapshot) hooks.on_snapshot(engine_.snapshot(config_.snapshot_contacts));
+    if (phase_ == Phase::discharge && next % reinsert_steps == 0) reinsert_or_remove();
+    if (next % log_steps == 0 || next == end_step) {
+      if (hooks.on_log) hooks.on_log(record());
+      if (phase_ == Phase::settle && next >= settle_min) {
+        const double per_grain = kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, engine_.particles.n_owned));
+        if (per_grain < config_.settle_energy || next >= settle_max) {
+          open_outlet();
+          if (hooks.on_outlet_open) hooks.on_outlet_open();
+        }
+      }
+    }
+    if (ckpt_steps > 0 && next % ckpt_steps == 0 && hooks.on_checkpoint) hooks.on_checkpoint();
+    if (next % poll_steps == 0) {
+      if (hooks.on_poll)
+        hooks.on_poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (stop && stop->load() != 0) return false;
+    }
+  }
+}
+
+// ---- checkpoints ---------------------------------------------------------------------------
+
+namespace {
+
+std::vector<std::int64_t> widen(const std::vector<std::uint32_t>& v) { return {v.begin(), v.end()}; }
+
+std::vector<std::uint32_t> narrow(const std::vector<std::int64_t>& v, const std::string& path, const char* name,
+                                  std::int64_t limit) {
+  std::vector<std::uint32_t> out(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (v[k] < 0 || v[k] > limit)
+      throw IoError(fmt::format("checkpoint '{}' is corrupt: {}[{}] = {} is out of range", path, name, k, v[k]));
+    out[k] = static_cast<std::uint32_t>(v[k]);
+  }
+  return out;
+}
+
+const char* const kParticleArrays[] = {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx",
+                                       "fy", "fz", "tx", "ty", "tz", "radius", "mass", "inv_mass", "inv_inertia"};
+
+}  // namespace
+
+void SiloSimulation::write_checkpoint(const std::string& path) const {
+  const EngineState st = engine_.export_state();
+  ArchiveWriter w(path);
+  w.put_string("format", kCheckpointFormat);
+  w.put_string("config_text", config_.config_text);
+  w.put_scalar("time", st.time);
+  w.put_scalar("step", st.step);
+  w.put_scalar("rebuilds", st.rebuilds);
+  w.put_scalar("ready", static_cast<std::int64_t>(st.ready));
+  w.put_scalar("rebuild_pending", static_cast<std::int64_t>(st.rebuild_pending));
+  w.put_scalar("phase", static_cast<std::int64_t>(phase_));
+  w.put_scalar("t_open", t_open_);
+  w.put_scalar("open_step", open_step_);
+  w.put_scalar("discharged_mass", discharged_mass_);
+  w.put_scalar("discharged_count", discharged_count_);
+  w.put_scalar("n_owned", static_cast<std::int64_t>(st.particles.n_owned));
+  const Rng::State& rs = rng_.state();
+  w.put("rng_state", std::span<const std::uint64_t>(rs.data(), rs.size()));
+  w.put("id", std::span<const std::int64_t>(st.particles.id));
+  ParticleStore copy = st.particles;
+  auto arrays = copy.double_arrays();
+  for (std::size_t k = 0; k < arrays.size(); ++k)
+    w.put(std::string("particle_") + kParticleArrays[k], std::span<const double>(*arrays[k]));
+  w.put("ref_x", std::span<const double>(st.ref_x));
+  w.put("ref_y", std::span<const double>(st.ref_y));
+  w.put("ref_z", std::span<const double>(st.ref_z));
+  const auto offsets = widen(st.offsets), partners = widen(st.partners), wall_particle = widen(st.wall_particle);
+  w.put("offsets", std::span<const std::int64_t>(offsets));
+  w.put("partners", std::span<const std::int64_t>(partners));
+  w.put("pair_shear", std::span<const double>(st.pair_shear));
+  w.put("wall_particle", std::span<const std::int64_t>(wall_particle));
+  w.put("wall_index", std::span<const std::int32_t>(st.wall_index));
+  w.put("wall_shear", std::span<const double>(st.wall_shear));
+  w.commit();
+}
+
+namespace {
+
+struct LoadedCheckpoint {
+  EngineState state;
+  Rng::State rng{};
+  Phase phase = Phase::settle;
+  double t_open = -1.0;
+  std::int64_t open_step = -1;
+  double discharged_mass = 0.0;
+  std::int64_t discharged_count = 0;
+};
+
+LoadedCheckpoint load_checkpoint(const std::string& path) {
+  LoadedCheckpoint out;
+  ArchiveReader r(path);
+  if (!r.contains("format") || r.string("format") != kCheckpointFormat)
+    throw IoError(fmt::format("'{}' is not an hourglass DEM checkpoint (format tag '{}' missing)", path, kCheckpointFormat));
+  EngineState& st = out.state;
+  st.time = r.scalar_double("time");
+  st.step = r.scalar_int64("step");
+  st.rebuilds = r.scalar_int64("rebuilds");
+  st.ready = r.scalar_int64("ready") != 0;
+  st.rebuild_pending = r.scalar_int64("rebuild_pending") != 0;
+  const std::int64_t phase = r.scalar_int64("phase");
+  if (phase < 0 || phase > 2) throw IoError(fmt::format("checkpoint '{}' is corrupt: phase = {}", path, phase));
+  out.phase = static_cast<Phase>(phase);
+  out.t_open = r.scalar_double("t_open");
+  out.open_step = r.scalar_int64("open_step");
+  out.discharged_mass = r.scalar_double("discharged_mass");
+  out.discharged_count = r.scalar_int64("discharged_count");
+  const auto rng = r.uint64s("rng_state");
+  if (rng.size() != 4) throw IoError(fmt::format("checkpoint '{}' is corrupt: rng_state has {} words, not 4", path, rng.size()));
+  std::copy(rng.begin(), rng.end(), out.rng.begin());
+  st.particles.id = r.int64s("id");
+  const std::size_t n = st.particles.id.size();
+  auto arrays = st.particles.double_arrays();
+  for (std::size_t k = 0; k < arrays.size(); ++k) {
+    *arrays[k] = r.doubles(std::string("particle_") + kParticleArrays[k]);
+    if (arrays[k]->size() != n)
+      throw IoError(fmt::format("checkpoint '{}' is corrupt: particle_{} has {} values for {} particles", path,
+                                kParticleArrays[k], arrays[k]->size(), n));
+  }
+  st.particles.n_owned = n;
+  if (static_cast<std::size_t>(r.scalar_int64("n_owned")) != n)
+    throw IoError(fmt::format("checkpoint '{}' is corrupt: n_owned does not match the particle arrays", path));
+  st.ref_x = r.doubles("ref_x"); st.ref_y = r.doubles("ref_y"); st.ref_z = r.doubles("ref_z");
+  const auto lim = static_cast<std::int64_t>(n);
+  st.offsets = narrow(r.int64s("offsets"), path, "offsets", std::numeric_limits<std::uint32_t>::max());
+  st.partners = narrow(r.int64s("partners"), path, "partners", lim - 1);
+  st.pair_shear = r.doubles("pair_shear");
+  st.wall_particle = narrow(r.int64s("wall_particle"), path, "wall_particle", lim - 1);
+  st.wall_index = r.int32s("wall_index");
+  st.wall_shear = r.doubles("wall_shear");
+  const bool list_ok = st.offsets.size() == n + 1 && st.offsets.back() == st.partners.size() &&
+                       st.pair_shear.size() == 3 * st.partners.size() && st.wall_index.size() == st.wall_particle.size() &&
+                       st.wall_shear.size() == 3 * st.wall_particle.size() && st.ref_x.size() == n &&
+                       st.ref_y.size() == n && st.ref_z.size() == n;
+  if (!list_ok) throw IoError(fmt::format("checkpoint '{}' is corrupt: neighbour-list arrays do not match", path));
+  for (std::size_t i = 0; i < n; ++i)
+    if (st.offsets[i] > st.offsets[i + 1])
+      throw IoError(fmt::format("checkpoint '{}' is corrupt: offsets decrease at {}", path, i));
+  return out;
+}
+
+}  // namespace
+
+void SiloSimulation::restore_checkpoint(const std::string& path) {
+  LoadedCheckpoint ck = load_checkpoint(path);
+  if (static_cast<std::int64_t>(ck.state.particles.size()) != config_.count && config_.reinsert)
+    throw ConfigError(fmt::format("checkpoint '{}' holds {} particles but particles.count = {}", path,
+                                  ck.state.particles.size(), config_.count));
+  for (auto wi : ck.state.wall_index)
+    if (wi < 0 || static_cast<std::size_t>(wi) >= engine_.walls.size())
+      throw IoError(fmt::format("checkpoint '{}' refers to wall {} but this geometry has {} walls", path, wi,
+                                engine_.walls.size()));
+  rng_.set_state(ck.rng);
+  phase_ = ck.phase;
+  t_open_ = ck.t_open;
+  open_step_ = ck.open_step;
+  discharged_mass_ = ck.discharged_mass;
+  discharged_count_ = ck.discharged_count;
+  engine_.walls[bottom_wall_].open = phase_ != Phase::settle;
+  engine_.import_state(std::move(ck.state));
+}
+
+void SiloSimulation::load_initial_state(const std::string& path) {
+  LoadedCheckpoint ck = load_checkpoint(path);
+  if (static_cast<std::int64_t>(ck.state.particles.size()) != config_.count)
+    throw ConfigError(fmt::format("{}: initial.state '{}' holds {} particles but particles.count = {}",
+                                  config_.config_name, path, ck.state.particles.size(), config_.count));
+  for (auto wi : ck.state.wall_index)
+    if (wi < 0 || static_cast<std::size_t>(wi) >= engine_.walls.size())
+      throw ConfigError(fmt::format("{}: initial.state '{}' was made with another geometry (wall {} of {})",
+                                    config_.config_name, path, wi, engine_.walls.size()));
+  for (std::size_t i = 0; i < ck.state.particles.size(); ++i)
+    if (std::fabs(ck.state.particles.radius[i] - config_.radius) > 1e-12 * config_.radius) {
+      throw ConfigError(fmt::format("{}: initial.state '{}' has grains of radius {:g} m, particles.radius = {:g} m",
+                                    config_.config_name, path, ck.state.particles.radius[i], config_.radius));
+    }
+  // The state's history and velocities are kept; this run's outlet starts closed and opens at
+  // the first settling check.
+  phase_ = Phase::settle;
+  engine_.walls[bottom_wall_].open = false;
+  engine_.import_state(std::move(ck.state));
+  engine_.invalidate_forces();
+}
+
+}  // namespace hourglass::dem

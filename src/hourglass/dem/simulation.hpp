@@ -1,0 +1,92 @@
+#pragma once
+// The silo run: builds the walls of the configured geometry, fills the silo with a random gas,
+// settles it with the outlet closed, opens the outlet and discharges with re-insertion (or
+// without), writing the outputs of a run directory (see docs/config_run.md):
+//   config.toml, run_info.json, discharge.csv, snapshots/snap_<step>.h5, snapshots.xdmf, checkpoint.h5
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hourglass/core/rng.hpp"
+#include "hourglass/dem/engine.hpp"
+#include "hourglass/dem/silo_config.hpp"
+
+namespace hourglass::dem {
+
+enum class Phase : std::int32_t { settle = 0, discharge = 1, done = 2 };
+
+// One row of discharge.csv.
+struct DischargeRecord {
+  double time;
+  std::int64_t step;
+  double discharged_mass;
+  std::int64_t discharged_count;
+  double column_height;
+  double kinetic_energy;
+  std::int64_t contacts;
+};
+
+class SiloSimulation {
+ public:
+  SiloSimulation(SiloConfig config, int threads);
+
+  // Fresh start: random gas (or the particles of config.initial_state).
+  void initialize();
+  // Continue from a checkpoint written by write_checkpoint().
+  void restore_checkpoint(const std::string& path);
+  void write_checkpoint(const std::string& path) const;
+
+  // Steps until the run ends or `stop` becomes non-zero; callbacks fire at their events.
+  // Returns true when the run completed, false when stopped.
+  struct Hooks {
+    std::function<void(const DischargeRecord&)> on_log;
+    std::function<void(const Snapshot&)> on_snapshot;
+    std::function<void()> on_checkpoint;   // periodic checkpoint due
+    std::function<void()> on_outlet_open;
+    std::function<void(double wall_seconds)> on_poll;  // every few thousand steps
+  };
+  bool run(const Hooks& hooks, const std::atomic<int>* stop = nullptr);
+
+  // Settling only (for tests): steps until the settling criterion opens the outlet.
+  const Engine& engine() const { return engine_; }
+  Engine& engine() { return engine_; }
+  const SiloConfig& config() const { return config_; }
+  Phase phase() const { return phase_; }
+  double t_open() const { return t_open_; }
+  double t_end() const { return t_open_ + config_.discharge_time; }
+  double discharged_mass() const { return discharged_mass_; }
+  std::int64_t discharged_count() const { return discharged_count_; }
+  std::vector<std::string> wall_names() const;
+  void domain(double lo[3], double hi[3]) const;
+
+  // Height of the free surface [m]: the z of the k-th highest grain that touches something, k
+  // half a layer of grains, so a few grains colliding in flight above the column do not count.
+  double column_height() const;
+  double kinetic_energy() const { return engine_.translational_energy() + engine_.rotational_energy(); }
+  DischargeRecord record() const;
+  // Solid fraction of the bulk: grains whose centre lies in a region away from the walls, the
+  // outlet and the free surface.
+  double bulk_packing_fraction() const;
+
+ private:
+  void build_walls();
+  void fill_gas();
+  void load_initial_state(const std::string& path);
+  void open_outlet();
+  void reinsert_or_remove();
+  std::int64_t steps_of(double seconds) const;
+
+  SiloConfig config_;
+  Engine engine_;
+  Rng rng_;
+  Phase phase_ = Phase::settle;
+  double t_open_ = -1.0;
+  std::int64_t open_step_ = -1;
+  double discharged_mass_ = 0.0;
+  std::int64_t discharged_count_ = 0;
+  std::size_t bottom_wall_ = 0;
+};
+
+}  // namespace hourglass::dem
