@@ -1,0 +1,934 @@
+// The coarse-graining engine. One code path per grid geometry, each a template over the kernel:
+// particles and contacts are "stamped" onto the grid points within the kernel's reach.
+//
+// Determinism: the grid is cut into slabs along its slowest axis; a slab is filled by one thread
+// from the particles and contacts that reach it, in their snapshot order. Every field point thus
+// sums its contributions in the same order whatever the number of threads or slabs, so results
+// are bit-identical across thread counts. Points grids gather per point through a cell list,
+// again in a fixed order.
+#include "hourglass/cg/accumulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "hourglass/cg/quadrature.hpp"
+#include "hourglass/core/error.hpp"
+
+namespace hourglass::cg {
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// Per-point channels of one snapshot's raw sums.
+struct Layout {
+  int vd = 3;                      // vector components
+  int rho = 0, vol = 1, mom = 2;   // offsets
+  int mvv = 0, sc = 0, nraw = 0;   // sum m v v phi, contact stress
+  int kin = 0, nsum = 0;           // instantaneous kinetic stress (derived per snapshot)
+  explicit Layout(int vdim) : vd(vdim) {
+    mvv = mom + vd;
+    sc = mvv + vd * vd;
+    nraw = sc + vd * vd;
+    kin = nraw;
+    nsum = kin + vd * vd;
+  }
+};
+
+// Items in the grid's frame: 3-vectors (axisymmetric: relative to the axis; planar: (u, v, 0)).
+struct Prepared {
+  std::vector<double> pos, vel, mass, volume;  // particles
+  std::vector<double> ca, cb, ct;              // contacts: start, end (3 each), tensor f (x) b (9)
+  std::size_t np() const { return mass.size(); }
+  std::size_t nc() const { return ca.size() / 3; }
+};
+
+// Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
+inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int& last) {
+  if (ax.n == 1) {
+    first = (ax.lo > x_lo && ax.lo < x_hi) ? 0 : 1;
+    last = 0;
+    return;
+  }
+  const double dx = ax.spacing();
+  const double f = std::ceil((x_lo - ax.lo) / dx);
+  const double l = std::floor((x_hi - ax.lo) / dx);
+  first = static_cast<int>(std::max(0.0, std::min(f, static_cast<double>(ax.n))));
+  last = static_cast<int>(std::min(static_cast<double>(ax.n - 1), std::max(l, -1.0)));
+}
+
+// The azimuthal average, in the field point's (r, theta, z) basis, of a tensor given in the
+// source point's (R, Psi, z) basis: see RingMoments.
+inline void ring_tensor(const double* t, const RingMoments& j, double weight, double* out) {
+  const double a = 0.5 * (j.m0 + j.m2) * weight, b = 0.5 * (j.m0 - j.m2) * weight;
+  const double j1 = j.m1 * weight, j0 = j.m0 * weight;
+  out[0] += t[0] * a + t[4] * b;  // rr
+  out[1] += t[1] * a - t[3] * b;  // r theta
+  out[2] += t[2] * j1;            // rz
+  out[3] += t[3] * a - t[1] * b;  // theta r
+  out[4] += t[0] * b + t[4] * a;  // theta theta
+  out[5] += t[5] * j1;            // theta z
+  out[6] += t[6] * j1;            // zr
+  out[7] += t[7] * j1;            // z theta
+  out[8] += t[8] * j0;            // zz
+}
+
+// A Cartesian tensor in the cylindrical basis at azimuth (c = cos, s = sin).
+inline void to_cylindrical(const double* t, double c, double s, double* o) {
+  const double ter0 = t[0] * c + t[1] * s, ter1 = t[3] * c + t[4] * s, ter2 = t[6] * c + t[7] * s;
+  const double tep0 = -t[0] * s + t[1] * c, tep1 = -t[3] * s + t[4] * c, tep2 = -t[6] * s + t[7] * c;
+  o[0] = c * ter0 + s * ter1;   // RR
+  o[1] = c * tep0 + s * tep1;   // R Psi
+  o[2] = c * t[2] + s * t[5];   // Rz
+  o[3] = -s * ter0 + c * ter1;  // Psi R
+  o[4] = -s * tep0 + c * tep1;  // Psi Psi
+  o[5] = -s * t[2] + c * t[5];  // Psi z
+  o[6] = ter2;                  // zR
+  o[7] = tep2;                  // z Psi
+  o[8] = t[8];                  // zz
+}
+
+struct Slabs {
+  int count = 1;
+  std::vector<int> begin;                        // first slow index of each slab; begin[count] = n
+  std::vector<std::vector<std::uint32_t>> particles, contacts;
+  int slab_of(int k) const {
+    // begin is increasing; slabs are few, a linear probe from the estimate is enough.
+    int s = static_cast<int>(std::upper_bound(begin.begin(), begin.end(), k) - begin.begin()) - 1;
+    return std::clamp(s, 0, count - 1);
+  }
+  void make(int n_slow, int n_slabs) {
+    count = std::max(1, std::min(n_slow, n_slabs));
+    begin.resize(static_cast<std::size_t>(count) + 1);
+    for (int s = 0; s <= count; ++s)
+      begin[static_cast<std::size_t>(s)] = static_cast<int>(static_cast<long long>(n_slow) * s / count);
+    particles.assign(static_cast<std::size_t>(count), {});
+    contacts.assign(static_cast<std::size_t>(count), {});
+  }
+  void put(std::vector<std::vector<std::uint32_t>>& lists, std::size_t item, int k_first, int k_last) {
+    if (k_first > k_last) return;
+    const int s0 = slab_of(k_first), s1 = slab_of(k_last);
+    for (int s = s0; s <= s1; ++s) lists[static_cast<std::size_t>(s)].push_back(static_cast<std::uint32_t>(item));
+  }
+};
+
+// ---- the engine, per grid geometry --------------------------------------------------------------
+
+template <class Kernel>
+class Engine {
+ public:
+  Engine(const Settings& s, const Kernel& k, const Layout& lay) : s_(s), k_(k), lay_(lay) {}
+
+  void run(const Prepared& p, std::vector<double>& raw, int threads) const {
+    switch (s_.grid.kind) {
+      case GridKind::cartesian: regular<3>(p, raw, threads); break;
+      case GridKind::planar: regular<2>(p, raw, threads); break;
+      case GridKind::axisymmetric: axisymmetric(p, raw, threads); break;
+      default: points(p, raw, threads); break;
+    }
+  }
+
+ private:
+  const Settings& s_;
+  const Kernel& k_;
+  const Layout& lay_;
+
+  void stamp_particle_cartesian(const Prepared& p, std::size_t i, double phi, double* out, int vd) const {
+    const double m = p.mass[i];
+    out[lay_.rho] += m * phi;
+    out[lay_.vol] += p.volume[i] * phi;
+    const double* v = &p.vel[3 * i];
+    for (int a = 0; a < vd; ++a) {
+      const double mva = m * v[a] * phi;
+      out[lay_.mom + a] += mva;
+      for (int b = 0; b < vd; ++b) out[lay_.mvv + a * vd + b] += mva * v[b];
+    }
+  }
+
+  // Cartesian (D = 3) and planar (D = 2) regular grids.
+  template <int D>
+  void regular(const Prepared& p, std::vector<double>& raw, int threads) const {
+    const auto& ax = s_.grid.axes;
+    const int slow = D - 1;
+    const double h = k_.radius(), h2 = k_.radius2();
+    Slabs slabs;
+    slabs.make(ax[slow].n, 4 * threads);
+    for (std::size_t i = 0; i < p.np(); ++i) {
+      const double* x = &p.pos[3 * i];
+      bool inside = true;
+      int f = 0, l = 0;
+      for (int a = 0; a < D; ++a) {
+        axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, f, l);
+        if (f > l) inside = false;
+      }
+      if (!inside) continue;
+      axis_range(ax[slow], x[slow] - h, x[slow] + h, f, l);
+      slabs.put(slabs.particles, i, f, l);
+    }
+    const bool contacts = s_.fields.contact_stress;
+    if (contacts) {
+      for (std::size_t c = 0; c < p.nc(); ++c) {
+        const double* a = &p.ca[3 * c];
+        const double* b = &p.cb[3 * c];
+        bool inside = true;
+        int f = 0, l = 0;
+        for (int d = 0; d < D; ++d) {
+          axis_range(ax[static_cast<std::size_t>(d)], std::min(a[d], b[d]) - h, std::max(a[d], b[d]) + h, f, l);
+          if (f > l) inside = false;
+        }
+        if (!inside) continue;
+        axis_range(ax[slow], std::min(a[slow], b[slow]) - h, std::max(a[slow], b[slow]) + h, f, l);
+        slabs.put(slabs.contacts, c, f, l);
+      }
+    }
+    const int nraw = lay_.nraw, vd = lay_.vd;
+    const std::size_t n0 = static_cast<std::size_t>(ax[0].n), n1 = static_cast<std::size_t>(ax[1].n);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int sl = 0; sl < slabs.count; ++sl) {
+      const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
+      int lo[3], hi[3];
+      for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
+        const double* x = &p.pos[3 * i];
+        for (int a = 0; a < D; ++a) axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, lo[a], hi[a]);
+        lo[slow] = std::max(lo[slow], k_begin);
+        hi[slow] = std::min(hi[slow], k_end);
+        if constexpr (D == 3) {
+          for (int k = lo[2]; k <= hi[2]; ++k) {
+            const double dz = ax[2].at(k) - x[2], dz2 = dz * dz;
+            for (int j = lo[1]; j <= hi[1]; ++j) {
+              const double dy = ax[1].at(j) - x[1], dyz2 = dz2 + dy * dy;
+              if (dyz2 >= h2) continue;
+              for (int m = lo[0]; m <= hi[0]; ++m) {
+                const double dx = ax[0].at(m) - x[0], r2 = dyz2 + dx * dx;
+                if (r2 >= h2) continue;
+                const std::size_t idx = static_cast<std::size_t>(m) + n0 * (static_cast<std::size_t>(j) + n1 * static_cast<std::size_t>(k));
+                stamp_particle_cartesian(p, i, k_.value(r2), &raw[idx * static_cast<std::size_t>(nraw)], vd);
+              }
+            }
+          }
+        } else {
+          for (int j = lo[1]; j <= hi[1]; ++j) {
+            const double dv = ax[1].at(j) - x[1], dv2 = dv * dv;
+            for (int m = lo[0]; m <= hi[0]; ++m) {
+              const double du = ax[0].at(m) - x[0], r2 = dv2 + du * du;
+              if (r2 >= h2) continue;
+              const std::size_t idx = static_cast<std::size_t>(m) + n0 * static_cast<std::size_t>(j);
+              stamp_particle_cartesian(p, i, k_.value(r2), &raw[idx * static_cast<std::size_t>(nraw)], vd);
+            }
+          }
+        }
+      }
+      if (!contacts) continue;
+      for (std::uint32_t c : slabs.contacts[static_cast<std::size_t>(sl)]) {
+        const double* a = &p.ca[3 * c];
+        const double* b = &p.cb[3 * c];
+        const double* t = &p.ct[9 * c];
+        double d[3] = {b[0] - a[0], b[1] - a[1], D == 3 ? b[2] - a[2] : 0.0};
+        const double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        for (int q = 0; q < D; ++q)
+          axis_range(ax[static_cast<std::size_t>(q)], std::min(a[q], b[q]) - h, std::max(a[q], b[q]) + h, lo[q], hi[q]);
+        lo[slow] = std::max(lo[slow], k_begin);
+        hi[slow] = std::min(hi[slow], k_end);
+        const int k_lo = D == 3 ? lo[2] : 0, k_hi = D == 3 ? hi[2] : 0;
+        for (int k = k_lo; k <= k_hi; ++k) {
+          const double qz = D == 3 ? ax[2].at(k) - a[2] : 0.0;
+          for (int j = lo[1]; j <= hi[1]; ++j) {
+            const double qy = ax[1].at(j) - a[1];
+            for (int m = lo[0]; m <= hi[0]; ++m) {
+              const double qx = ax[0].at(m) - a[0];
+              const double qd = qx * d[0] + qy * d[1] + qz * d[2];
+              const double q2 = qx * qx + qy * qy + qz * qz;
+              const double w = k_.segment(qd, q2, l2);
+              if (w == 0.0) continue;
+              const std::size_t idx = static_cast<std::size_t>(m) + n0 * (static_cast<std::size_t>(j) + n1 * static_cast<std::size_t>(k));
+              double* out = &raw[idx * static_cast<std::size_t>(nraw) + static_cast<std::size_t>(lay_.sc)];
+              for (int u = 0; u < D; ++u)
+                for (int v = 0; v < D; ++v) out[u * D + v] -= t[u * 3 + v] * w;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // ---- axisymmetric ------------------------------------------------------------------------
+
+  struct Node {
+    double rho, z, weight;
+    double t[9];  // tensor in the cylindrical basis at the node's azimuth
+  };
+
+  static Node node_at(const double* a, const double* d, const double* t, double s, double weight) {
+    Node n;
+    const double x = a[0] + s * d[0], y = a[1] + s * d[1];
+    n.z = a[2] + s * d[2];
+    n.rho = std::sqrt(x * x + y * y);
+    const double c = n.rho > 0.0 ? x / n.rho : 1.0, sn = n.rho > 0.0 ? y / n.rho : 0.0;
+    to_cylindrical(t, c, sn, n.t);
+    n.weight = weight;
+    return n;
+  }
+
+  void axisymmetric(const Prepared& p, std::vector<double>& raw, int threads) const {
+    const Axis& ar = s_.grid.axes[0];
+    const Axis& az = s_.grid.axes[1];
+    const double h = k_.radius(), h2 = k_.radius2();
+    const double r_lo = ar.lo - h, r_hi = ar.hi + h;
+    Slabs slabs;
+    slabs.make(az.n, 4 * threads);
+    std::vector<double> rho_p(p.np());
+    for (std::size_t i = 0; i < p.np(); ++i) {
+      const double* x = &p.pos[3 * i];
+      const double rho = std::hypot(x[0], x[1]);
+      rho_p[i] = rho;
+      if (rho <= r_lo || rho >= r_hi) continue;
+      int f = 0, l = 0;
+      axis_range(az, x[2] - h, x[2] + h, f, l);
+      slabs.put(slabs.particles, i, f, l);
+    }
+    const bool contacts = s_.fields.contact_stress;
+    // Radial extent of each contact segment: nearest approach to the axis, farthest endpoint.
+    std::vector<double> c_rmin, c_rmax;
+    if (contacts) {
+      c_rmin.resize(p.nc());
+      c_rmax.resize(p.nc());
+      for (std::size_t c = 0; c < p.nc(); ++c) {
+        const double* a = &p.ca[3 * c];
+        const double* b = &p.cb[3 * c];
+        const double dx = b[0] - a[0], dy = b[1] - a[1];
+        const double dd = dx * dx + dy * dy;
+        const double s = dd > 0.0 ? std::clamp(-(a[0] * dx + a[1] * dy) / dd, 0.0, 1.0) : 0.0;
+        c_rmin[c] = std::hypot(a[0] + s * dx, a[1] + s * dy);
+        c_rmax[c] = std::max(std::hypot(a[0], a[1]), std::hypot(b[0], b[1]));
+        if (c_rmin[c] >= r_hi || c_rmax[c] <= r_lo) continue;
+        int f = 0, l = 0;
+        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
+        slabs.put(slabs.contacts, c, f, l);
+      }
+    }
+    const auto nraw = static_cast<std::size_t>(lay_.nraw);
+    const auto nr = static_cast<std::size_t>(ar.n);
+    const auto& rule = gauss_legendre(s_.segment_order);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int sl = 0; sl < slabs.count; ++sl) {
+      const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
+      for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
+        const double* x = &p.pos[3 * i];
+        const double* v = &p.vel[3 * i];
+        const double rho = rho_p[i];
+        const double c = rho > 0.0 ? x[0] / rho : 1.0, sn = rho > 0.0 ? x[1] / rho : 0.0;
+        const double vc[3] = {v[0] * c + v[1] * sn, -v[0] * sn + v[1] * c, v[2]};
+        const double m = p.mass[i], vol = p.volume[i];
+        double mvv[9];
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) mvv[a * 3 + b] = m * vc[a] * vc[b];
+        int r0, r1, z0, z1;
+        axis_range(ar, rho - h, rho + h, r0, r1);
+        axis_range(az, x[2] - h, x[2] + h, z0, z1);
+        z0 = std::max(z0, k_begin);
+        z1 = std::min(z1, k_end);
+        for (int kz = z0; kz <= z1; ++kz) {
+          const double dz = az.at(kz) - x[2], dz2 = dz * dz;
+          for (int kr = r0; kr <= r1; ++kr) {
+            const double r = ar.at(kr), dr = r - rho, dm2 = dr * dr + dz2;
+            if (dm2 >= h2) continue;
+            const RingMoments j = k_.ring(dm2, r * rho);
+            double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw];
+            out[lay_.rho] += m * j.m0;
+            out[lay_.vol] += vol * j.m0;
+            out[lay_.mom + 0] += m * vc[0] * j.m1;
+            out[lay_.mom + 1] += m * vc[1] * j.m1;
+            out[lay_.mom + 2] += m * vc[2] * j.m0;
+            ring_tensor(mvv, j, 1.0, out + lay_.mvv);
+          }
+        }
+      }
+      if (!contacts) continue;
+      std::vector<Node> fixed(rule.x.size());
+      for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
+        const double* a = &p.ca[3 * ci];
+        const double* b = &p.cb[3 * ci];
+        const double* t = &p.ct[9 * ci];
+        const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        // Samples along the segment, close enough that the reach of a field point (a tube of
+        // radius h about its ring) cannot be entered and left between two of them except at a
+        // grazing incidence, where the kernel's contribution is negligible.
+        const int n_samples = std::max(2, static_cast<int>(std::ceil(4.0 * len / h)));
+        double srho[34], sz[34];
+        const int ns = std::min(n_samples, 32);
+        for (int q = 0; q <= ns; ++q) {
+          const double s = static_cast<double>(q) / ns;
+          srho[q] = std::hypot(a[0] + s * d[0], a[1] + s * d[1]);
+          sz[q] = a[2] + s * d[2];
+        }
+        for (std::size_t q = 0; q < rule.x.size(); ++q) fixed[q] = node_at(a, d, t, rule.x[q], rule.w[q]);
+        int r0, r1, z0, z1;
+        axis_range(ar, c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
+        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
+        z0 = std::max(z0, k_begin);
+        z1 = std::min(z1, k_end);
+        for (int kz = z0; kz <= z1; ++kz) {
+          const double zf = az.at(kz);
+          for (int kr = r0; kr <= r1; ++kr) {
+            const double r = ar.at(kr);
+            double acc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+            double g[34];
+            int n_in = 0;
+            for (int q = 0; q <= ns; ++q) {
+              g[q] = (srho[q] - r) * (srho[q] - r) + (sz[q] - zf) * (sz[q] - zf) - h2;
+              n_in += g[q] < 0.0;
+            }
+            if (n_in == 0) continue;
+            if (n_in == ns + 1) {
+              for (const Node& nd : fixed) {
+                const double dm2 = (nd.rho - r) * (nd.rho - r) + (nd.z - zf) * (nd.z - zf);
+                if (dm2 >= h2) continue;
+                ring_tensor(nd.t, k_.ring(dm2, r * nd.rho), nd.weight, acc);
+              }
+            } else {
+              for (int q = 0; q < ns; ++q) {
+                const bool in0 = g[q] < 0.0, in1 = g[q + 1] < 0.0;
+                if (!in0 && !in1) continue;
+                double s_lo = static_cast<double>(q) / ns, s_hi = static_cast<double>(q + 1) / ns;
+                if (in0 != in1) {
+                  const double s_cross = crossing(a, d, r, zf, h2, s_lo, s_hi, g[q], g[q + 1]);
+                  (in0 ? s_hi : s_lo) = s_cross;
+                }
+                integrate_piece(a, d, t, r, zf, h2, s_lo, s_hi, in0 != in1, rule, acc);
+              }
+            }
+            double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
+                               static_cast<std::size_t>(lay_.sc)];
+            for (int u = 0; u < 9; ++u) out[u] -= acc[u];
+          }
+        }
+      }
+    }
+  }
+
+  // Where the meridional distance of the segment point to (r, zf) equals h (g changes sign).
+  static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
+                         double g0, double g1) {
+    auto g = [&](double s) {
+      const double rho = std::hypot(a[0] + s * d[0], a[1] + s * d[1]);
+      const double dz = a[2] + s * d[2] - zf;
+      return (rho - r) * (rho - r) + dz * dz - h2;
+    };
+    // Illinois regula falsi: superlinear and always bracketed.
+    int side = 0;
+    for (int it = 0; it < 100 && s1 - s0 > 1e-15; ++it) {
+      const double s = (s0 * g1 - s1 * g0) / (g1 - g0);
+      const double gs = g(s);
+      if (gs == 0.0) return s;
+      if ((gs < 0.0) == (g0 < 0.0)) {
+        s0 = s;
+        g0 = gs;
+        if (side == -1) g1 *= 0.5;
+        side = -1;
+      } else {
+        s1 = s;
+        g1 = gs;
+        if (side == 1) g0 *= 0.5;
+        side = 1;
+      }
+    }
+    return 0.5 * (s0 + s1);
+  }
+
+  // Gauss-Legendre over [s_lo, s_hi]; where an end is a crossing of the kernel's reach the
+  // integrand has a square-root edge, which the substitution s = s_lo + (s_hi - s_lo)(3u^2 - 2u^3)
+  // makes smooth.
+  void integrate_piece(const double* a, const double* d, const double* t, double r, double zf, double h2, double s_lo,
+                       double s_hi, bool edge, const QuadratureRule& rule, double* acc) const {
+    const double span = s_hi - s_lo;
+    if (span <= 0.0) return;
+    for (std::size_t q = 0; q < rule.x.size(); ++q) {
+      const double u = rule.x[q];
+      double s, w;
+      if (edge) {
+        s = s_lo + span * u * u * (3.0 - 2.0 * u);
+        w = rule.w[q] * span * 6.0 * u * (1.0 - u);
+      } else {
+        s = s_lo + span * u;
+        w = rule.w[q] * span;
+      }
+      const Node nd = node_at(a, d, t, s, w);
+      const double dm2 = (nd.rho - r) * (nd.rho - r) + (nd.z - zf) * (nd.z - zf);
+      if (dm2 >= h2) continue;
+      ring_tensor(nd.t, k_.ring(dm2, r * nd.rho), nd.weight, acc);
+    }
+  }
+
+  // ---- points: gather per field point through a cell list -----------------------------------
+
+  struct Cells {
+    double lo[3] = {0, 0, 0}, size = 1.0;
+    int n[3] = {1, 1, 1};
+    std::vector<std::uint32_t> start, items;
+    void build(const std::vector<double>& centres, std::size_t count, double cell, int dims) {
+      double hi[3] = {0, 0, 0};
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::numeric_limits<double>::infinity();
+        hi[a] = -std::numeric_limits<double>::infinity();
+      }
+      for (std::size_t i = 0; i < count; ++i)
+        for (int a = 0; a < dims; ++a) {
+          lo[a] = std::min(lo[a], centres[3 * i + static_cast<std::size_t>(a)]);
+          hi[a] = std::max(hi[a], centres[3 * i + static_cast<std::size_t>(a)]);
+        }
+      if (count == 0)
+        for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0;
+      size = cell;
+      double total = 1.0;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = a < dims ? std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / size)) + 1) : 1;
+        total *= n[a];
+      }
+      while (total > 4e6) {  // keep the table small for sparse, spread-out data
+        size *= 2.0;
+        total = 1.0;
+        for (int a = 0; a < 3; ++a) {
+          n[a] = a < dims ? std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / size)) + 1) : 1;
+          total *= n[a];
+        }
+      }
+      const auto ncell = static_cast<std::size_t>(total);
+      start.assign(ncell + 1, 0);
+      std::vector<std::uint32_t> cell_of(count);
+      for (std::size_t i = 0; i < count; ++i) {
+        std::size_t idx = 0, mul = 1;
+        for (int a = 0; a < dims; ++a) {
+          const int k = std::clamp(static_cast<int>((centres[3 * i + static_cast<std::size_t>(a)] - lo[a]) / size), 0, n[a] - 1);
+          idx += static_cast<std::size_t>(k) * mul;
+          mul *= static_cast<std::size_t>(n[a]);
+        }
+        cell_of[i] = static_cast<std::uint32_t>(idx);
+        ++start[idx + 1];
+      }
+      for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
+      items.resize(count);
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t i = 0; i < count; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    }
+    template <class F>
+    void visit(const double* x, double reach, int dims, F&& f) const {
+      int k0[3] = {0, 0, 0}, k1[3] = {0, 0, 0};
+      for (int a = 0; a < dims; ++a) {
+        k0[a] = std::max(0, static_cast<int>(std::floor((x[a] - reach - lo[a]) / size)));
+        k1[a] = std::min(n[a] - 1, static_cast<int>(std::floor((x[a] + reach - lo[a]) / size)));
+        if (k0[a] > k1[a]) return;
+      }
+      for (int k = k0[2]; k <= k1[2]; ++k)
+        for (int j = k0[1]; j <= k1[1]; ++j)
+          for (int i = k0[0]; i <= k1[0]; ++i) {
+            const std::size_t c = static_cast<std::size_t>(i) +
+                                  static_cast<std::size_t>(n[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(k));
+            for (std::uint32_t e = start[c]; e < start[c + 1]; ++e) f(items[e]);
+          }
+    }
+  };
+
+  void points(const Prepared& p, std::vector<double>& raw, int threads) const {
+    const int D = s_.grid.points_dim;
+    const double h = k_.radius(), h2 = k_.radius2();
+    std::vector<double> grid_pts(3 * s_.grid.points.size());
+    for (std::size_t k = 0; k < s_.grid.points.size(); ++k) {
+      const Vec3& q = s_.grid.points[k];
+      if (D == 2) {
+        grid_pts[3 * k] = q.x;
+        grid_pts[3 * k + 1] = s_.grid.plane == Plane::xz ? q.z : q.y;
+        grid_pts[3 * k + 2] = 0.0;
+      } else {
+        grid_pts[3 * k] = q.x;
+        grid_pts[3 * k + 1] = q.y;
+        grid_pts[3 * k + 2] = q.z;
+      }
+    }
+    Cells pc;
+    pc.build(p.pos, p.np(), h, D);
+    const bool contacts = s_.fields.contact_stress;
+    Cells cc;
+    std::vector<double> mid;
+    double half_max = 0.0;
+    if (contacts) {
+      mid.resize(3 * p.nc());
+      for (std::size_t c = 0; c < p.nc(); ++c) {
+        double l2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          const auto ia = 3 * c + static_cast<std::size_t>(a);
+          mid[ia] = 0.5 * (p.ca[ia] + p.cb[ia]);
+          l2 += (p.cb[ia] - p.ca[ia]) * (p.cb[ia] - p.ca[ia]);
+        }
+        half_max = std::max(half_max, 0.5 * std::sqrt(l2));
+      }
+      cc.build(mid, p.nc(), h + half_max, D);
+    }
+    const auto nraw = static_cast<std::size_t>(lay_.nraw);
+    const int vd = lay_.vd;
+    const auto npts = static_cast<std::int64_t>(s_.grid.points.size());
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+    for (std::int64_t k = 0; k < npts; ++k) {
+      const double* x = &grid_pts[3 * static_cast<std::size_t>(k)];
+      double* out = &raw[static_cast<std::size_t>(k) * nraw];
+      pc.visit(x, h, D, [&](std::uint32_t i) {
+        double r2 = 0.0;
+        for (int a = 0; a < D; ++a) r2 += (x[a] - p.pos[3 * i + static_cast<std::size_t>(a)]) * (x[a] - p.pos[3 * i + static_cast<std::size_t>(a)]);
+        if (r2 < h2) stamp_particle_cartesian(p, i, k_.value(r2), out, vd);
+      });
+      if (!contacts) continue;
+      cc.visit(x, h + half_max, D, [&](std::uint32_t c) {
+        const double* a = &p.ca[3 * c];
+        const double* b = &p.cb[3 * c];
+        const double* t = &p.ct[9 * c];
+        double qd = 0.0, q2 = 0.0, l2 = 0.0;
+        for (int u = 0; u < D; ++u) {
+          const double q = x[u] - a[u], d = b[u] - a[u];
+          qd += q * d;
+          q2 += q * q;
+          l2 += d * d;
+        }
+        const double w = k_.segment(qd, q2, l2);
+        if (w == 0.0) return;
+        for (int u = 0; u < D; ++u)
+          for (int v = 0; v < D; ++v) out[lay_.sc + u * D + v] -= t[u * 3 + v] * w;
+      });
+    }
+  }
+};
+
+}  // namespace
+
+// ---- Accumulator ----------------------------------------------------------------------------
+
+struct OutputDesc {
+  std::string name, unit, description;
+  std::vector<std::string> components;
+  std::size_t offset = 0;
+};
+
+struct Accumulator::Impl {
+  Settings s;
+  Layout lay;
+  std::size_t npts = 0;
+  std::vector<OutputDesc> outputs;
+  std::size_t nout = 0;
+  std::vector<double> raw, total, block, out_sum, out_sumsq;
+  std::size_t n_snap = 0, n_in_block = 0, n_blocks = 0;
+  double t_first = 0.0, t_last = 0.0;
+
+  explicit Impl(Settings settings) : s(std::move(settings)), lay(s.grid.vector_dim()) {
+    s.validate();
+    npts = s.grid.size();
+    build_outputs();
+    const auto nsum = static_cast<std::size_t>(lay.nsum);
+    raw.assign(npts * static_cast<std::size_t>(lay.nraw), 0.0);
+    total.assign(npts * nsum, 0.0);
+    block.assign(npts * nsum, 0.0);
+    out_sum.assign(npts * nout, 0.0);
+    out_sumsq.assign(npts * nout, 0.0);
+  }
+
+  void build_outputs() {
+    const bool d2 = s.grid.kernel_dim() == 2;
+    const auto comps = s.grid.component_names();
+    std::vector<std::string> tensor;
+    for (const auto& a : comps)
+      for (const auto& b : comps) tensor.push_back(a + b);
+    const std::string rho_u = d2 ? "kg m^-2" : "kg m^-3", mom_u = d2 ? "kg m^-1 s^-1" : "kg m^-2 s^-1",
+                      st_u = d2 ? "N m^-1" : "Pa";
+    auto add = [&](std::string name, std::string unit, std::string desc, std::vector<std::string> c) {
+      OutputDesc o{std::move(name), std::move(unit), std::move(desc), std::move(c), nout};
+      nout += o.components.size();
+      outputs.push_back(std::move(o));
+    };
+    add("density", rho_u, "rho = sum m_i phi(r - r_i)", {"scalar"});
+    add("solid_fraction", "1", d2 ? "sum pi a_i^2 phi(r - r_i) (area fraction)" : "sum 4/3 pi a_i^3 phi(r - r_i)",
+        {"scalar"});
+    const bool mom = s.fields.momentum || s.fields.kinetic_stress;
+    if (mom) {
+      add("momentum_density", mom_u, "P = sum m_i v_i phi(r - r_i)", comps);
+      add("velocity", "m s^-1", "V = <P> / <rho> (mass-weighted time average); NaN where <rho> = 0", comps);
+    }
+    if (s.fields.contact_stress)
+      add("contact_stress", st_u,
+          "sigma^c_ab = -sum_contacts f_a b_b int_0^1 phi(r - r_i + s b) ds; pairs once with b = r_i - r_j, "
+          "walls with b = r_i - contact point",
+          tensor);
+    if (s.fields.kinetic_stress) {
+      add("kinetic_stress", st_u,
+          "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), time-averaged", tensor);
+      add("kinetic_stress_mean_flow", st_u, "sigma^k with v' = v - <V>, <V> the time-averaged velocity", tensor);
+    }
+    if (s.fields.contact_stress)
+      add("contact_pressure", st_u, "-trace(sigma^c): sum of the diagonal, not divided by D; > 0 in compression",
+          {"scalar"});
+    if (s.fields.kinetic_stress) {
+      add("kinetic_pressure", st_u, "-trace(kinetic_stress): sum of the diagonal, not divided by D", {"scalar"});
+      add("kinetic_pressure_mean_flow", st_u, "-trace(kinetic_stress_mean_flow), not divided by D", {"scalar"});
+    }
+  }
+
+  const OutputDesc* find(const std::string& name) const {
+    for (const auto& o : outputs)
+      if (o.name == name) return &o;
+    return nullptr;
+  }
+
+  // Output values of one point from sums over n snapshots.
+  void derive(const double* sum, double n, double* out) const {
+    const int vd = lay.vd;
+    const double rho = sum[lay.rho] / n;
+    out[find("density")->offset] = rho;
+    out[find("solid_fraction")->offset] = sum[lay.vol] / n;
+    if (const auto* o = find("momentum_density")) {
+      for (int a = 0; a < vd; ++a) out[o->offset + static_cast<std::size_t>(a)] = sum[lay.mom + a] / n;
+      const auto* ov = find("velocity");
+      for (int a = 0; a < vd; ++a)
+        out[ov->offset + static_cast<std::size_t>(a)] =
+            sum[lay.rho] > 0.0 ? sum[lay.mom + a] / sum[lay.rho] : std::numeric_limits<double>::quiet_NaN();
+    }
+    if (const auto* o = find("contact_stress")) {
+      double tr = 0.0;
+      for (int a = 0; a < vd * vd; ++a) out[o->offset + static_cast<std::size_t>(a)] = sum[lay.sc + a] / n;
+      for (int a = 0; a < vd; ++a) tr += sum[lay.sc + a * vd + a] / n;
+      out[find("contact_pressure")->offset] = -tr;
+    }
+    if (const auto* o = find("kinetic_stress")) {
+      const auto* om = find("kinetic_stress_mean_flow");
+      double tr = 0.0, trm = 0.0;
+      for (int a = 0; a < vd; ++a)
+        for (int b = 0; b < vd; ++b) {
+          const int ab = a * vd + b;
+          const double k = sum[lay.kin + ab] / n;
+          const double mvv = sum[lay.mvv + ab] / n;
+          const double pp = rho > 0.0 ? (sum[lay.mom + a] / n) * (sum[lay.mom + b] / n) / rho : 0.0;
+          const double km = rho > 0.0 ? -(mvv - pp) : 0.0;
+          out[o->offset + static_cast<std::size_t>(ab)] = k;
+          out[om->offset + static_cast<std::size_t>(ab)] = km;
+          if (a == b) {
+            tr += k;
+            trm += km;
+          }
+        }
+      out[find("kinetic_pressure")->offset] = -tr;
+      out[find("kinetic_pressure_mean_flow")->offset] = -trm;
+    }
+  }
+
+  void close_block() {
+    const auto nsum = static_cast<std::size_t>(lay.nsum);
+    const double n = static_cast<double>(n_in_block);
+    std::vector<double> tmp(nout);
+    for (std::size_t k = 0; k < npts; ++k) {
+      derive(&block[k * nsum], n, tmp.data());
+      for (std::size_t o = 0; o < nout; ++o) {
+        out_sum[k * nout + o] += tmp[o];
+        out_sumsq[k * nout + o] += tmp[o] * tmp[o];
+      }
+    }
+    std::fill(block.begin(), block.end(), 0.0);
+    n_in_block = 0;
+    ++n_blocks;
+  }
+
+  Prepared prepare(const Snapshot& snap) const;
+  void add(const Snapshot& snap);
+};
+
+Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
+  const std::size_t n = snap.size();
+  const auto where = [&] { return fmt::format("snapshot at t = {:g} s (step {})", snap.time, snap.step); };
+  if (snap.position.size() != 3 * n || snap.velocity.size() != 3 * n || snap.mass.size() != n ||
+      snap.radius.size() != n)
+    throw Error(fmt::format("{}: inconsistent particle arrays ({} ids, {} positions, {} velocities, {} masses, {} radii)",
+                            where(), n, snap.position.size() / 3, snap.velocity.size() / 3, snap.mass.size(),
+                            snap.radius.size()));
+  const GridSpec& g = s.grid;
+  const int kd = g.kernel_dim();
+  // Map a 3D vector into the grid frame.
+  auto frame = [&](const double* v, double* out, bool is_position) {
+    if (g.kind == GridKind::axisymmetric) {
+      out[0] = v[0] - (is_position ? g.axis_x : 0.0);
+      out[1] = v[1] - (is_position ? g.axis_y : 0.0);
+      out[2] = v[2];
+    } else if (kd == 2) {
+      out[0] = v[0];
+      out[1] = g.plane == Plane::xz ? v[2] : v[1];
+      out[2] = 0.0;
+    } else {
+      out[0] = v[0];
+      out[1] = v[1];
+      out[2] = v[2];
+    }
+  };
+  Prepared p;
+  p.pos.resize(3 * n);
+  p.vel.resize(3 * n);
+  p.mass = snap.mass;
+  p.volume.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    frame(&snap.position[3 * i], &p.pos[3 * i], true);
+    frame(&snap.velocity[3 * i], &p.vel[3 * i], false);
+    const double a = snap.radius[i];
+    p.volume[i] = kd == 2 ? pi * a * a : 4.0 / 3.0 * pi * a * a * a;
+    if (!(snap.mass[i] >= 0.0) || !std::isfinite(snap.mass[i]))
+      throw Error(fmt::format("{}: particle id {} has an invalid mass {:g}", where(), snap.id[i], snap.mass[i]));
+    for (int a3 = 0; a3 < 3; ++a3)
+      if (!std::isfinite(snap.position[3 * i + static_cast<std::size_t>(a3)]) ||
+          !std::isfinite(snap.velocity[3 * i + static_cast<std::size_t>(a3)]))
+        throw Error(fmt::format("{}: particle id {} has a non-finite position or velocity", where(), snap.id[i]));
+  }
+  if (!s.fields.contact_stress) return p;
+  if (!snap.has_contacts)
+    throw Error(fmt::format("{}: contact stress requested but the snapshot has no contacts (tracking data or a dump "
+                            "without contacts: set fields.contact_stress = false)",
+                            where()));
+  std::unordered_map<std::int64_t, std::size_t> index;
+  index.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) index.emplace(snap.id[i], i);
+  const auto& pc = snap.pair_contacts;
+  const auto& wc = snap.wall_contacts;
+  if (pc.j.size() != pc.size() || pc.force.size() != 3 * pc.size() || pc.branch.size() != 3 * pc.size() ||
+      wc.wall.size() != wc.size() || wc.force.size() != 3 * wc.size() || wc.point.size() != 3 * wc.size())
+    throw Error(fmt::format("{}: inconsistent contact arrays", where()));
+  const std::size_t nc = pc.size() + wc.size();
+  p.ca.resize(3 * nc);
+  p.cb.resize(3 * nc);
+  p.ct.resize(9 * nc);
+  auto lookup = [&](std::int64_t id, const char* what, std::size_t k) {
+    auto it = index.find(id);
+    if (it == index.end())
+      throw Error(fmt::format("{}: {} contact {} refers to particle id {}, which is not in the snapshot", where(), what,
+                              k, id));
+    return it->second;
+  };
+  auto store = [&](std::size_t c, const double* a3, const double* b3, const double* f3, const double* br3) {
+    frame(a3, &p.ca[3 * c], true);
+    frame(b3, &p.cb[3 * c], true);
+    double f[3], br[3];
+    frame(f3, f, false);
+    frame(br3, br, false);
+    for (int u = 0; u < 3; ++u)
+      for (int v = 0; v < 3; ++v) p.ct[9 * c + static_cast<std::size_t>(u * 3 + v)] = f[u] * br[v];
+  };
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    const std::size_t i = lookup(pc.i[k], "pair", k);
+    lookup(pc.j[k], "pair", k);
+    const double* a = &snap.position[3 * i];
+    const double* br = &pc.branch[3 * k];
+    const double b[3] = {a[0] - br[0], a[1] - br[1], a[2] - br[2]};
+    store(k, a, b, &pc.force[3 * k], br);
+  }
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::size_t i = lookup(wc.id[k], "wall", k);
+    const double* a = &snap.position[3 * i];
+    const double* pt = &wc.point[3 * k];
+    const double br[3] = {a[0] - pt[0], a[1] - pt[1], a[2] - pt[2]};
+    store(pc.size() + k, a, pt, &wc.force[3 * k], br);
+  }
+  return p;
+}
+
+void Accumulator::Impl::add(const Snapshot& snap) {
+  const Prepared p = prepare(snap);
+  std::fill(raw.begin(), raw.end(), 0.0);
+  const int threads = s.threads > 0 ? s.threads : omp_get_max_threads();
+  if (s.kernel == KernelKind::gaussian) {
+    const GaussianKernel k(s.width, s.cutoff, s.grid.kernel_dim());
+    Engine<GaussianKernel>(s, k, lay).run(p, raw, threads);
+  } else {
+    const LucyKernel k(s.width, s.cutoff, s.grid.kernel_dim());
+    Engine<LucyKernel>(s, k, lay).run(p, raw, threads);
+  }
+  const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
+  const int vd = lay.vd;
+  for (std::size_t k = 0; k < npts; ++k) {
+    const double* r = &raw[k * nraw];
+    double* tot = &total[k * nsum];
+    double* blk = &block[k * nsum];
+    for (std::size_t c = 0; c < nraw; ++c) {
+      tot[c] += r[c];
+      blk[c] += r[c];
+    }
+    const double rho = r[lay.rho];
+    for (int a = 0; a < vd; ++a)
+      for (int b = 0; b < vd; ++b) {
+        const double kin = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
+        tot[lay.kin + a * vd + b] += kin;
+        blk[lay.kin + a * vd + b] += kin;
+      }
+  }
+  if (n_snap == 0) t_first = snap.time;
+  t_last = snap.time;
+  ++n_snap;
+  if (++n_in_block == s.block_size) close_block();
+}
+
+Accumulator::Accumulator(Settings settings) : impl_(std::make_unique<Impl>(std::move(settings))) {}
+Accumulator::~Accumulator() = default;
+Accumulator::Accumulator(Accumulator&&) noexcept = default;
+Accumulator& Accumulator::operator=(Accumulator&&) noexcept = default;
+
+void Accumulator::add(const Snapshot& snap) { impl_->add(snap); }
+std::size_t Accumulator::snapshots() const { return impl_->n_snap; }
+const Settings& Accumulator::settings() const { return impl_->s; }
+
+FieldSet Accumulator::result() const {
+  const Impl& m = *impl_;
+  if (m.n_snap == 0) throw Error("coarse-graining: no snapshot was added");
+  FieldSet fs;
+  fs.settings = m.s;
+  fs.snapshots = m.n_snap;
+  fs.blocks = m.n_blocks;
+  fs.time_first = m.t_first;
+  fs.time_last = m.t_last;
+  const auto nsum = static_cast<std::size_t>(m.lay.nsum);
+  std::vector<double> means(m.npts * m.nout);
+  for (std::size_t k = 0; k < m.npts; ++k) m.derive(&m.total[k * nsum], static_cast<double>(m.n_snap), &means[k * m.nout]);
+  const double nb = static_cast<double>(m.n_blocks);
+  for (const auto& o : m.outputs) {
+    Field f;
+    f.name = o.name;
+    f.unit = o.unit;
+    f.description = o.description;
+    f.components = o.components;
+    const std::size_t nc = o.components.size();
+    f.mean.resize(m.npts * nc);
+    f.stderr_.resize(m.npts * nc);
+    for (std::size_t k = 0; k < m.npts; ++k)
+      for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t src = k * m.nout + o.offset + c;
+        f.mean[k * nc + c] = means[src];
+        if (m.n_blocks < 2) {
+          f.stderr_[k * nc + c] = std::numeric_limits<double>::quiet_NaN();
+        } else {
+          const double mu = m.out_sum[src] / nb;
+          const double var = std::max(0.0, (m.out_sumsq[src] - nb * mu * mu) / (nb - 1.0));
+          f.stderr_[k * nc + c] = std::sqrt(var / nb);
+        }
+      }
+    fs.fields.push_back(std::move(f));
+  }
+  fs.metadata["pressure_definition"] =
+      "p = -trace(sigma): minus the sum of the D diagonal components (not divided by D); positive under compression";
+  fs.metadata["kinetic_stress_convention"] =
+      "kinetic_stress: V(r, t) of the same snapshot (Eq. 2); kinetic_stress_mean_flow: time-averaged V";
+  fs.metadata["stress_sign"] = "sigma = -sum f (x) b ...: negative diagonal under compression";
+  return fs;
+}
+
+FieldSet coarse_grain(const Settings& settings, const Snapshot& snap) {
+  Accumulator acc(settings);
+  acc.add(snap);
+  return acc.result();
+}
+
+}  // namespace hourglass::cg

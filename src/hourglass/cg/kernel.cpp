@@ -1,0 +1,187 @@
+#include "hourglass/cg/kernel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "hourglass/cg/quadrature.hpp"
+#include "hourglass/core/error.hpp"
+
+namespace hourglass::cg {
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr int kRingOrder = 16;     // Gauss-Legendre points over the arc (kernels without a series)
+constexpr int kLucySegmentOrder = 8;
+
+// erf(b) - erf(a) for a <= b, without the cancellation of two values near +-1.
+double erf_difference(double a, double b) {
+  if (a >= 0.0) return std::erfc(a) - std::erfc(b);
+  if (b <= 0.0) return std::erfc(-b) - std::erfc(-a);
+  return std::erf(b) - std::erf(a);
+}
+
+// Azimuthal moments by Gauss-Legendre over |t| < t_max of profile(R^2), R^2 = dm2 + 2 rr (1 - cos t).
+template <class Profile>
+RingMoments ring_by_quadrature(double dm2, double rr, double h2, const Profile& profile) {
+  RingMoments m;
+  if (dm2 >= h2) return m;
+  double t_max = pi;
+  if (rr > 0.0) {
+    const double one_minus_cos = (h2 - dm2) / (2.0 * rr);  // 1 - cos t_max
+    if (one_minus_cos < 2.0) t_max = 2.0 * std::asin(std::sqrt(0.5 * one_minus_cos));
+  }
+  const auto& rule = gauss_legendre(kRingOrder);
+  for (std::size_t k = 0; k < rule.x.size(); ++k) {
+    const double t = t_max * rule.x[k];
+    const double half_sin = std::sin(0.5 * t);
+    const double omc = 2.0 * half_sin * half_sin;  // 1 - cos t, accurate for small t
+    const double c = 1.0 - omc;
+    const double f = rule.w[k] * profile(dm2 + 2.0 * rr * omc);
+    m.m0 += f;
+    m.m1 += f * c;
+    m.m2 += f * (2.0 * c * c - 1.0);
+  }
+  const double scale = t_max / pi;
+  m.m0 *= scale;
+  m.m1 *= scale;
+  m.m2 *= scale;
+  return m;
+}
+
+void check_kernel_args(double width, double cutoff, int dim) {
+  if (!(width > 0.0) || !std::isfinite(width)) throw ConfigError("kernel width must be positive and finite");
+  if (!(cutoff >= 1.0 && cutoff <= 10.0)) throw ConfigError("kernel cutoff must be in [1, 10] (units of the width)");
+  if (dim < 1 || dim > 3) throw ConfigError("kernel dimension must be 1, 2 or 3");
+}
+
+}  // namespace
+
+std::string to_string(KernelKind k) { return k == KernelKind::gaussian ? "gaussian" : "lucy"; }
+
+double gaussian_mass_fraction(double cutoff, int dim) {
+  const double c = cutoff;
+  switch (dim) {
+    case 1: return std::erf(c / std::numbers::sqrt2);
+    case 2: return -std::expm1(-0.5 * c * c);
+    default: return std::erf(c / std::numbers::sqrt2) - std::sqrt(2.0 / pi) * c * std::exp(-0.5 * c * c);
+  }
+}
+
+// ---- Gaussian ----------------------------------------------------------------------------------
+
+GaussianKernel::GaussianKernel(double width, double cutoff, int dim) : w_(width), c_(cutoff), dim_(dim) {
+  check_kernel_args(width, cutoff, dim);
+  h_ = c_ * w_;
+  h2_ = h_ * h_;
+  inv_2w2_ = 0.5 / (w_ * w_);
+  norm_ = 1.0 / (std::pow(2.0 * pi * w_ * w_, 0.5 * dim_) * gaussian_mass_fraction(c_, dim_));
+}
+
+double GaussianKernel::segment(double qd, double q2, double l2) const {
+  if (l2 <= 1e-24 * h2_) return value(q2);
+  const double s0 = qd / l2;
+  const double perp2 = std::max(0.0, q2 - qd * s0);
+  if (perp2 >= h2_) return 0.0;
+  const double len = std::sqrt(l2);
+  const double half = std::sqrt(h2_ - perp2) / len;
+  const double lo = std::max(0.0, s0 - half);
+  const double hi = std::min(1.0, s0 + half);
+  if (hi <= lo) return 0.0;
+  const double k = len / (std::numbers::sqrt2 * w_);
+  const double diff = erf_difference((lo - s0) * k, (hi - s0) * k);
+  return norm_ * std::exp(-perp2 * inv_2w2_) * 0.5 * std::sqrt(pi) / k * diff;
+}
+
+RingMoments GaussianKernel::ring(double dm2, double rr) const {
+  RingMoments m;
+  if (dm2 >= h2_) return m;
+  const double kappa = rr / (w_ * w_);
+  const double pre = norm_ * std::exp(-dm2 * inv_2w2_);
+  if (kappa < c_ * c_) {
+    m = ring_by_quadrature(dm2, rr, h2_, [this, dm2](double r2) {
+      return std::exp(-(r2 - dm2) * inv_2w2_);
+    });
+  } else {
+    // Far from the axis the arc is short: with x = sin(t/2), 1 - cos t = 2 x^2 and
+    //   m_n = (2/pi) int_0^xm exp(-2 kappa x^2) P_n(x^2) (1 - x^2)^(-1/2) dx,
+    // P_0 = 1, P_1 = 1 - 2y, P_2 = 1 - 8y + 8y^2, xm^2 = Q / (2 kappa) <= 1/4 (Q = (h^2 - dm^2)/2w^2).
+    // Expanding (1 - y)^(-1/2) = sum a_k y^k turns it into the moments
+    //   G_k = int_0^xm x^2k exp(-beta x^2) dx,  G_0 = sqrt(pi/beta)/2 erf(sqrt Q),
+    //   G_k = ((2k-1) G_(k-1) - xm^(2k-1) exp(-Q)) / (2 beta),
+    // a recursion whose errors shrink in absolute size since (2k-1)/(2 beta) < 1 here.
+    const double q = (h2_ - dm2) * inv_2w2_;
+    const double beta = 2.0 * kappa;
+    const double xm2 = q / beta;
+    const double xm = std::sqrt(xm2);
+    const double eq = std::exp(-q);
+    double g = 0.5 * std::sqrt(pi / beta) * std::erf(std::sqrt(q));
+    double a_prev2 = 0.0, a_prev = 0.0, a = 1.0;
+    double s0 = g, s1 = g, s2 = g;  // k = 0 terms: c0 = c1 = c2 = 1
+    double xpow = xm;               // xm^(2k-1) for the next k
+    double bound = 1.0;             // xm^(2k): G_k <= bound * G_0
+    for (int k = 1; k < 60; ++k) {
+      g = ((2.0 * k - 1.0) * g - xpow * eq) / (2.0 * beta);
+      xpow *= xm2;
+      a_prev2 = a_prev;
+      a_prev = a;
+      a = a * (2.0 * k - 1.0) / (2.0 * k);
+      s0 += a * g;
+      s1 += (a - 2.0 * a_prev) * g;
+      s2 += (a - 8.0 * a_prev + 8.0 * a_prev2) * g;
+      bound *= xm2;
+      if (bound * (1.0 + 16.0 * a_prev) < 1e-17) break;
+    }
+    m.m0 = s0 * (2.0 / pi);
+    m.m1 = s1 * (2.0 / pi);
+    m.m2 = s2 * (2.0 / pi);
+  }
+  m.m0 *= pre;
+  m.m1 *= pre;
+  m.m2 *= pre;
+  return m;
+}
+
+// ---- Lucy --------------------------------------------------------------------------------------
+
+LucyKernel::LucyKernel(double width, double cutoff, int dim) : w_(width), c_(cutoff), dim_(dim) {
+  check_kernel_args(width, cutoff, dim);
+  h_ = c_ * w_;
+  h2_ = h_ * h_;
+  inv_h_ = 1.0 / h_;
+  switch (dim_) {
+    case 1: norm_ = 5.0 / (4.0 * h_); break;
+    case 2: norm_ = 5.0 / (pi * h2_); break;
+    default: norm_ = 105.0 / (16.0 * pi * h2_ * h_); break;
+  }
+}
+
+double LucyKernel::segment(double qd, double q2, double l2) const {
+  if (l2 <= 1e-24 * h2_) return value(q2);
+  const double s0 = qd / l2;
+  const double perp2 = std::max(0.0, q2 - qd * s0);
+  if (perp2 >= h2_) return 0.0;
+  const double half = std::sqrt((h2_ - perp2) / l2);
+  const double lo = std::max(0.0, s0 - half);
+  const double hi = std::min(1.0, s0 + half);
+  if (hi <= lo) return 0.0;
+  const auto& rule = gauss_legendre(kLucySegmentOrder);
+  auto piece = [&](double a, double b) {
+    if (b <= a) return 0.0;
+    double sum = 0.0;
+    for (std::size_t k = 0; k < rule.x.size(); ++k) {
+      const double s = a + (b - a) * rule.x[k];
+      sum += rule.w[k] * value(perp2 + l2 * (s - s0) * (s - s0));
+    }
+    return sum * (b - a);
+  };
+  const double mid = std::clamp(s0, lo, hi);
+  return piece(lo, mid) + piece(mid, hi);
+}
+
+RingMoments LucyKernel::ring(double dm2, double rr) const {
+  return ring_by_quadrature(dm2, rr, h2_, [this](double r2) { return value(r2); });
+}
+
+}  // namespace hourglass::cg

@@ -1,0 +1,40 @@
+#pragma once
+// Everything that defines a coarse-graining: kernel, width, cut-off, grid, fields, statistics.
+#include <cstddef>
+#include <string>
+
+#include "hourglass/cg/grid.hpp"
+#include "hourglass/cg/kernel.hpp"
+
+namespace hourglass::cg {
+
+// Which groups of fields to compute. Density (and solid fraction) is always computed: every other
+// field needs it. Kinetic stress needs momentum and is computed in both V conventions (below).
+struct FieldSelection {
+  bool momentum = true;        // momentum density and velocity V = P / rho
+  bool kinetic_stress = true;  // implies momentum
+  bool contact_stress = true;  // needs snapshots with contacts (else an error)
+};
+
+struct Settings {
+  KernelKind kernel = KernelKind::gaussian;
+  double width = 0.0;   // w [m]: the Gaussian's standard deviation (Lucy: support h = cutoff * w)
+  double cutoff = 3.0;  // c: support radius h = c w, in units of w
+  GridSpec grid;
+  FieldSelection fields;
+  // Temporal statistics: consecutive snapshots are grouped in blocks of this many; the standard
+  // error of every time-averaged field is the sample standard deviation of its block means
+  // divided by sqrt(number of complete blocks) (NaN with fewer than two complete blocks).
+  // Snapshots of an unfinished last block count in the mean but not in the error.
+  std::size_t block_size = 1;
+  // Gauss-Legendre points per piece of a contact's branch segment where no closed form applies
+  // (axisymmetric grids; Lucy kernel in Cartesian grids).
+  int segment_order = 6;
+  // OpenMP threads (0: the OpenMP default). Results do not depend on it: each field point sums
+  // its contributions in particle order whatever the thread count.
+  int threads = 0;
+
+  void validate() const;  // throws ConfigError naming the bad setting
+};
+
+}  // namespace hourglass::cg
