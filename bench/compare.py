@@ -5,12 +5,17 @@
   compare.py flowrate [--radii 8 12] [--window 0.2 0.8] ...
   compare.py scan [--sizes 5000 10000 20000 60000 100000 200000] [--threads 1 2] ...
 
-CASE   peer                                          hourglass
-flow20k  LIGGGHTS in.bench from restart flow_R8_b    same grains (dump of that restart), R = 8 r_p open,
-         (~21.4k grains, 0.4 s after opening)       re-insertion band 0.70-0.80 m, dt = 1e-6
-flow60k  LIGGGHTS in.bench from flow60k_R8_a         same, band 2.03-2.13 m
-closed20k LAMMPS in.lammps_closed, data.settled20k   same grains, outlet closed, dt = 1e-6
-closed60k LAMMPS on data.fill60k                     same grains, outlet closed
+CASE      peer                                          hourglass (its own state, same gas)
+flow20k   LIGGGHTS in.bench from restart flow_R8_b      20k gas settled 0.55 s, R = 8 r_p open 0.4 s
+          (~21.4k grains, 0.4 s after opening)          (as the peer's flow_R8_b), then timed at dt 1e-6
+flow60k   LIGGGHTS in.bench from flow60k_R8_a           60k gas settled >= 1 s, open 0.1 s, timed
+closed20k LAMMPS in.lammps_closed on data.settled20k    20k settled column, outlet closed, timed
+closed60k LAMMPS on data.fill60k                        60k settled column, outlet closed, timed
+
+hourglass's initial.state reads only an hourglass checkpoint, so it cannot start from the peer's
+grains; it settles its own column from the same gas (20000 grains at volume fraction 0.3 in the
+same silo, same contact law), as the issue allows. `compare.py prepare` makes those states once
+(under $SCRATCH/hg/); the other subcommands make any that are missing.
 
 Each pair runs the peer and hourglass back to back, the order alternating between pairs (peer first
 in even pairs), at the same number of workers (MPI ranks for the peer, threads for hourglass). Peer
@@ -21,8 +26,8 @@ understates hourglass; the output says which was used). Peak memory per grain = 
 max RSS (/usr/bin/time -v) / N. Ratio = hourglass / peer within a pair; median and min..max over
 pairs are printed, with each code's median.
 
-The peer states come from bench/peer_prepare.sh (run it first); the hourglass states and configs
-are made by this script from them (bench/hg_cases/*.toml templates, @KEY@ placeholders).
+The peer states come from bench/peer_prepare.sh (run it first); every hourglass config is
+bench/hg_cases/silo.toml with its placeholders filled here.
 Results: JSON under bench/peer_results/ (raw per-run numbers), logs under $SCRATCH/cmp/.
 """
 import argparse
@@ -51,14 +56,10 @@ WALL = re.compile(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (?:(\d+):)?
 HG_RATE = re.compile(r"([0-9.]+(?:[eE][+-]?\d+)?)\s*particle[- ]steps/s")
 
 CASES = {
-    "flow20k": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b",
-                    zins=(0.70, 0.80), template="flow.toml", outlet_rp=8),
-    "flow60k": dict(peer="liggghts", steps=10000, quick_steps=1000, restart="flow60k_R8_a",
-                    zins=(2.03, 2.13), template="flow.toml", outlet_rp=8),
-    "closed20k": dict(peer="lmp", steps=20000, quick_steps=2000, data="data.settled20k",
-                      dump="dump.settled20k", template="closed.toml"),
-    "closed60k": dict(peer="lmp", steps=10000, quick_steps=1000, data="data.fill60k",
-                      dump="dump.fill60k", template="closed.toml"),
+    "flow20k": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b", zins=(0.70, 0.80)),
+    "flow60k": dict(peer="liggghts", steps=10000, quick_steps=1000, restart="flow60k_R8_a", zins=(2.03, 2.13)),
+    "closed20k": dict(peer="lmp", steps=20000, quick_steps=2000, data="data.settled20k"),
+    "closed60k": dict(peer="lmp", steps=10000, quick_steps=1000, data="data.fill60k"),
 }
 
 
@@ -125,6 +126,26 @@ def run_peer(case, np_, steps, tag):
 
 
 # ---------------------------------------------------------------- hourglass side
+# hourglass cannot read a LIGGGHTS state as its initial state (initial.state takes an hourglass
+# checkpoint), so it makes its own from the peer's gas parameters (the issue allows either):
+# settle -> settledNk/out/checkpoint.h5 ; open (R = 8 r_p) -> flowNk/out/checkpoint.h5.
+RP = 0.015625
+BASE = {"SEED": 20151, "DT": "5.0e-6", "T_DISCHARGE": 0.0, "COUNT": 20000, "SILO_RADIUS": 0.5,
+        "HEIGHT": 1.6, "OUTLET_RADIUS": 8 * RP, "VOLUME_FRACTION": 0.3, "SETTLE_ENERGY": 3.7e-4,
+        "SETTLE_MIN": 0.55, "SETTLE_MAX": 2.0, "LOG_INTERVAL": 0.005, "STATE": ""}
+# opened at the first log step: settle_min 0 and an energy bound every state is below
+OPEN_AT_ONCE = {"SETTLE_MIN": 0.0, "SETTLE_MAX": 0.0, "SETTLE_ENERGY": 1.0e9}
+STATES = {   # name: (values over BASE, state it starts from)
+    "settled20k": ({}, None),
+    "flow20k": (dict(OPEN_AT_ONCE, T_DISCHARGE=0.4), "settled20k"),          # peer: flow_R8_b, 0.4 s
+    # gas column 4.34 m high: free fall ~0.94 s, so settle at least 1 s
+    "settled60k": ({"COUNT": 60000, "HEIGHT": 4.6, "SETTLE_MIN": 1.0, "SETTLE_MAX": 3.0}, None),
+    "flow60k": (dict(OPEN_AT_ONCE, COUNT=60000, HEIGHT=4.6, T_DISCHARGE=0.1), "settled60k"),  # peer: 0.1 s
+}
+TIMED = {"flow20k": ("flow20k", {}), "flow60k": ("flow60k", {"COUNT": 60000, "HEIGHT": 4.6}),
+         "closed20k": ("settled20k", {}), "closed60k": ("settled60k", {"COUNT": 60000, "HEIGHT": 4.6})}
+
+
 def hourglass_binary(arg):
     for cand in [arg, REPO / "build-bench/bin/hourglass", REPO / "build/bin/hourglass"]:
         if cand and Path(cand).is_file() and os.access(cand, os.X_OK):
@@ -133,70 +154,72 @@ def hourglass_binary(arg):
                      "or pass --hourglass PATH")
 
 
-def fill_template(name, values):
-    text = (HERE / "hg_cases" / name).read_text()
+def config_text(values):
+    text = (HERE / "hg_cases" / "silo.toml").read_text()
     for k, v in values.items():
         text = text.replace(f"@{k}@", str(v))
     left = sorted(set(re.findall(r"@([A-Z0-9_]+)@", text)))
     if left:
-        raise SystemExit(f"hg_cases/{name}: placeholders without a value: {left}")
+        raise SystemExit(f"hg_cases/silo.toml: placeholders without a value: {left}")
     return text
 
 
-def hg_state(case):
-    """hourglass initial state with the peer's grains (made once, from a LIGGGHTS dump)."""
-    c = CASES[case]
-    out = SCRATCH / "hg" / f"{case}_initial.h5"
-    if out.exists():
-        return out
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if "restart" in c:
-        dump = SCRATCH / "hg" / f"dump.{c['restart']}"
-        if not dump.exists():
-            sh(["liggghts", "-log", str(SCRATCH / "hg" / f"log.dump_{c['restart']}"), "-in",
-                str(HERE / "in.dump_state"), "-var", "RESTART", f"restart/{c['restart']}.restart",
-                "-var", "DUMPF", str(dump)], cwd=SCRATCH, log=str(dump) + ".out")
-    else:
-        dump = SCRATCH / c["dump"]
-    sh([PY, str(HERE / "liggghts_to_snapshot.py"), str(dump), str(out)], cwd=SCRATCH,
-       log=str(out) + ".out")
-    return out
-
-
-def hg_values(case, steps):
-    c = CASES[case]
-    v = {"STATE": hg_state(case), "STEPS": steps, "DT": "1.0e-6", "T_RUN": f"{steps * 1e-6:.9g}"}
-    if "zins" in c:
-        v.update({"ZINS0": c["zins"][0], "ZINS1": c["zins"][1],
-                  "OUTLET_RADIUS": c["outlet_rp"] * 0.015625})
-    return v
-
-
-def run_hourglass(binary, case, threads, steps, tag, extra_set=()):
-    c = CASES[case]
-    d = SCRATCH / "cmp" / tag
+def hg_run(binary, d, values, threads, timed_run=False):
+    """One hourglass run in directory d (fresh); returns (stdout text, wall s, rss list, time-v wall)."""
+    d = Path(d)
     if d.exists():
         shutil.rmtree(d)
     d.mkdir(parents=True)
     cfg = d / "config.in.toml"
-    cfg.write_text(fill_template(c["template"], hg_values(case, steps)))
+    cfg.write_text(config_text(values))
     args = [binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(threads)]
-    for s in extra_set:
-        args += ["--set", s]
-    prefix = d / "hg"
-    wall = sh(timed(prefix, 1, args, mpi=False), cwd=d, log=str(d / "hg.out"))
-    out = (d / "hg.out").read_text(errors="replace")
+    wall = sh(timed(d / "hg", 1, args, mpi=False), cwd=d, log=str(d / "hg.out"))
+    rss, twall = time_records(d / "hg")
+    return (d / "hg.out").read_text(errors="replace"), wall, rss, twall
+
+
+def hg_state(binary, name, threads=2):
+    """Checkpoint of a prepared hourglass state (made on first use, at `threads` threads)."""
+    ck = SCRATCH / "hg" / name / "out" / "checkpoint.h5"
+    if ck.exists():
+        return ck
+    over, parent = STATES[name]
+    values = dict(BASE, **over)
+    if parent:
+        values["STATE"] = hg_state(binary, parent, threads)
+    print(f"preparing hourglass state {name} (dt {values['DT']} s) ...", flush=True)
+    t0 = time.monotonic()
+    hg_run(binary, SCRATCH / "hg" / name, values, threads)
+    if not ck.exists():
+        raise RuntimeError(f"hourglass run for state {name} left no {ck}")
+    print(f"  {name}: {time.monotonic() - t0:.0f} s", flush=True)
+    return ck
+
+
+def run_hourglass(binary, case, threads, steps, tag):
+    state, over = TIMED[case]
+    t_run = steps * 1e-6
+    values = dict(BASE, **over, DT="1.0e-6", STATE=hg_state(binary, state))
+    if case.startswith("flow"):
+        # opens at the first log step (0.5 ms = 500 steps closed), then `steps` steps of discharge
+        values.update(OPEN_AT_ONCE, T_DISCHARGE=f"{t_run:.9g}", LOG_INTERVAL=5e-4)
+    else:
+        # never opens: settling lasts exactly t_run, then discharge_time = 0 ends the run
+        values.update(T_DISCHARGE=0.0, SETTLE_MIN=f"{t_run:.9g}", SETTLE_MAX=f"{t_run:.9g}",
+                      SETTLE_ENERGY=1e-30, LOG_INTERVAL=f"{t_run / 10:.9g}")
+    d = SCRATCH / "cmp" / tag
+    out, wall, rss, twall = hg_run(binary, d, values, threads)
     info = json.loads((d / "out" / "run_info.json").read_text())
     n = int(info["n_particles"])
-    rss, twall = time_records(prefix)
     rates = HG_RATE.findall(out)
+    total_steps = steps + (500 if case.startswith("flow") else 0)
     if rates:
         pss, timing = float(rates[-1]), "reported"
     else:
-        pss, timing = n * steps / (twall or wall), "wall (incl. start-up)"
-    return {"code": "hourglass", "workers": threads, "atoms": n, "steps": steps, "wall_s": twall or wall,
-            "pss": pss, "timing": timing, "rss_bytes": sum(rss), "bytes_per_grain": sum(rss) / n,
-            "dir": str(d)}
+        pss, timing = n * total_steps / (twall or wall), "wall (incl. start-up)"
+    return {"code": "hourglass", "workers": threads, "atoms": n, "steps": total_steps,
+            "wall_s": twall or wall, "pss": pss, "timing": timing, "rss_bytes": sum(rss),
+            "bytes_per_grain": sum(rss) / n, "dir": str(d)}
 
 
 # ---------------------------------------------------------------- reporting
@@ -274,12 +297,9 @@ def cmd_flowrate(a):
             if d.exists() and not a.reuse:
                 shutil.rmtree(d)
             if not (d / "out" / "discharge.csv").exists():
-                d.mkdir(parents=True, exist_ok=True)
-                cfg = d / "config.in.toml"
-                cfg.write_text(fill_template("flowrate.toml", {
-                    "OUTLET_RADIUS": R * 0.015625, "T_AFTER_OPEN": a.window[1], "SEED": a.seed}))
-                sh([binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(a.threads)],
-                   cwd=d, log=str(d / "hg.out"))
+                # same gas and settle as the peer's in.fill, then the window's length of discharge
+                hg_run(binary, d, dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=a.window[1], SEED=a.seed),
+                       a.threads)
             jh = HERE / "peer_results" / f"flowrate_hourglass_R{R}.json"
             subprocess.check_call([PY, str(HERE / "flowrate_blocks.py"), "hourglass",
                                    str(d / "out" / "discharge.csv"), "--window", *map(str, a.window),
@@ -297,37 +317,53 @@ def cmd_flowrate(a):
 
 
 def cmd_scan(a):
-    """hourglass throughput against N on closed columns cut / stacked from the settled 20k column."""
+    """hourglass throughput against N: closed silos whose radius grows as sqrt(N) so every column
+    is as high as the 20k one (~0.7 m), each settled from the peer's gas; timed at dt = 1e-6."""
     binary = hourglass_binary(a.hourglass)
     rows = []
     for n in a.sizes:
-        state = SCRATCH / "hg" / f"scan_{n}.h5"
-        if not state.exists():
-            state.parent.mkdir(parents=True, exist_ok=True)
-            copies = max(1, math.ceil(n / 19000))
-            sh([PY, str(HERE / "liggghts_to_snapshot.py"), str(SCRATCH / "dump.settled20k"), str(state),
-                "--zmax", "0.70", "--copies", str(copies), "--dz", "0.732", "--count", str(n)],
-               cwd=SCRATCH, log=str(state) + ".out")
-        steps = max(500, int(a.particle_steps / n))
+        radius = 0.5 * math.sqrt(n / 20000.0)
+        geo = {"COUNT": n, "SILO_RADIUS": f"{radius:.6g}", "HEIGHT": 1.6}
+        name = f"scan_{n}"
+        ck = SCRATCH / "hg" / name / "out" / "checkpoint.h5"
+        if not ck.exists():
+            print(f"preparing {name} (silo radius {radius:.3f} m) ...", flush=True)
+            hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, SETTLE_MIN=a.settle), 2)
+        steps = max(1000, int(a.particle_steps / n) // 1000 * 1000)
+        t_run = steps * 1e-6
         for threads in a.threads:
-            d = SCRATCH / "cmp" / f"scan_{n}_w{threads}"
-            if d.exists():
-                shutil.rmtree(d)
-            d.mkdir(parents=True)
-            cfg = d / "config.in.toml"
-            cfg.write_text(fill_template("closed.toml", {"STATE": state, "STEPS": steps, "DT": "1.0e-6",
-                                                         "T_RUN": f"{steps * 1e-6:.9g}"}))
-            wall = sh(timed(d / "hg", 1, [binary, "run", str(cfg), "--out", str(d / "out"),
-                                          "--threads", str(threads)], mpi=False), cwd=d, log=str(d / "hg.out"))
-            out = (d / "hg.out").read_text(errors="replace")
+            values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, T_DISCHARGE=0.0, SETTLE_MIN=f"{t_run:.9g}",
+                          SETTLE_MAX=f"{t_run:.9g}", SETTLE_ENERGY=1e-30, LOG_INTERVAL=f"{t_run / 10:.9g}")
+            out, wall, rss, twall = hg_run(binary, SCRATCH / "cmp" / f"scan_{n}_w{threads}", values, threads)
             rates = HG_RATE.findall(out)
-            rss, twall = time_records(d / "hg")
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)
-            rows.append({"n": n, "threads": threads, "steps": steps, "pss": pss,
+            rows.append({"n": n, "threads": threads, "steps": steps, "silo_radius_m": radius, "pss": pss,
                          "timing": "reported" if rates else "wall", "bytes_per_grain": sum(rss) / n})
             print(f"N={n:7d} threads={threads} steps={steps:6d}: {pss:.3e} p-s/s "
                   f"({rows[-1]['timing']}), {rows[-1]['bytes_per_grain']:.0f} B/grain", flush=True)
-    (HERE / "peer_results" / "hg_scan.json").write_text(json.dumps(rows, indent=1) + "\n")
+    ns = sorted({r["n"] for r in rows})
+    for threads in a.threads:
+        sel = {r["n"]: r["pss"] for r in rows if r["threads"] == threads}
+        if len(sel) >= 2:
+            # linear cost in N <=> constant p-s/s: report the spread of p-s/s over N
+            v = [sel[k] for k in ns if k in sel]
+            print(f"threads={threads}: p-s/s from {min(v):.3e} to {max(v):.3e} over N = {ns[0]}..{ns[-1]} "
+                  f"(max/min {max(v) / min(v):.2f})")
+    if len(a.threads) > 1:
+        for n in ns:
+            r1 = [r["pss"] for r in rows if r["n"] == n and r["threads"] == a.threads[0]]
+            r2 = [r["pss"] for r in rows if r["n"] == n and r["threads"] == a.threads[-1]]
+            if r1 and r2:
+                print(f"N={n}: {a.threads[-1]} vs {a.threads[0]} threads speed-up {r2[0] / r1[0]:.2f}")
+    out = Path(a.json or HERE / "peer_results" / "hg_scan.json")
+    out.write_text(json.dumps(rows, indent=1) + "\n")
+    print(f"wrote {out}")
+
+
+def cmd_prepare(a):
+    binary = hourglass_binary(a.hourglass)
+    for name in a.states:
+        print(f"{name}: {hg_state(binary, name, a.threads)}")
 
 
 def main():
@@ -354,9 +390,15 @@ def main():
     s.add_argument("--sizes", type=int, nargs="+", default=[5000, 10000, 20000, 60000, 100000, 200000])
     s.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     s.add_argument("--particle-steps", type=float, default=2e8, help="work per run: N x steps")
+    s.add_argument("--settle", type=float, default=0.55, help="settling time of the prepared states [s]")
     s.add_argument("--hourglass")
+    s.add_argument("--json")
+    p = sub.add_parser("prepare", help="make the hourglass states (settled / flowing) once")
+    p.add_argument("states", nargs="*", default=list(STATES))
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--hourglass")
     a = ap.parse_args()
-    {"throughput": cmd_throughput, "flowrate": cmd_flowrate, "scan": cmd_scan}[a.cmd](a)
+    {"throughput": cmd_throughput, "flowrate": cmd_flowrate, "scan": cmd_scan, "prepare": cmd_prepare}[a.cmd](a)
 
 
 if __name__ == "__main__":

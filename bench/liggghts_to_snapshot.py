@@ -38,7 +38,6 @@ def main():
     ap.add_argument("dump")
     ap.add_argument("out")
     ap.add_argument("--zmax", type=float, default=None)
-    ap.add_argument("--dt", type=float, default=1e-6, help="time step of the dumping run [s]")
     ap.add_argument("--copies", type=int, default=1)
     ap.add_argument("--dz", type=float, default=0.732, help="vertical shift between copies [m]")
     ap.add_argument("--count", type=int, default=None, help="keep only the N lowest grains")
@@ -75,7 +74,8 @@ def main():
         pos, vel, omega, ids, rad, mass = pos[low], vel[low], omega[low], ids[low], rad[low], mass[low]
     n = len(ids)
     box[2, 1] = max(box[2, 1], pos[:, 2].max() + 0.1)
-    time = step * a.dt
+    # an initial state for a new run: step and time start at zero (the peer's step is kept as an attribute)
+    peer_step, step, time = step, 0, 0.0
     with h5py.File(a.out, "w") as f:
         h = f.create_group("h5md")
         h.attrs["version"] = np.array([1, 1], dtype=np.int32)
@@ -114,8 +114,9 @@ def main():
         p = f.create_group("parameters")
         p.attrs["config_text"] = f"# converted from LIGGGHTS dump {a.dump}\n"
         p.attrs["dim"] = np.int32(3)
+        p.attrs["source_step"] = np.int64(peer_step)
         p.attrs["wall_names"] = np.array([b""])[:0]
-    print(f"wrote {a.out}: {n} grains from {a.dump} (step {step}), z in [{pos[:, 2].min():.4f}, {pos[:, 2].max():.4f}] m")
+    print(f"wrote {a.out}: {n} grains from {a.dump} (step {peer_step}), z in [{pos[:, 2].min():.4f}, {pos[:, 2].max():.4f}] m")
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ run_peer() {
   nice -n "$NICE" mpirun --allow-run-as-root -np "$np" \
     sh -c 'exec /usr/bin/time -v -o "$0.time.${OMPI_COMM_WORLD_RANK:-0}" "$@"' "$tag" "$exe" -log "log.$tag" "$@" \
     > "$tag.out" 2>&1
+  cat /proc/loadavg >> "$tag.load"
 }
 
 # the decks read meshes/ and common.in relative to the working directory
