@@ -28,22 +28,23 @@ GRAIN_MASS = 7520.0 * math.pi / 6.0 * (1.0 / 32.0) ** 3   # kg, the benchmark gr
 
 
 def thermo_rows(path):
-    """(step, mass) rows of LIGGGHTS thermo blocks whose header starts 'Step Time Atoms f_mflow[1]'."""
+    """(step, mass) rows of LIGGGHTS thermo blocks whose header starts 'Step Time Atoms mflow[1]'
+    (LIGGGHTS 3.8 prints the f_mflow[1] column as 'mflow[1]')."""
     rows, in_block = [], False
     with open(path, errors="replace") as f:
         for line in f:
             p = line.split()
-            if p[:4] == ["Step", "Time", "Atoms", "f_mflow[1]"]:
+            if p[:3] == ["Step", "Time", "Atoms"] and len(p) > 3 and p[3].endswith("mflow[1]"):
                 in_block = True
                 continue
-            if in_block:
-                if p and p[0].isdigit():
-                    try:
-                        rows.append((int(p[0]), float(p[3])))
-                    except (ValueError, IndexError):
-                        in_block = False
-                else:
-                    in_block = False
+            if line.startswith("Loop time"):
+                in_block = False
+            elif in_block and p and p[0].isdigit() and len(p) >= 4:
+                # insertion INFO lines interleave with the rows; only numeric rows count
+                try:
+                    rows.append((int(p[0]), float(p[3])))
+                except ValueError:
+                    pass
     return rows
 
 
