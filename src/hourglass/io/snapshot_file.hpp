@@ -32,6 +32,10 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Sn
 
 // Reads a snapshot file. Throws IoError naming the path and what is missing or malformed.
 Snapshot read_snapshot_file(const std::string& path, SnapshotMetadata* meta = nullptr);
+// The same into an existing Snapshot, reusing its arrays' capacity: the way to stream a series
+// (for 262k particles and 1M contacts the fresh allocation costs more than the read itself).
+// On an exception `into` holds partial data.
+void read_snapshot_file(const std::string& path, Snapshot& into, SnapshotMetadata* meta = nullptr);
 
 // The snapshot files of an output directory (snapshots/snap_<step>.h5), in time order.
 std::vector<std::string> list_snapshot_files(const std::string& directory);

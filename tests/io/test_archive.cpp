@@ -1,0 +1,202 @@
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/archive.hpp"
+#include "hourglass/io/snapshot_file.hpp"
+#include "io_test_util.hpp"
+
+using namespace hourglass;
+using io_test::io_error_of;
+using io_test::TempDir;
+
+namespace {
+
+const std::vector<double> kDoubles = {1.5, -0.0, std::numeric_limits<double>::denorm_min(),
+                                      std::numeric_limits<double>::infinity(), 6.02214076e23};
+const std::vector<std::int64_t> kInt64 = {std::numeric_limits<std::int64_t>::min(), -1, 0, 42};
+const std::vector<std::uint64_t> kUint64 = {std::numeric_limits<std::uint64_t>::max(), 0x9E3779B97F4A7C15ULL};
+const std::vector<std::int32_t> kInt32 = {-7, 0, std::numeric_limits<std::int32_t>::max()};
+
+void write_sample(const std::string& path) {
+  ArchiveWriter w(path);
+  w.put("particles/position", std::span<const double>(kDoubles));
+  w.put("particles/id", std::span<const std::int64_t>(kInt64));
+  w.put("rng_state", std::span<const std::uint64_t>(kUint64));
+  w.put("contacts/wall_index", std::span<const std::int32_t>(kInt32));
+  w.put("empty", std::span<const double>());
+  w.put_scalar("time", 0.25);
+  w.put_scalar("step", std::int64_t{250000});
+  w.put_string("config", std::string("a = 1\n\0tail\0", 13));
+  w.put_string("empty_string", "");
+  w.commit();
+}
+
+// Byte offset of a contiguous dataset's data in the file.
+haddr_t data_offset(const std::string& path, const char* name) {
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+  const haddr_t addr = H5Dget_offset(d);
+  H5Dclose(d);
+  H5Fclose(f);
+  return addr;
+}
+
+}  // namespace
+
+TEST(Archive, RoundTripOfEveryKind) {
+  TempDir dir;
+  const std::string path = dir.file("checkpoint.h5");
+  write_sample(path);
+  ArchiveReader r(path);
+  EXPECT_TRUE(r.contains("particles/position"));
+  EXPECT_TRUE(r.contains("time"));
+  EXPECT_FALSE(r.contains("particles"));  // a group, not a dataset
+  EXPECT_FALSE(r.contains("nothing"));
+  const auto d = r.doubles("particles/position");
+  ASSERT_EQ(d.size(), kDoubles.size());
+  EXPECT_EQ(std::memcmp(d.data(), kDoubles.data(), d.size() * sizeof(double)), 0);  // -0.0 kept
+  EXPECT_EQ(r.int64s("particles/id"), kInt64);
+  EXPECT_EQ(r.uint64s("rng_state"), kUint64);
+  EXPECT_EQ(r.int32s("contacts/wall_index"), kInt32);
+  EXPECT_TRUE(r.doubles("empty").empty());
+  EXPECT_EQ(r.scalar_double("time"), 0.25);
+  EXPECT_EQ(r.scalar_int64("step"), 250000);
+  EXPECT_EQ(r.string("config"), std::string("a = 1\n\0tail\0", 13));
+  EXPECT_EQ(r.string("empty_string"), "");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"checkpoint.h5"});
+}
+
+TEST(Archive, NothingAppearsBeforeCommitAndAbandonedWriterLeavesNothing) {
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  {
+    ArchiveWriter w(path);
+    w.put_scalar("x", 1.0);
+    EXPECT_FALSE(std::filesystem::exists(path));
+  }
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(Archive, FailedCommitKeepsThePreviousCheckpoint) {
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  write_sample(path);
+  const auto before = io_test::read_bytes(path);
+  {
+    ArchiveWriter abandoned(path);  // destroyed without commit
+    abandoned.put_scalar("time", 9.0);
+  }
+  // A writer that throws half-way (here: a name added twice) and is then destroyed.
+  const std::string msg = io_error_of([&] {
+    ArchiveWriter w(path);
+    w.put_scalar("time", 9.0);
+    w.put_scalar("time", 10.0);
+  });
+  EXPECT_NE(msg.find("'time' added twice"), std::string::npos) << msg;
+  EXPECT_EQ(io_test::read_bytes(path), before);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"c.h5"});
+  EXPECT_EQ(ArchiveReader(path).scalar_double("time"), 0.25);
+}
+
+TEST(Archive, FlippedDataByteIsDetectedAndNamed) {
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  write_sample(path);
+  const haddr_t addr = data_offset(path, "particles/id");
+  ASSERT_NE(addr, HADDR_UNDEF);
+  auto bytes = io_test::read_bytes(path);
+  bytes[addr + 9] = static_cast<char>(bytes[addr + 9] ^ 0x01);  // one bit of the second id
+  io_test::write_bytes(path, bytes);
+  const std::string msg = io_error_of([&] { ArchiveReader r(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("checksum mismatch in dataset 'particles/id'"), std::string::npos) << msg;
+}
+
+TEST(Archive, FlippedStringByteIsDetected) {
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  write_sample(path);
+  const haddr_t addr = data_offset(path, "config");
+  auto bytes = io_test::read_bytes(path);
+  bytes[addr + 2] = 'X';
+  io_test::write_bytes(path, bytes);
+  EXPECT_NE(io_error_of([&] { ArchiveReader r(path); }).find("checksum mismatch in dataset 'config'"),
+            std::string::npos);
+}
+
+TEST(Archive, EveryFlippedByteIsRefusedOrHarmless) {
+  // Flip every third byte of a small archive: the reader either refuses the file with an IoError
+  // or returns exactly the original values (the byte was padding). Never wrong data.
+  // (HDF5 1.10 leaks its internal state after some metadata-checksum failures and prints
+  // "infinite loop closing library" at exit; plain H5Fopen/H5Aopen reproduce it without us.)
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  {
+    ArchiveWriter w(path);
+    w.put("v", std::span<const double>(kDoubles));
+    w.put_scalar("step", std::int64_t{7});
+    w.commit();
+  }
+  const auto original = io_test::read_bytes(path);
+  int refused = 0;
+  int tried = 0;
+  for (std::size_t k = 0; k < original.size(); k += 3, ++tried) {
+    auto bytes = original;
+    bytes[k] = static_cast<char>(bytes[k] ^ 0x5A);
+    const std::string bad = dir.file("bad.h5");
+    io_test::write_bytes(bad, bytes);
+    try {
+      ArchiveReader r(bad);
+      const auto v = r.doubles("v");
+      ASSERT_EQ(v.size(), kDoubles.size()) << "byte " << k;
+      ASSERT_EQ(std::memcmp(v.data(), kDoubles.data(), v.size() * sizeof(double)), 0) << "byte " << k;
+      ASSERT_EQ(r.scalar_int64("step"), 7) << "byte " << k;
+    } catch (const IoError& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(refused, tried / 4);
+}
+
+TEST(Archive, MissingTruncatedForeignAndWrongTypeAreClearErrors) {
+  TempDir dir;
+  const std::string missing = dir.file("none.h5");
+  EXPECT_NE(io_error_of([&] { ArchiveReader r(missing); }).find(missing + ": no such file"), std::string::npos);
+
+  const std::string path = dir.file("c.h5");
+  write_sample(path);
+  const auto bytes = io_test::read_bytes(path);
+  const std::string cut = dir.file("cut.h5");
+  io_test::write_bytes(cut, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2)));
+  EXPECT_NE(io_error_of([&] { ArchiveReader r(cut); }).find(cut), std::string::npos);
+
+  const std::string snapshot = dir.file("snap.h5");
+  write_snapshot_file(snapshot, Snapshot{}, {});
+  EXPECT_NE(io_error_of([&] { ArchiveReader r(snapshot); }).find("not an hourglass archive"), std::string::npos);
+
+  ArchiveReader r(path);
+  std::string msg = io_error_of([&] { r.doubles("particles/id"); });
+  EXPECT_NE(msg.find("'particles/id' holds int64 array, not float64 array"), std::string::npos) << msg;
+  msg = io_error_of([&] { r.scalar_double("particles/position"); });
+  EXPECT_NE(msg.find("not float64 scalar"), std::string::npos) << msg;
+  msg = io_error_of([&] { r.int64s("velocity"); });
+  EXPECT_NE(msg.find("no dataset 'velocity'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("particles/position"), std::string::npos) << msg;  // lists what is there
+}
+
+TEST(Archive, WriterRefusesMisuse) {
+  TempDir dir;
+  EXPECT_NE(io_error_of([&] { ArchiveWriter w(dir.file("no/such/dir/c.h5")); }).find("does not exist"),
+            std::string::npos);
+  ArchiveWriter w(dir.file("c.h5"));
+  EXPECT_NE(io_error_of([&] { w.put_scalar("", 1.0); }).find("invalid dataset name"), std::string::npos);
+  w.commit();
+  EXPECT_NE(io_error_of([&] { w.put_scalar("late", 1.0); }).find("already committed"), std::string::npos);
+  EXPECT_NE(io_error_of([&] { w.commit(); }).find("committed twice"), std::string::npos);
+}
