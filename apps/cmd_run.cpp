@@ -1,12 +1,223 @@
-// Placeholder registration until the run subcommand lands.
+// `hourglass run CONFIG [--out DIR] [--resume CHECKPOINT] [--set key=value ...] [--threads N]`:
+// the DEM silo simulation (dem/). Everything is validated before the output directory is touched,
+// so a bad input never damages the outputs of an earlier run.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+#include <toml++/toml.h>
 
 #include "commands.hpp"
 #include "hourglass/core/error.hpp"
+#include "hourglass/dem/run_directory.hpp"
+#include "hourglass/dem/silo_config.hpp"
+#include "hourglass/dem/simulation.hpp"
+#include "hourglass/io/config.hpp"
 
 namespace hourglass::cli {
-void add_run_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("run", "(not yet available)");
-  sub->callback([] { throw Error("the 'run' subcommand is not built yet"); });
+
+namespace {
+
+std::atomic<int> g_stop{0};
+
+extern "C" void on_stop_signal(int sig) { g_stop.store(sig); }
+
+struct RunOptions {
+  std::string config;
+  std::string out;
+  std::string resume;
+  std::vector<std::string> overrides;
+  int threads = 0;
+  bool overwrite = false;
+};
+
+// Applies `key=value` to the parsed deck. The value is read as a TOML value (number, boolean,
+// string in quotes, array); anything that does not parse as one is taken as a bare string.
+void apply_override(toml::table& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(fmt::format("--set '{}': expected key=value, e.g. --set outlet.radius=0.125", assignment));
+  const std::string key = assignment.substr(0, eq);
+  const std::string value_text = assignment.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value_text);
+  } catch (const toml::parse_error&) {
+    toml::table quoted;
+    quoted.insert("v", value_text);
+    parsed = std::move(quoted);
+  }
+  toml::table* table = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw ConfigError(fmt::format("--set '{}': empty component in key '{}'", assignment, key));
+    if (dot == std::string::npos) {
+      table->insert_or_assign(part, *parsed.get("v"));
+      break;
+    }
+    toml::node* child = table->get(part);
+    if (!child) {
+      table->insert(part, toml::table{});
+      child = table->get(part);
+    }
+    if (!child->is_table())
+      throw ConfigError(fmt::format("--set '{}': '{}' is not a table in the config", assignment, part));
+    table = child->as_table();
+    start = dot + 1;
+  }
 }
+
+std::string deck_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
+  const ConfigFile original = ConfigFile::load(path);  // syntax errors are reported against the file
+  if (overrides.empty()) return original.text();
+  toml::table root = toml::parse(original.text(), path);
+  for (const auto& o : overrides) apply_override(root, o);
+  std::ostringstream out;
+  out << "# hourglass run: " << path << " with overrides";
+  for (const auto& o : overrides) out << " --set " << o;
+  out << "\n# (comments of the original deck are not reproduced)\n" << root << "\n";
+  return out.str();
+}
+
+std::string human_seconds(double s) {
+  if (!(s >= 0.0) || s > 1e8) return "?";
+  const long t = static_cast<long>(s);
+  if (t >= 3600) return fmt::format("{}h{:02d}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02d}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+int run_simulation(const RunOptions& opt) {
+  // 1. Everything that can fail on bad input, before the output directory is touched.
+  const std::string deck = deck_with_overrides(opt.config, opt.overrides);
+  const ConfigFile file = ConfigFile::parse(deck, opt.config);
+  dem::SiloConfig config = dem::parse_silo_config(file);
+  if (!config.initial_state.empty() && !opt.resume.empty())
+    throw ConfigError(fmt::format("{}: initial.state and --resume both given; a resumed run continues its own state",
+                                  opt.config));
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const std::string out_dir = opt.out.empty() ? std::string("run_out") : opt.out;
+  dem::RunDirectory dir(out_dir);
+  if (opt.resume.empty() && dir.holds_run() && !opt.overwrite)
+    throw IoError(fmt::format("output directory '{}' already holds a run; continue it with --resume {}/checkpoint.h5 "
+                              "or replace it with --overwrite", out_dir, out_dir));
+  if (!opt.resume.empty() && !std::filesystem::exists(opt.resume))
+    throw IoError(fmt::format("--resume: checkpoint '{}' does not exist", opt.resume));
+  {
+    // An unwritable parent fails here, before any file is created.
+    std::filesystem::path p = std::filesystem::absolute(out_dir);
+    while (!p.empty() && !std::filesystem::exists(p)) p = p.parent_path();
+    std::error_code ec;
+    const auto perms = std::filesystem::status(p, ec).permissions();
+    if (ec || !std::filesystem::is_directory(p) || (perms & std::filesystem::perms::owner_write) == std::filesystem::perms::none)
+      throw IoError(fmt::format("output directory '{}' cannot be created or written (nearest existing: '{}')", out_dir,
+                                p.string()));
+  }
+  dem::SiloSimulation sim(config, threads);
+  if (!opt.resume.empty()) sim.restore_checkpoint(opt.resume);
+  else sim.initialize();
+
+  // 2. Outputs.
+  const bool resume = !opt.resume.empty();
+  if (!resume) dir.prepare(deck);
+  else {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir + "/snapshots", ec);
+    if (ec) throw IoError(fmt::format("cannot create output directory '{}': {}", out_dir, ec.message()));
+    if (!std::filesystem::exists(out_dir + "/config.toml")) dem::write_file_atomically(out_dir + "/config.toml", deck);
+  }
+  dir.write_run_info(sim, threads);
+  dir.open_discharge_log(resume, sim.engine().step_count());
+
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+
+  const std::size_t n = sim.engine().particles.n_owned;
+  std::int64_t last_poll_step = sim.engine().step_count();
+  double last_poll_wall = 0.0, last_print = -1e9;
+  double last_mass = sim.discharged_mass(), last_mass_time = sim.engine().time(), flow = 0.0, column = 0.0;
+  dem::SiloSimulation::Hooks hooks;
+  hooks.on_log = [&](const dem::DischargeRecord& r) {
+    dir.append(r);
+    column = r.column_height;
+    if (r.time > last_mass_time) flow = (r.discharged_mass - last_mass) / (r.time - last_mass_time);
+    last_mass = r.discharged_mass;
+    last_mass_time = r.time;
+  };
+  hooks.on_snapshot = [&](const Snapshot& s) { dir.write_snapshot(s, sim); };
+  hooks.on_checkpoint = [&] { dir.write_checkpoint(sim); };
+  hooks.on_outlet_open = [&] {
+    dir.write_run_info(sim, threads);
+    fmt::print(stderr, "hourglass run: settled at t = {:.4f} s, outlet open; discharging until t = {:.4f} s\n",
+               sim.t_open(), sim.t_end());
+  };
+  hooks.on_poll = [&](double wall) {
+    if (wall - last_print < 5.0) return;
+    const std::int64_t steps = sim.engine().step_count() - last_poll_step;
+    const double rate = static_cast<double>(steps) * static_cast<double>(n) / std::max(1e-9, wall - last_poll_wall);
+    last_poll_step = sim.engine().step_count();
+    last_poll_wall = wall;
+    last_print = wall;
+    const double t = sim.engine().time();
+    std::string phase = "settling", eta = "?";
+    if (sim.phase() == dem::Phase::discharge) {
+      phase = "discharge";
+      const double steps_left = (sim.t_end() - t) / config.dt;
+      eta = human_seconds(steps_left * static_cast<double>(n) / std::max(rate, 1.0));
+    }
+    fmt::print(stderr, "t = {:.4f} s  {}  ETA {}  {:.3g} particle-steps/s  flow {:.4g} kg/s  column {:.4f} m\n", t,
+               phase, eta, rate, flow, column);
+  };
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::int64_t step0 = sim.engine().step_count();
+  const bool finished = sim.run(hooks, &g_stop);
+  dir.write_checkpoint(sim);
+  dir.write_run_info(sim, threads);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double rate = static_cast<double>(sim.engine().step_count() - step0) * static_cast<double>(n) / std::max(wall, 1e-9);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (!finished) {
+    fmt::print(stderr, "hourglass run: stopped by signal {} at t = {:.6f} s (step {}); checkpoint written; continue with "
+               "--resume {}\n", g_stop.load(), sim.engine().time(), sim.engine().step_count(), dir.checkpoint_path());
+    return 130;
+  }
+  fmt::print(stderr, "hourglass run: done at t = {:.6f} s, {} steps in {:.1f} s wall ({:.3g} particle-steps/s on {} "
+             "thread{}); discharged {:.6g} kg ({} grains); outputs in {}\n",
+             sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s",
+             sim.discharged_mass(), sim.discharged_count(), out_dir);
+  return 0;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto opt = std::make_shared<RunOptions>();
+  auto* sub = app.add_subcommand("run", "Simulate a silo (DEM): fill, settle, discharge; write snapshots and logs");
+  sub->add_option("config", opt->config, "TOML input deck (see examples/*.toml, docs/config_run.md)")->required();
+  sub->add_option("--out", opt->out, "output directory (default: run_out)");
+  sub->add_option("--resume", opt->resume, "continue from this checkpoint (e.g. DIR/checkpoint.h5)");
+  sub->add_option("--set", opt->overrides, "override a config key, e.g. --set outlet.radius=0.125 (repeatable)");
+  sub->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  sub->add_flag("--overwrite", opt->overwrite, "replace the outputs of an earlier run in --out");
+  sub->callback([opt] {
+    const int status = run_simulation(*opt);
+    if (status != 0) {
+      std::fflush(stderr);
+      std::exit(status);
+    }
+  });
+}
+
 }  // namespace hourglass::cli

@@ -73,7 +73,7 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.height = silo.required_number("height", pos, "m");
 
   const ConfigSection fill = root.section("fill");
-  c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.45, false, false}, "(dimensionless)");
+  c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.35, false, false}, "(dimensionless)");
   const double m = c.particle_mass();
   // Default: the energy of a grain moving at 1% of sqrt(g d).
   c.settle_energy = fill.number("settle_energy", 0.5 * m * 1e-4 * c.gravity * d, pos, "J per grain");
