@@ -380,14 +380,20 @@ class Engine {
           for (int kr = r0; kr <= r1; ++kr) {
             const double r = ar.at(kr);
             double acc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-            double g[34];
-            int n_in = 0;
+            // g < 0: the source point is within reach of the ring (some arc is inside the cut);
+            // f < 0: the whole ring is within reach. Where either changes sign along the segment
+            // the integrand has a square-root edge; the pieces between such points are smooth.
+            double g[34], f[34];
+            int n_in = 0, n_full = 0;
             for (int q = 0; q <= ns; ++q) {
-              g[q] = (srho[q] - r) * (srho[q] - r) + (sz[q] - zf) * (sz[q] - zf) - h2;
+              const double dz2 = (sz[q] - zf) * (sz[q] - zf);
+              g[q] = (srho[q] - r) * (srho[q] - r) + dz2 - h2;
+              f[q] = (srho[q] + r) * (srho[q] + r) + dz2 - h2;
               n_in += g[q] < 0.0;
+              n_full += f[q] < 0.0;
             }
             if (n_in == 0) continue;
-            if (n_in == ns + 1) {
+            if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
               for (const Node& nd : fixed) {
                 const double dm2 = (nd.rho - r) * (nd.rho - r) + (nd.z - zf) * (nd.z - zf);
                 if (dm2 >= h2) continue;
@@ -398,11 +404,21 @@ class Engine {
                 const bool in0 = g[q] < 0.0, in1 = g[q + 1] < 0.0;
                 if (!in0 && !in1) continue;
                 double s_lo = static_cast<double>(q) / ns, s_hi = static_cast<double>(q + 1) / ns;
+                bool edge_lo = false, edge_hi = false;
                 if (in0 != in1) {
-                  const double s_cross = crossing(a, d, r, zf, h2, s_lo, s_hi, g[q], g[q + 1]);
-                  (in0 ? s_hi : s_lo) = s_cross;
+                  const double s_cross = crossing(a, d, r, zf, h2, s_lo, s_hi, g[q], g[q + 1], -1.0);
+                  if (in0) { s_hi = s_cross; edge_hi = true; } else { s_lo = s_cross; edge_lo = true; }
                 }
-                integrate_piece(a, d, t, r, zf, h2, s_lo, s_hi, in0 != in1, rule, acc);
+                if ((f[q] < 0.0) != (f[q + 1] < 0.0)) {
+                  const double s_full = crossing(a, d, r, zf, h2, static_cast<double>(q) / ns,
+                                                 static_cast<double>(q + 1) / ns, f[q], f[q + 1], 1.0);
+                  if (s_full > s_lo && s_full < s_hi) {
+                    integrate_piece(a, d, t, r, zf, h2, s_lo, s_full, true, rule, acc);
+                    integrate_piece(a, d, t, r, zf, h2, s_full, s_hi, true, rule, acc);
+                    continue;
+                  }
+                }
+                integrate_piece(a, d, t, r, zf, h2, s_lo, s_hi, edge_lo || edge_hi, rule, acc);
               }
             }
             double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
@@ -414,13 +430,14 @@ class Engine {
     }
   }
 
-  // Where the meridional distance of the segment point to (r, zf) equals h (g changes sign).
+  // Where the distance from the segment point to the nearest (sign = -1) or farthest (sign = +1)
+  // point of the ring (r, zf) equals h, between two samples of opposite sign.
   static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
-                         double g0, double g1) {
+                         double g0, double g1, double sign) {
     auto g = [&](double s) {
       const double rho = std::hypot(a[0] + s * d[0], a[1] + s * d[1]);
       const double dz = a[2] + s * d[2] - zf;
-      return (rho - r) * (rho - r) + dz * dz - h2;
+      return (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
     };
     // Illinois regula falsi: superlinear and always bracketed.
     int side = 0;

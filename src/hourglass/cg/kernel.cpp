@@ -13,7 +13,6 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 constexpr int kRingOrder = 16;     // Gauss-Legendre points over the arc (kernels without a series)
-constexpr int kLucySegmentOrder = 8;
 
 // erf(b) - erf(a) for a <= b, without the cancellation of two values near +-1.
 double erf_difference(double a, double b) {
@@ -162,22 +161,24 @@ double LucyKernel::segment(double qd, double q2, double l2) const {
   const double s0 = qd / l2;
   const double perp2 = std::max(0.0, q2 - qd * s0);
   if (perp2 >= h2_) return 0.0;
+  const double len = std::sqrt(l2);
   const double half = std::sqrt((h2_ - perp2) / l2);
   const double lo = std::max(0.0, s0 - half);
   const double hi = std::min(1.0, s0 + half);
   if (hi <= lo) return 0.0;
-  const auto& rule = gauss_legendre(kLucySegmentOrder);
-  auto piece = [&](double a, double b) {
-    if (b <= a) return 0.0;
-    double sum = 0.0;
-    for (std::size_t k = 0; k < rule.x.size(); ++k) {
-      const double s = a + (b - a) * rule.x[k];
-      sum += rule.w[k] * value(perp2 + l2 * (s - s0) * (s - s0));
-    }
-    return sum * (b - a);
+  // phi = N (1 - 6 q^2 + 8 q^3 - 3 q^4) with q^2 = (d^2 + x^2) / h^2 along the line (x the
+  // distance from the closest approach): polynomial in x but for the q^3 term, whose primitive is
+  // int (x^2 + d^2)^(3/2) dx = x (2x^2 + 5d^2) sqrt(x^2 + d^2) / 8 + 3 d^4 asinh(x / d) / 8.
+  const double d2 = perp2, d = std::sqrt(perp2);
+  const double ih2 = inv_h_ * inv_h_, ih3 = ih2 * inv_h_, ih4 = ih2 * ih2;
+  auto primitive = [&](double x) {  // odd in x
+    const double x2 = x * x, x3 = x2 * x;
+    const double root = std::sqrt(x2 + d2);
+    const double cube = x * (2.0 * x2 + 5.0 * d2) * root / 8.0 + (d > 0.0 ? 3.0 * d2 * d2 * std::asinh(x / d) / 8.0 : 0.0);
+    return x - 6.0 * ih2 * (d2 * x + x3 / 3.0) + 8.0 * ih3 * cube -
+           3.0 * ih4 * (d2 * d2 * x + 2.0 * d2 * x3 / 3.0 + x3 * x2 / 5.0);
   };
-  const double mid = std::clamp(s0, lo, hi);
-  return piece(lo, mid) + piece(mid, hi);
+  return norm_ * (primitive(len * (hi - s0)) - primitive(len * (lo - s0))) / len;
 }
 
 RingMoments LucyKernel::ring(double dm2, double rr) const {

@@ -72,7 +72,7 @@ class LucyKernel {
     const double a = 1.0 - q;
     return norm_ * (1.0 + 3.0 * q) * a * a * a;
   }
-  // Gauss-Legendre on the clipped segment, split at the closest approach where R has its kink.
+  // Closed form (a polynomial plus an asinh term) on the part of the segment inside the support.
   double segment(double q_dot_d, double q2, double l2) const;
   RingMoments ring(double dm2, double rr) const;
 
