@@ -9,7 +9,10 @@ if(HOURGLASS_PY_SOURCES)
   pybind11_add_module(_core ${HOURGLASS_PY_SOURCES})
   target_link_libraries(_core PRIVATE hourglass)
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/hourglass)
-  # Copy the pure-Python files beside the compiled module so one PYTHONPATH entry serves both.
-  add_custom_command(TARGET _core POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/hourglass ${PROJECT_BINARY_DIR}/python/hourglass)
+  # Copy the pure-Python files beside the compiled module so one PYTHONPATH entry serves both; on
+  # every build, so an edited script never runs stale from the build tree.
+  add_custom_target(hourglass_python_files ALL
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/hourglass ${PROJECT_BINARY_DIR}/python/hourglass
+    COMMENT "Copying the hourglass Python package into the build tree")
+  add_dependencies(_core hourglass_python_files)
 endif()

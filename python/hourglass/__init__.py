@@ -1,0 +1,37 @@
+"""hourglass: Python layer of the silo-discharge toolkit.
+
+Readers for every output of ``hourglass run``/``analyze`` (:mod:`hourglass.readers`), the figure
+scripts (:mod:`hourglass.figures`), the Markdown report (:mod:`hourglass.report`) and, when the
+compiled module is importable, the C++ analysis and coarse-graining functions on numpy arrays
+(``hourglass.core``, i.e. ``hourglass._core``).
+"""
+
+import pkgutil as _pkgutil
+
+# The compiled module may sit in a build tree's copy of this package (build/python/hourglass) while
+# the sources come from python/hourglass: search every copy on sys.path for submodules.
+__path__ = _pkgutil.extend_path(__path__, __name__)
+
+from .readers import (  # noqa: F401
+    list_snapshots,
+    read_analysis,
+    read_discharge,
+    read_run_info,
+    read_snapshot,
+    read_tracking_csv,
+)
+
+try:  # the compiled part is optional: figures and report work from JSON alone
+    from . import _core as core  # noqa: F401
+except ImportError:  # pragma: no cover - depends on the build
+    core = None
+
+__all__ = [
+    "core",
+    "list_snapshots",
+    "read_analysis",
+    "read_discharge",
+    "read_run_info",
+    "read_snapshot",
+    "read_tracking_csv",
+]

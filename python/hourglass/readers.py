@@ -1,0 +1,216 @@
+"""Readers for hourglass outputs, returning numpy arrays and plain dicts (SI units throughout).
+
+A run directory (``hourglass run CONFIG --out DIR``) holds ``config.toml``, ``run_info.json``,
+``discharge.csv``, ``snapshots/snap_<step>.h5`` and ``checkpoint.h5``; a sweep directory holds one
+run directory per outlet radius and, after ``hourglass analyze``, ``analysis.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+from typing import Dict, List, Optional
+
+import numpy as np
+
+DISCHARGE_COLUMNS = (
+    "time",
+    "step",
+    "discharged_mass",
+    "discharged_count",
+    "column_height",
+    "kinetic_energy",
+    "contacts",
+)
+
+
+class ReadError(RuntimeError):
+    """A missing or malformed hourglass output; the message names the file (and line)."""
+
+
+def read_run_info(run_dir: str) -> dict:
+    """``DIR/run_info.json`` as a dict (geometry, particle and silo sizes, dt, times, seed)."""
+    path = os.path.join(run_dir, "run_info.json") if os.path.isdir(run_dir) else run_dir
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except OSError as e:
+        raise ReadError(f"{path}: cannot read run info ({e.strerror})") from e
+    except json.JSONDecodeError as e:
+        raise ReadError(f"{path}: line {e.lineno}: not valid JSON ({e.msg})") from e
+
+
+def read_discharge(path: str) -> Dict[str, np.ndarray]:
+    """Columns of ``discharge.csv`` (or of ``DIR/discharge.csv``) as float arrays, by name."""
+    if os.path.isdir(path):
+        path = os.path.join(path, "discharge.csv")
+    try:
+        f = open(path, encoding="utf-8", newline="")
+    except OSError as e:
+        raise ReadError(f"{path}: cannot read the discharge log ({e.strerror})") from e
+    with f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    if not rows:
+        raise ReadError(f"{path}: empty discharge log (no header line)")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in DISCHARGE_COLUMNS if c not in header]
+    if missing:
+        raise ReadError(f"{path}: line 1: the header lacks the column(s) {', '.join(missing)}")
+    data = np.empty((len(rows) - 1, len(header)))
+    for n, row in enumerate(rows[1:]):
+        if len(row) != len(header):
+            raise ReadError(f"{path}: line {n + 2}: {len(row)} fields, the header has {len(header)}")
+        try:
+            data[n] = [float(c) for c in row]
+        except ValueError as e:
+            raise ReadError(f"{path}: line {n + 2}: {e}") from e
+    return {name: data[:, k].copy() for k, name in enumerate(header)}
+
+
+_SNAP = re.compile(r"snap_(\d{12})\.h5$")
+
+
+def list_snapshots(run_dir: str) -> List[str]:
+    """Snapshot files of a run directory in step order."""
+    folder = os.path.join(run_dir, "snapshots")
+    if not os.path.isdir(folder):
+        return []
+    names = sorted(n for n in os.listdir(folder) if _SNAP.search(n))
+    return [os.path.join(folder, n) for n in names]
+
+
+def read_snapshot(path: str, contacts: bool = True) -> dict:
+    """One snapshot file (H5MD layout of io/snapshot_file.hpp).
+
+    Returns ``time``, ``step``, ``id`` (N,), ``position``, ``velocity``, ``angular_velocity`` (N, 3),
+    ``radius``, ``mass`` (N,), and, when present and asked for, ``pair_contacts`` (dict with ``i``,
+    ``j``, ``force``, ``branch``) and ``wall_contacts`` (``id``, ``wall``, ``force``, ``point``).
+    """
+    import h5py  # imported here so JSON-only users need no HDF5
+
+    out: dict = {}
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise ReadError(f"{path}: cannot open snapshot ({e})") from e
+    with f:
+        try:
+            group = f["particles/all"]
+            for name in ("position", "velocity", "angular_velocity"):
+                if name in group:
+                    out[name] = np.asarray(group[name]["value"][0], dtype=float).reshape(-1, 3)
+            for name in ("id", "radius", "mass"):
+                out[name] = np.asarray(group[name]["value"][0]).reshape(-1)
+            out["id"] = out["id"].astype(np.int64)
+            out["time"] = float(np.asarray(group["position"]["time"]).reshape(-1)[0])
+            out["step"] = int(np.asarray(group["position"]["step"]).reshape(-1)[0])
+        except KeyError as e:
+            raise ReadError(f"{path}: missing dataset {e}") from e
+        if "parameters" in f:
+            attrs = f["parameters"].attrs
+            out["dim"] = int(attrs["dim"]) if "dim" in attrs else 3
+        if contacts and "contacts" in f:
+            c = f["contacts"]
+            if "pair" in c:
+                p = c["pair"]
+                out["pair_contacts"] = {
+                    "i": np.asarray(p["i"], dtype=np.int64),
+                    "j": np.asarray(p["j"], dtype=np.int64),
+                    "force": np.asarray(p["force"], dtype=float).reshape(-1, 3),
+                    "branch": np.asarray(p["branch"], dtype=float).reshape(-1, 3),
+                }
+            if "wall" in c:
+                w = c["wall"]
+                out["wall_contacts"] = {
+                    "id": np.asarray(w["id"], dtype=np.int64),
+                    "wall": np.asarray(w["wall"], dtype=np.int32),
+                    "force": np.asarray(w["force"], dtype=float).reshape(-1, 3),
+                    "point": np.asarray(w["point"], dtype=float).reshape(-1, 3),
+                }
+    return out
+
+
+def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:
+    """2D particle-tracking data (frame, time, id, x, y[, vx, vy]) as arrays by column name."""
+    with open(path, encoding="utf-8", newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    if not rows:
+        raise ReadError(f"{path}: empty tracking file")
+    header = [h.strip() for h in rows[0]]
+    for col in ("frame", "id", "x", "y"):
+        if col not in header:
+            raise ReadError(f"{path}: line 1: the header lacks the column '{col}'")
+    cols: Dict[str, list] = {h: [] for h in header}
+    for n, row in enumerate(rows[1:]):
+        if len(row) != len(header):
+            raise ReadError(f"{path}: line {n + 2}: {len(row)} fields, the header has {len(header)}")
+        for h, v in zip(header, row):
+            try:
+                cols[h].append(float(v))
+            except ValueError as e:
+                raise ReadError(f"{path}: line {n + 2}: column '{h}': {e}") from e
+    out = {h: np.asarray(v) for h, v in cols.items()}
+    for h in ("frame", "id"):
+        out[h] = out[h].astype(np.int64)
+    return out
+
+
+def read_analysis(path: str) -> dict:
+    """An ``analysis.json`` written by ``hourglass analyze`` (a file or the sweep directory).
+
+    Lists of numbers inside become numpy arrays; ``maps`` entries become 2D arrays (n_r, n_z).
+    """
+    if os.path.isdir(path):
+        path = os.path.join(path, "analysis.json")
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except OSError as e:
+        raise ReadError(f"{path}: cannot read analysis ({e.strerror})") from e
+    except json.JSONDecodeError as e:
+        raise ReadError(f"{path}: line {e.lineno}: not valid JSON ({e.msg})") from e
+    if doc.get("format") != "hourglass-analysis":
+        raise ReadError(f"{path}: not an hourglass analysis file (format = {doc.get('format')!r})")
+    return _arrays(doc)
+
+
+def _arrays(node):
+    if isinstance(node, dict):
+        return {k: _arrays(v) for k, v in node.items()}
+    if isinstance(node, list):
+        if node and all(isinstance(v, (int, float)) or v is None for v in node):
+            return np.asarray([np.nan if v is None else v for v in node], dtype=float)
+        if node and all(isinstance(v, list) for v in node):
+            try:
+                return np.asarray(
+                    [[np.nan if x is None else x for x in row] for row in node], dtype=float
+                )
+            except (TypeError, ValueError):
+                pass
+        return [_arrays(v) for v in node]
+    return node
+
+
+def find_analyses(directory: str) -> List[str]:
+    """``analysis.json`` files in a directory and its immediate subdirectories, sorted."""
+    found: List[str] = []
+    own = os.path.join(directory, "analysis.json")
+    if os.path.isfile(own):
+        found.append(own)
+    if os.path.isdir(directory):
+        for name in sorted(os.listdir(directory)):
+            candidate = os.path.join(directory, name, "analysis.json")
+            if os.path.isfile(candidate):
+                found.append(candidate)
+    return found
+
+
+def run_by_radius(analysis: dict, radius_rp: float) -> Optional[dict]:
+    """The run of a sweep whose outlet radius (in particle radii) is closest to ``radius_rp``."""
+    runs = analysis.get("runs", [])
+    if not runs:
+        return None
+    rp = analysis["particle_radius"]
+    return min(runs, key=lambda r: abs(r["outlet_radius"] / rp - radius_rp))

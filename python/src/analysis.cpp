@@ -1,0 +1,220 @@
+// Bindings of hourglass::analysis. Arrays in, dicts of arrays and floats out.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "bindings.hpp"
+#include "hourglass/analysis/acceleration.hpp"
+#include "hourglass/analysis/beverloo.hpp"
+#include "hourglass/analysis/flow_rate.hpp"
+#include "hourglass/analysis/least_squares.hpp"
+#include "hourglass/analysis/maxima.hpp"
+#include "hourglass/analysis/statistics.hpp"
+#include "hourglass/core/error.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace hourglass::python {
+namespace {
+
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using Ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+
+std::vector<double> to_vector(const Doubles& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
+std::vector<double> to_vector(const std::optional<Doubles>& a) { return a ? to_vector(*a) : std::vector<double>{}; }
+std::span<const double> view(const Doubles& a) { return {a.data(), static_cast<std::size_t>(a.size())}; }
+
+py::array_t<double> to_array(const std::vector<double>& v) { return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data()); }
+
+// (N, 3) or flat 3N arrays of vectors.
+std::span<const double> vectors(const Doubles& a, std::size_t n, const char* what) {
+  if (static_cast<std::size_t>(a.size()) != 3 * n)
+    throw Error(std::string(what) + ": expected " + std::to_string(n) + " x 3 values, got " + std::to_string(a.size()));
+  return view(a);
+}
+
+py::dict fit_to_dict(const analysis::FitResult& f) {
+  return py::dict("parameters"_a = f.parameters, "errors"_a = f.errors, "covariance"_a = f.covariance,
+                  "chi2"_a = f.chi2, "dof"_a = f.dof, "reduced_chi2"_a = f.reduced_chi2(),
+                  "converged"_a = f.converged);
+}
+
+py::dict profile_to_dict(const analysis::AccelerationProfile& p) {
+  std::vector<double> count(p.count.begin(), p.count.end());
+  return py::dict("z"_a = to_array(p.z), "mean"_a = to_array(p.mean), "error"_a = to_array(p.error),
+                  "count"_a = to_array(count));
+}
+
+}  // namespace
+
+void bind_analysis(py::module_& m) {
+  m.def(
+      "block_average",
+      [](const Doubles& series, std::size_t n_blocks) {
+        const auto r = analysis::block_average(view(series), n_blocks);
+        return py::dict("mean"_a = r.mean, "error"_a = r.error, "blocks"_a = r.count);
+      },
+      "series"_a, "n_blocks"_a, "Mean of a correlated series with the standard error of its block means.");
+
+  m.def(
+      "straight_line_fit",
+      [](const Doubles& x, const Doubles& y, std::optional<Doubles> sigma, bool scale) {
+        analysis::FitOptions o;
+        o.scale_by_reduced_chi2 = scale;
+        const auto s = to_vector(sigma);
+        return fit_to_dict(analysis::straight_line_fit(view(x), view(y), s, o));
+      },
+      "x"_a, "y"_a, "sigma"_a = py::none(), "scale_by_reduced_chi2"_a = false,
+      "y = p[0] + p[1] x by weighted least squares; errors from the covariance.");
+
+  m.def(
+      "refined_maximum",
+      [](const Doubles& z, const Doubles& f, double lo, double hi, std::optional<Doubles> errors) -> py::object {
+        const auto e = to_vector(errors);
+        const auto r = analysis::refined_maximum(view(z), view(f), lo, hi, e);
+        if (!r) return py::none();
+        return py::dict("position"_a = r->position, "value"_a = r->value, "error"_a = r->error, "index"_a = r->index);
+      },
+      "coordinate"_a, "values"_a, "lo"_a, "hi"_a, "errors"_a = py::none(),
+      "Largest interior local maximum in [lo, hi], refined by the parabola through three samples; None if none.");
+
+  m.def(
+      "maximum_locus",
+      [](const Doubles& r, const Doubles& z, const Doubles& values, double z_lo, double z_hi, double r_max,
+         std::optional<Doubles> errors) {
+        analysis::RadialField f;
+        f.r = to_vector(r);
+        f.z = to_vector(z);
+        f.values = to_vector(values);
+        f.errors = to_vector(errors);
+        const auto l = analysis::maximum_locus(f, z_lo, z_hi, r_max);
+        return py::dict("r"_a = to_array(l.r), "z"_a = to_array(l.z), "error"_a = to_array(l.z_error),
+                        "value"_a = to_array(l.value));
+      },
+      "r"_a, "z"_a, "values"_a, "z_lo"_a, "z_hi"_a, "r_max"_a, "errors"_a = py::none(),
+      "z_c(r): refined maximum along z of each column of an (n_r, n_z) field.");
+
+  m.def(
+      "fit_dome",
+      [](const Doubles& x, const Doubles& y, std::optional<Doubles> sigma, double x_max) {
+        const auto s = to_vector(sigma);
+        const auto d = analysis::fit_dome(view(x), view(y), s, x_max);
+        return py::dict("a"_a = d.a, "a_error"_a = d.a_error, "b"_a = d.b, "b_error"_a = d.b_error,
+                        "covariance_ab"_a = d.covariance_ab, "reduced_chi2"_a = d.reduced_chi2, "points"_a = d.points);
+      },
+      "x"_a, "y"_a, "sigma"_a = py::none(), "x_max"_a = 1.0, "Fit z_c/R = a - b (r/R)^2 for r/R <= x_max.");
+
+  py::class_<analysis::AxialAccelerationAccumulator>(m, "AxialAccelerationAccumulator",
+                                                     "Effective acceleration on the axis from snapshot pairs.")
+      .def(py::init([](double bin_width, std::size_t n_bins, double z_bottom, double axis_x, double axis_y, int dim) {
+             analysis::AxialBinning b;
+             b.bin_width = bin_width;
+             b.n_bins = n_bins;
+             b.z_bottom = z_bottom;
+             b.axis_x = axis_x;
+             b.axis_y = axis_y;
+             b.dim = dim;
+             return analysis::AxialAccelerationAccumulator(b);
+           }),
+           "bin_width"_a, "n_bins"_a, "z_bottom"_a = 0.0, "axis_x"_a = 0.0, "axis_y"_a = 0.0, "dim"_a = 3)
+      .def(
+          "add_pair",
+          [](analysis::AxialAccelerationAccumulator& acc, const Ids& id_a, const Doubles& pos_a,
+             const Doubles& vel_a, const Ids& id_b, const Doubles& pos_b, const Doubles& vel_b, double dt) {
+            const auto na = static_cast<std::size_t>(id_a.size()), nb = static_cast<std::size_t>(id_b.size());
+            return acc.add_pair({id_a.data(), na}, vectors(pos_a, na, "position_a"), vectors(vel_a, na, "velocity_a"),
+                                {id_b.data(), nb}, vectors(pos_b, nb, "position_b"), vectors(vel_b, nb, "velocity_b"),
+                                dt);
+          },
+          "id_a"_a, "position_a"_a, "velocity_a"_a, "id_b"_a, "position_b"_a, "velocity_b"_a, "dt"_a)
+      .def("profile", [](const analysis::AxialAccelerationAccumulator& acc) { return profile_to_dict(acc.profile()); })
+      .def_property_readonly("pairs", &analysis::AxialAccelerationAccumulator::pairs)
+      .def_property_readonly("rejected", &analysis::AxialAccelerationAccumulator::rejected);
+
+  m.def(
+      "integrate_gamma",
+      [](const Doubles& h, const Doubles& f, const Doubles& sigma, double n_sigma, std::size_t consecutive) {
+        analysis::GammaOptions o;
+        o.n_sigma = n_sigma;
+        o.consecutive = consecutive;
+        const auto g = analysis::integrate_gamma(view(h), view(f), view(sigma), o);
+        return py::dict("gamma"_a = g.gamma, "error"_a = g.error, "h_cut"_a = g.h_cut, "bins_used"_a = g.bins_used,
+                        "tail_beyond_cut"_a = g.tail_beyond_cut);
+      },
+      "h"_a, "a_over_g"_a, "error"_a, "n_sigma"_a = 1.0, "consecutive"_a = 3,
+      "gamma = integral of a/g over h = z/R, cut where the profile falls below noise.");
+
+  m.def(
+      "predicted_outlet_velocity",
+      [](double gamma, double gamma_error, double g, double radius) {
+        const auto p = analysis::predicted_outlet_velocity(gamma, gamma_error, g, radius);
+        return py::make_tuple(p.v, p.error);
+      },
+      "gamma"_a, "gamma_error"_a, "g"_a, "outlet_radius"_a, "(v_c, error) with v_c = sqrt(2 gamma g R).");
+
+  m.def(
+      "gamma_from_outlet_velocities",
+      [](const Doubles& radius, const Doubles& v, std::optional<Doubles> v_error, double g) {
+        const auto e = to_vector(v_error);
+        const auto r = analysis::gamma_from_outlet_velocities(view(radius), view(v), e, g);
+        return py::dict("gamma"_a = r.gamma, "error"_a = r.error, "reduced_chi2"_a = r.reduced_chi2);
+      },
+      "outlet_radius"_a, "v_c"_a, "v_c_error"_a = py::none(), "g"_a = 9.81);
+
+  m.def(
+      "read_discharge_log",
+      [](const std::string& path) {
+        const auto log = analysis::read_discharge_log(path);
+        std::vector<double> step(log.step.begin(), log.step.end());
+        return py::dict("time"_a = to_array(log.time), "step"_a = to_array(step),
+                        "discharged_mass"_a = to_array(log.discharged_mass),
+                        "discharged_count"_a = to_array(log.discharged_count),
+                        "column_height"_a = to_array(log.column_height),
+                        "kinetic_energy"_a = to_array(log.kinetic_energy), "contacts"_a = to_array(log.contacts));
+      },
+      "path"_a, "Columns of a run's discharge.csv as arrays.");
+
+  m.def(
+      "steady_flow_rate",
+      [](const Doubles& t, const Doubles& mass, double t_begin, double t_end, std::size_t n_blocks) {
+        const auto w = analysis::steady_flow_rate(view(t), view(mass), t_begin, t_end, n_blocks);
+        return py::dict("rate"_a = w.rate, "error"_a = w.error, "regression_error"_a = w.regression_error,
+                        "block_rates"_a = to_array(w.block_rates), "t_begin"_a = w.t_begin, "t_end"_a = w.t_end,
+                        "samples"_a = w.samples);
+      },
+      "time"_a, "cumulative_mass"_a, "t_begin"_a, "t_end"_a = 0.0, "n_blocks"_a = 8,
+      "Steady mass flow rate [kg/s] over [t_begin, t_end] with a block error bar.");
+
+  m.def(
+      "fit_beverloo",
+      [](const Doubles& width, const Doubles& rate, std::optional<Doubles> rate_error, double bulk_density,
+         double gravity, double grain_diameter, int dim, double slab_depth) {
+        analysis::BeverlooSetup s{bulk_density, gravity, grain_diameter, dim, slab_depth};
+        const auto e = to_vector(rate_error);
+        const auto f = analysis::fit_beverloo(s, view(width), view(rate), e);
+        return py::dict("C"_a = f.c, "C_error"_a = f.c_error, "k"_a = f.k, "k_error"_a = f.k_error,
+                        "covariance_Ck"_a = f.covariance_ck, "reduced_chi2"_a = f.reduced_chi2);
+      },
+      "orifice_width"_a, "rate"_a, "rate_error"_a = py::none(), "bulk_density"_a, "gravity"_a = 9.81,
+      "grain_diameter"_a, "dim"_a = 3, "slab_depth"_a = 1.0,
+      "Fit W = C rho_b sqrt(g) (D - k d)^(5/2) (dim 3) or ... ^(3/2) * depth (dim 2).");
+
+  m.def(
+      "beverloo_rate",
+      [](const Doubles& width, double c, double k, double bulk_density, double gravity, double grain_diameter, int dim,
+         double slab_depth) {
+        analysis::BeverlooSetup s{bulk_density, gravity, grain_diameter, dim, slab_depth};
+        std::vector<double> out;
+        for (double w : view(width)) out.push_back(analysis::beverloo_rate(s, w, c, k));
+        return to_array(out);
+      },
+      "orifice_width"_a, "C"_a, "k"_a, "bulk_density"_a, "gravity"_a = 9.81, "grain_diameter"_a, "dim"_a = 3,
+      "slab_depth"_a = 1.0);
+}
+
+}  // namespace hourglass::python

@@ -1,0 +1,80 @@
+"""Figures and report from synthetic sweeps shaped like `hourglass analyze` output."""
+
+import os
+import subprocess
+import time
+
+import pytest
+
+pytest.importorskip("hourglass._core")  # the fixture's numbers come from the compiled analysis
+from hourglass import figures, readers, synthetic  # noqa: E402
+
+EXPECTED = [
+    "fig1_velocity_solid_fraction",
+    "fig2_pressure_maps",
+    "fig3_axial_pressures",
+    "fig4_maxima_dome",
+    "fig5_acceleration",
+    "flow_rate_beverloo",
+    "outlet_velocity",
+]
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    base = tmp_path_factory.mktemp("results")
+    synthetic.write_synthetic_sweep(str(base / "3d"), dim=3)
+    synthetic.write_synthetic_sweep(str(base / "2d"), dim=2)
+    start = time.time()
+    written = figures.make_all(str(base))
+    return str(base), written, time.time() - start
+
+
+def test_synthetic_fixture_recovers_its_truth(results):
+    doc = readers.read_analysis(os.path.join(results[0], "3d"))
+    truth = synthetic.TRUTH[3]
+    s = doc["sweep"]
+    assert s["beverloo"]["C"] == pytest.approx(truth["C"], abs=4 * s["beverloo"]["C_error"])
+    assert s["dome"]["a"] == pytest.approx(truth["dome_a"], abs=0.05)
+    assert s["gamma_from_outlet_velocity"]["gamma"] == pytest.approx(truth["gamma"], abs=0.05)
+    assert len(doc["runs"]) == 4
+    assert doc["runs"][2]["maps"]["kinetic_pressure"].ndim == 2
+
+
+def test_every_figure_png_and_pdf(results):
+    _, written, seconds = results
+    assert seconds < 60
+    files = {os.path.basename(f) for fs in written.values() for f in fs}
+    for name in EXPECTED:
+        for suffix in ("", "_2d"):
+            for ext in ("png", "pdf"):
+                assert f"{name}{suffix}.{ext}" in files
+    for f in (f for fs in written.values() for f in fs):
+        assert os.path.getsize(f) > 5000
+
+
+def test_report_has_numbers_and_paper_values(results):
+    from hourglass.report import write_report
+
+    path = write_report(results[0])
+    text = open(path, encoding="utf-8").read()
+    assert "Synthetic data" in text
+    assert "| 1.09 |" in text and "| 1.1 |" in text
+    assert "Beverloo C" in text and "±" in text
+    assert "fig5_acceleration.png" in text and "fig5_acceleration_2d.png" in text
+    assert text.count("```toml") == 8
+
+
+def test_figures_module_command(tmp_path):
+    synthetic.write_synthetic_sweep(str(tmp_path / "only2d"), dim=2, radii_rp=(8, 12, 16))
+    env = dict(os.environ)
+    out = subprocess.run(
+        ["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "only2d"), "--out", str(tmp_path / "figs")],
+        capture_output=True, text=True, env=env, timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert os.path.isfile(tmp_path / "figs" / "fig4_maxima_dome_2d.png")
+    assert os.path.isfile(tmp_path / "only2d" / "report.md")
+    bad = subprocess.run(["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "nothing")],
+                         capture_output=True, text=True, env=env, timeout=60)
+    assert bad.returncode == 2 and "no analysis.json" in bad.stderr
