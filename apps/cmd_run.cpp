@@ -194,8 +194,9 @@ int run_simulation(const RunOptions& opt) {
     return 130;
   }
   fmt::print(stderr, "hourglass run: done at t = {:.6f} s, {} steps in {:.1f} s wall ({:.3g} particle-steps/s on {} "
-             "thread{}); discharged {:.6g} kg ({} grains); outputs in {}\n",
+             "thread{}, {} neighbour-list builds); discharged {:.6g} kg ({} grains); outputs in {}\n",
              sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s",
+             sim.engine().rebuild_count(),
              sim.discharged_mass(), sim.discharged_count(), out_dir);
   return 0;
 }
