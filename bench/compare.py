@@ -196,6 +196,25 @@ def hg_state(binary, name, threads=2):
     return ck
 
 
+def checkpoint_step(path):
+    """Step counter stored in an hourglass checkpoint: a run started from it continues that count,
+    and fill.settle_min_time / settle_max_time are compared with the absolute step x dt."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        return int(f["step"][()])
+
+
+def closed_values(state, steps):
+    """Keys that keep the outlet shut for `steps` steps at dt = 1e-6 from `state`, then end the run
+    (the outlet opens at the first 1 ms log step past the target; discharge_time = 0 ends it there)."""
+    t_stop = (checkpoint_step(state) + steps) * 1e-6
+    return {"T_DISCHARGE": 0.0, "SETTLE_MIN": f"{t_stop:.9g}", "SETTLE_MAX": f"{t_stop:.9g}",
+            "SETTLE_ENERGY": 1e-30, "LOG_INTERVAL": 1e-3}
+
+
+STEPS_DONE = re.compile(r"done at t = [0-9.eE+-]+ s, (\d+) steps in ([0-9.]+) s wall")
+
+
 def run_hourglass(binary, case, threads, steps, tag):
     state, over = TIMED[case]
     t_run = steps * 1e-6
@@ -204,15 +223,14 @@ def run_hourglass(binary, case, threads, steps, tag):
         # opens at the first log step (0.5 ms = 500 steps closed), then `steps` steps of discharge
         values.update(OPEN_AT_ONCE, T_DISCHARGE=f"{t_run:.9g}", LOG_INTERVAL=5e-4)
     else:
-        # never opens: settling lasts exactly t_run, then discharge_time = 0 ends the run
-        values.update(T_DISCHARGE=0.0, SETTLE_MIN=f"{t_run:.9g}", SETTLE_MAX=f"{t_run:.9g}",
-                      SETTLE_ENERGY=1e-30, LOG_INTERVAL=f"{t_run / 10:.9g}")
+        values.update(closed_values(values["STATE"], steps))
     d = SCRATCH / "cmp" / tag
     out, wall, rss, twall = hg_run(binary, d, values, threads)
     info = json.loads((d / "out" / "run_info.json").read_text())
     n = int(info["n_particles"])
     rates = HG_RATE.findall(out)
-    total_steps = steps + (500 if case.startswith("flow") else 0)
+    done = STEPS_DONE.findall(out)
+    total_steps = int(done[-1][0]) if done else steps
     if rates:
         pss, timing = float(rates[-1]), "reported"
     else:
@@ -330,10 +348,8 @@ def cmd_scan(a):
             print(f"preparing {name} (silo radius {radius:.3f} m) ...", flush=True)
             hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, SETTLE_MIN=a.settle), 2)
         steps = max(1000, int(a.particle_steps / n) // 1000 * 1000)
-        t_run = steps * 1e-6
         for threads in a.threads:
-            values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, T_DISCHARGE=0.0, SETTLE_MIN=f"{t_run:.9g}",
-                          SETTLE_MAX=f"{t_run:.9g}", SETTLE_ENERGY=1e-30, LOG_INTERVAL=f"{t_run / 10:.9g}")
+            values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(ck, steps))
             out, wall, rss, twall = hg_run(binary, SCRATCH / "cmp" / f"scan_{n}_w{threads}", values, threads)
             rates = HG_RATE.findall(out)
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)
