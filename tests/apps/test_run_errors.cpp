@@ -1,0 +1,110 @@
+// Acceptance item 9 of issue 2: bad inputs to `hourglass run` give a clear message naming the
+// problem, exit status 2, no crash, and leave an existing run directory untouched.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[e.path().string()] = read_text(e.path());
+  return out;
+}
+
+struct Result {
+  int status;
+  std::string err;
+};
+
+Result run_cli(const std::string& args, const fs::path& scratch) {
+  const fs::path err = scratch / "stderr.txt";
+  const std::string cmd = std::string(HOURGLASS_BINARY) + " run " + args + " > /dev/null 2> " + err.string();
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(err)};
+}
+
+struct BadInput {
+  std::string what;
+  std::string args;                    // after `hourglass run`
+  std::vector<std::string> expected;   // substrings of the message
+};
+
+}  // namespace
+
+TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
+  const fs::path scratch = fs::temp_directory_path() / ("hourglass_run_errors_" + std::to_string(::getpid()));
+  fs::remove_all(scratch);
+  fs::create_directories(scratch);
+  const std::string tiny = std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml";
+  const std::string tiny_text = read_text(tiny);
+
+  // An earlier run's outputs that no failure may touch.
+  const fs::path previous = scratch / "previous";
+  fs::create_directories(previous / "snapshots");
+  write_text(previous / "run_info.json", "{\"geometry\": \"cylinder\"}\n");
+  write_text(previous / "discharge.csv", "time,step\n0.1,10\n");
+  write_text(previous / "checkpoint.h5", "not touched");
+  const auto before = tree(previous);
+
+  write_text(scratch / "unknown_key.toml", tiny_text + "\n[extra]\nfoo = 1\n");
+  write_text(scratch / "syntax.toml", "[run\nseed = 1\n");
+  write_text(scratch / "corrupt.h5", "this is not an HDF5 file");
+  write_text(scratch / "a_file", "x");
+  std::string no_radius = tiny_text;
+  no_radius.replace(no_radius.find("radius = 0.015625"), 17, "");
+  write_text(scratch / "no_radius.toml", no_radius);
+  const std::string out = " --out " + previous.string();
+  const std::string sc = scratch.string();
+
+  const std::vector<BadInput> cases = {
+      {"unknown key", sc + "/unknown_key.toml" + out, {"'extra'", "unknown key"}},
+      {"negative stiffness", tiny + " --set contact.kn=-1e6" + out, {"contact.kn", "out of range"}},
+      {"unstable time step", tiny + " --set run.dt=1e-4" + out, {"run.dt", "unstable", "dt <="}},
+      {"outlet wider than the silo", tiny + " --set outlet.radius=0.4" + out, {"outlet.radius", "silo radius"}},
+      {"more grains than fit", tiny + " --set particles.count=200000" + out, {"particles.count", "do not fit"}},
+      {"missing checkpoint", tiny + " --resume " + sc + "/nope.h5" + out, {"nope.h5", "does not exist"}},
+      {"corrupt checkpoint", tiny + " --resume " + sc + "/corrupt.h5" + out, {"corrupt.h5"}},
+      {"unwritable output directory", tiny + " --out " + sc + "/a_file/run", {"a_file", "cannot be created"}},
+      {"missing config file", sc + "/nothing.toml" + out, {"nothing.toml", "cannot open"}},
+      {"TOML syntax error", sc + "/syntax.toml" + out, {"syntax.toml", "syntax error"}},
+      {"wrong type", tiny + " --set particles.count='\"many\"'" + out, {"particles.count", "must be an integer"}},
+      {"unknown geometry", tiny + " --set silo.geometry=cone" + out, {"silo.geometry", "cone", "cylinder"}},
+      {"missing required key", sc + "/no_radius.toml" + out, {"particles.radius", "required"}},
+      {"missing initial state", tiny + " --overwrite --set initial.state=" + sc + "/nofill.h5" + out, {"nofill.h5"}},
+      {"malformed --set", tiny + " --set outlet" + out, {"--set", "key=value"}},
+      {"overdamped contact", tiny + " --set contact.nu_n=1e6" + out, {"nu_n", "overdamps"}},
+      {"negative discharge time", tiny + " --set run.discharge_time=-1" + out, {"run.discharge_time", "out of range"}},
+      {"existing run without --resume", tiny + out, {"already holds a run", "--resume", "--overwrite"}},
+  };
+  ASSERT_GE(cases.size(), 12u);
+  for (const auto& c : cases) {
+    const Result r = run_cli(c.args, scratch);
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.err;
+    EXPECT_NE(r.err.find("hourglass: error:"), std::string::npos) << c.what << ": " << r.err;
+    for (const auto& s : c.expected) EXPECT_NE(r.err.find(s), std::string::npos) << c.what << ": '" << s << "' not in: " << r.err;
+    EXPECT_EQ(tree(previous), before) << c.what << " changed the earlier run's outputs";
+  }
+  fs::remove_all(scratch);
+}
