@@ -2,6 +2,7 @@
 #include <hdf5.h>
 
 #include <chrono>
+#include <thread>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -188,8 +189,16 @@ TEST(SnapshotFile, SameDataGivesIdenticalBytes) {
   TempDir dir;
   const Snapshot s = make_snapshot(30, 20, 5);
   write_snapshot_file(dir.file("a.h5"), s, make_meta());
+  // HDF5 stamps objects with times of whole seconds unless told not to: cross a second boundary.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   write_snapshot_file(dir.file("b.h5"), s, make_meta());
-  EXPECT_EQ(io_test::read_bytes(dir.file("a.h5")), io_test::read_bytes(dir.file("b.h5")));
+  const auto a = io_test::read_bytes(dir.file("a.h5")), b = io_test::read_bytes(dir.file("b.h5"));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k] != b[k]) {
+      ADD_FAILURE() << "files differ from byte " << k << " of " << a.size();
+      break;
+    }
 }
 
 TEST(SnapshotFile, FailedWriteLeavesPreviousFileIntactAndNoTemporary) {

@@ -154,34 +154,29 @@ void write_dataset(const std::string& path, hid_t parent, const std::string& nam
   if (!dset.close()) fail(path, fmt::format("cannot close dataset '{}'", name));
 }
 
+// Strings are stored fixed-length: variable-length ones live in a global heap whose unused
+// bytes HDF5 leaves uninitialised, so the same data would not give the same file.
 void write_string_dataset(const std::string& path, hid_t parent, const std::string& name,
                           const std::string& value) {
-  count_write(path, name);
-  Handle type = make_variable_string_type();
-  Handle space(H5Screate(H5S_SCALAR));
-  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
-  H5Pset_obj_track_times(dcpl.get(), false);
-  Handle dset(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
-  if (!dset.valid()) fail(path, fmt::format("cannot create dataset '{}'", name));
-  const char* ptr = value.c_str();
-  if (H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &ptr) < 0)
-    fail(path, fmt::format("cannot write dataset '{}'", name));
+  write_string_list_dataset(path, parent, name, {value}, true);
 }
 
 void write_string_list_dataset(const std::string& path, hid_t parent, const std::string& name,
-                               const std::vector<std::string>& values) {
+                               const std::vector<std::string>& values, bool scalar) {
   count_write(path, name);
-  Handle type = make_variable_string_type();
+  std::size_t longest = 0;
+  for (const auto& v : values) longest = std::max(longest, v.size());
+  Handle type = make_fixed_string_type(longest);
+  const std::size_t size = longest + 1;
   const hsize_t n = values.size();
-  Handle space(H5Screate_simple(1, &n, nullptr));
+  Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr));
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
   H5Pset_obj_track_times(dcpl.get(), false);
   Handle dset(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
   if (!dset.valid()) fail(path, fmt::format("cannot create dataset '{}'", name));
-  std::vector<const char*> ptrs;
-  ptrs.reserve(values.size());
-  for (const auto& v : values) ptrs.push_back(v.c_str());
-  if (n > 0 && H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
+  std::vector<char> buffer(size * values.size() + 1, '\0');
+  for (std::size_t k = 0; k < values.size(); ++k) std::memcpy(buffer.data() + k * size, values[k].data(), values[k].size());
+  if (n > 0 && H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
     fail(path, fmt::format("cannot write dataset '{}'", name));
 }
 
@@ -416,7 +411,10 @@ Handle create_file(const std::string& path, const std::string& reported_path) {
   // The 1.8 format has checksummed metadata (superblock v2, object header v2), so a damaged
   // header is detected, and every HDF5 reader from 1.8 on (ParaView, h5py) opens it.
   H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18);
-  Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get()));
+  // The root group too carries no times, so that the same data gives byte-identical files.
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  H5Pset_obj_track_times(fcpl.get(), false);
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, fcpl.get(), fapl.get()));
   if (!file.valid()) {
     const fs::path dir = fs::path(reported_path).parent_path();
     std::error_code ec;

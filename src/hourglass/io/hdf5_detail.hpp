@@ -75,7 +75,7 @@ void write_dataset(const std::string& path, hid_t parent, const std::string& nam
 void write_string_dataset(const std::string& path, hid_t parent, const std::string& name,
                           const std::string& value);
 void write_string_list_dataset(const std::string& path, hid_t parent, const std::string& name,
-                               const std::vector<std::string>& values);
+                               const std::vector<std::string>& values, bool scalar = false);
 void write_string_attribute(const std::string& path, hid_t object, const std::string& name,
                             const std::string& value);
 void write_string_list_attribute(const std::string& path, hid_t object, const std::string& name,
