@@ -62,10 +62,10 @@ TEST(Gamma, ExactProfileOnFineGrid) {
   }
   const auto r = integrate_gamma(h, f, s);
   // The constant hold over [0, h_0] misses F's slope there (~h_0^2 / 2 gamma); the tail beyond the
-  // cut (F < 2e-3) holds ~gamma * 2e-3.
-  EXPECT_NEAR(r.gamma, gamma, 3e-3);
+  // cut (F < 1e-3, the default one sigma) holds ~gamma * 1e-3.
+  EXPECT_NEAR(r.gamma, gamma, 2e-3);
   EXPECT_LT(r.gamma, gamma);
-  EXPECT_NEAR(r.h_cut, -gamma * std::log(2e-3), 0.05);
+  EXPECT_NEAR(r.h_cut, -gamma * std::log(1e-3), 0.06);
   // Error is the quadrature of the bin errors: sqrt(sum w^2) * 1e-3 ~ sqrt(h_cut * dh) * 1e-3.
   EXPECT_NEAR(r.error, std::sqrt(r.h_cut * 0.025) * 1e-3, 2e-4);
 }
@@ -92,7 +92,10 @@ TEST(Gamma, NoiseTailIsCut) {
     f.push_back(profile_f(h.back(), 1.0) + (h.back() > 3 ? noise(gen) : 0.0));
     s.push_back(0.05);
   }
-  const auto r = integrate_gamma(h, f, s);
+  GammaOptions two_sigma;
+  two_sigma.n_sigma = 2.0;
+  two_sigma.consecutive = 2;
+  const auto r = integrate_gamma(h, f, s, two_sigma);
   EXPECT_LT(r.h_cut, 3.0);
   EXPECT_GT(r.h_cut, 1.5);
   EXPECT_NEAR(r.gamma, 1.0 - std::exp(-r.h_cut), 0.03);

@@ -53,9 +53,11 @@ class AxialAccelerationAccumulator {
 
 struct GammaOptions {
   // The integral stops at the first height from which `consecutive` successive bins all lie below
-  // n_sigma times their own error: beyond it the profile is indistinguishable from zero.
-  double n_sigma = 2.0;
-  std::size_t consecutive = 2;
+  // n_sigma times their own error: beyond it the profile is indistinguishable from zero. The cut
+  // drops the true tail beyond it (a bias of about F(h_cut) times the decay length), so the
+  // defaults cut late rather than early; GammaResult::tail_beyond_cut shows what the data hold there.
+  double n_sigma = 1.0;
+  std::size_t consecutive = 3;
 };
 
 struct GammaResult {

@@ -1,0 +1,749 @@
+#include "hourglass/analysis/run_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "hourglass/analysis/acceleration.hpp"
+#include "hourglass/analysis/beverloo.hpp"
+#include "hourglass/analysis/flow_rate.hpp"
+#include "hourglass/analysis/least_squares.hpp"
+#include "hourglass/analysis/maxima.hpp"
+#include "hourglass/analysis/statistics.hpp"
+#include "hourglass/cg/accumulator.hpp"
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/snapshot_file.hpp"
+
+namespace hourglass::analysis {
+namespace {
+
+namespace fs = std::filesystem;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct RunInfo {
+  std::string dir, name;
+  bool slab = false;
+  double rp = 0, density = 0, mass = 0, g = 0, silo = 0, gap = 0, outlet = 0, dt = 0;
+  double t_open = kNaN, t_end = kNaN, snapshot_start = 0, snapshot_interval = 0;
+  std::string config_text;
+};
+
+RunInfo read_run_info(const std::string& dir) {
+  const std::string path = dir + "/run_info.json";
+  if (!fs::exists(path)) throw IoError(dir + ": no run_info.json (not a run directory of 'hourglass run')");
+  const Json j = read_json_file(path);
+  RunInfo r;
+  r.dir = dir;
+  r.name = fs::path(dir).filename().string();
+  if (r.name.empty()) r.name = fs::path(dir).parent_path().filename().string();
+  try {
+    const std::string geometry = j.at("geometry").string();
+    if (geometry != "cylinder" && geometry != "slab")
+      throw Error("geometry '" + geometry + "' is neither cylinder nor slab");
+    r.slab = geometry == "slab";
+    r.rp = j.at("particle_radius").number();
+    r.density = j.at("particle_density").number();
+    r.mass = j.number_or("particle_mass", kNaN);
+    r.g = j.at("gravity").number();
+    r.dt = j.at("dt").number();
+    if (r.slab) {
+      r.silo = j.at("silo_half_width").number();
+      r.gap = j.at("slab_gap").number();
+      r.outlet = j.at("outlet_half_width").number();
+    } else {
+      r.silo = j.at("silo_radius").number();
+      r.outlet = j.at("outlet_radius").number();
+    }
+    r.t_open = j.number_or("t_open", kNaN);
+    r.t_end = j.number_or("t_end", kNaN);
+    r.snapshot_start = j.number_or("snapshot_start", 0.0);
+    r.snapshot_interval = j.number_or("snapshot_interval", 0.0);
+  } catch (const IoError&) {
+    throw;
+  } catch (const Error& e) {
+    throw IoError(path + ": " + e.what());
+  }
+  if (!std::isfinite(r.t_open)) throw IoError(path + ": t_open is null: the outlet never opened (run unfinished?)");
+  if (!(r.outlet > 0.0)) throw IoError(path + ": the outlet is closed (zero size); nothing to analyse");
+  std::ifstream cfg(dir + "/config.toml");
+  if (cfg) {
+    std::stringstream s;
+    s << cfg.rdbuf();
+    r.config_text = s.str();
+  }
+  return r;
+}
+
+// Step number of a snapshot file name (snap_<12 digits>.h5).
+std::int64_t step_of(const std::string& path) {
+  static const std::regex pattern(R"(snap_(\d+)\.h5$)");
+  std::smatch m;
+  const std::string name = fs::path(path).filename().string();
+  if (!std::regex_search(name, m, pattern)) throw IoError(path + ": not a snapshot file name (snap_<step>.h5)");
+  return std::stoll(m[1].str());
+}
+
+// A field on the analysis grid, r-major [ir * nz + iz], for one block or the mean.
+struct Grids {
+  std::vector<double> r, z;
+  bool slab = false;
+  int nx = 0, nz = 0;  // CG grid points along axis 0 (r or x) and z
+  int x_mid = 0;       // slab: index of x = 0
+};
+
+std::vector<double> to_radial(const cg::FieldSet& fs_, const std::string& field, const std::string& comp,
+                              const Grids& g) {
+  const cg::Field& f = fs_.field(field);
+  const std::size_t c = comp.empty() ? 0 : f.component(comp);
+  const std::size_t nr = g.r.size(), nz = g.z.size();
+  std::vector<double> out(nr * nz);
+  for (std::size_t iz = 0; iz < nz; ++iz)
+    for (std::size_t ir = 0; ir < nr; ++ir) {
+      double v;
+      if (!g.slab) {
+        v = f.at(iz * static_cast<std::size_t>(g.nx) + ir, c);
+      } else {
+        // Fold the plane about the slit centre: r = |x|; a vector's x component changes sign.
+        const std::size_t right = static_cast<std::size_t>(g.x_mid) + ir, left = static_cast<std::size_t>(g.x_mid) - ir;
+        const double sign = comp == "x" ? -1.0 : 1.0;
+        v = 0.5 * (f.at(iz * static_cast<std::size_t>(g.nx) + right, c) + sign * f.at(iz * static_cast<std::size_t>(g.nx) + left, c));
+      }
+      out[ir * nz + iz] = v;
+    }
+  return out;
+}
+
+struct BlockFields {
+  std::size_t snapshots = 0;
+  std::vector<double> density, solid_fraction, momentum_z, contact_pressure, kinetic_pressure;
+};
+
+struct Combined {
+  std::vector<double> mean, error;
+};
+
+// Snapshot-weighted mean over blocks and the standard error from their scatter.
+Combined combine(const std::vector<BlockFields>& blocks, std::vector<double> BlockFields::*member) {
+  const std::size_t n = (blocks.front().*member).size();
+  Combined c{std::vector<double>(n, 0.0), std::vector<double>(n, kNaN)};
+  double total = 0;
+  for (const auto& b : blocks) total += static_cast<double>(b.snapshots);
+  for (const auto& b : blocks)
+    for (std::size_t k = 0; k < n; ++k) c.mean[k] += (b.*member)[k] * static_cast<double>(b.snapshots) / total;
+  if (blocks.size() >= 2) {
+    const double nb = static_cast<double>(blocks.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      double m = 0, s = 0;
+      for (const auto& b : blocks) m += (b.*member)[k] / nb;
+      for (const auto& b : blocks) s += ((b.*member)[k] - m) * ((b.*member)[k] - m);
+      c.error[k] = std::sqrt(s / (nb - 1.0) / nb);
+    }
+  }
+  return c;
+}
+
+std::vector<double> column0(const std::vector<double>& field, std::size_t nz) {
+  return std::vector<double>(field.begin(), field.begin() + static_cast<std::ptrdiff_t>(nz));
+}
+
+Json map_2d(const std::vector<double>& field, std::size_t nr, std::size_t nz) {
+  Json rows = Json::array();
+  for (std::size_t ir = 0; ir < nr; ++ir)
+    rows.push_back(Json(std::vector<double>(field.begin() + static_cast<std::ptrdiff_t>(ir * nz),
+                                            field.begin() + static_cast<std::ptrdiff_t>((ir + 1) * nz))));
+  return rows;
+}
+
+Json fit_json(const DomeFit& d) {
+  Json j = Json::object();
+  j.set("a", d.a);
+  j.set("a_error", d.a_error);
+  j.set("b", d.b);
+  j.set("b_error", d.b_error);
+  j.set("covariance_ab", d.covariance_ab);
+  j.set("reduced_chi2", d.reduced_chi2);
+  j.set("points", static_cast<double>(d.points));
+  return j;
+}
+
+struct SweepContext {
+  double outlet_max = 0;
+  double gradient_lo = 0, gradient_hi = 0;  // window of the contact-pressure gradient [m]
+};
+
+Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepContext& ctx, bool with_maps,
+                 const ProgressFn& progress) {
+  const double rp = info.rp, R = info.outlet, g = info.g;
+  const std::string where = info.dir;
+  // --- the discharge log and the steady window
+  const DischargeLog log = read_discharge_log(info.dir + "/discharge.csv");
+  const double t_begin = std::isfinite(st.t_begin) ? st.t_begin : info.t_open + info.snapshot_start;
+  const double t_end = std::isfinite(info.t_end) ? info.t_end : log.time.back();
+  const FlowRate flow = steady_flow_rate(log.time, log.discharged_mass, t_begin, t_end, st.blocks);
+  double column = 0;
+  std::size_t column_n = 0;
+  for (std::size_t k = 0; k < log.size(); ++k)
+    if (log.time[k] >= t_begin && log.time[k] <= t_end) column += log.column_height[k], ++column_n;
+  column = column_n ? column / static_cast<double>(column_n) : log.column_height.back();
+
+  // --- snapshots in the window
+  std::vector<std::string> files;
+  for (const auto& f : list_snapshot_files(info.dir)) {
+    const double t = static_cast<double>(step_of(f)) * info.dt;
+    if (t >= t_begin - 0.5 * info.dt && t <= t_end + 0.5 * info.dt) files.push_back(f);
+  }
+  if (st.max_snapshots > 0 && files.size() > st.max_snapshots) files.resize(st.max_snapshots);
+  const std::size_t nb = st.blocks;
+  if (files.size() < std::max<std::size_t>(2, nb))
+    throw Error(where + ": " + std::to_string(files.size()) + " snapshots in the steady window [" +
+                std::to_string(t_begin) + ", " + std::to_string(t_end) + "] s; need at least " +
+                std::to_string(std::max<std::size_t>(2, nb)) + " (one per block)");
+
+  // --- grid
+  const double h = st.grid_spacing_rp * rp;
+  const double z_top = std::max(column, 4.0 * h);
+  Grids grid;
+  grid.slab = info.slab;
+  cg::Settings cgs;
+  cgs.kernel = cg::KernelKind::gaussian;
+  cgs.width = st.cg_width_rp * rp;
+  cgs.cutoff = st.cg_cutoff;
+  cgs.threads = st.threads;
+  cgs.block_size = 1;
+  const cg::Axis z_axis = cg::Axis::with_spacing(0.0, z_top, h);
+  if (!info.slab) {
+    const cg::Axis r_axis = cg::Axis::with_spacing(0.0, info.silo, h);
+    cgs.grid = cg::GridSpec::axisymmetric(r_axis, z_axis);
+    grid.nx = r_axis.n;
+    for (int k = 0; k < r_axis.n; ++k) grid.r.push_back(r_axis.at(k));
+  } else {
+    // Only the outlet region and the bulk above it matter; the slab can be far wider.
+    const double reach = std::min(info.silo, std::max(4.0 * ctx.outlet_max, 32.0 * rp));
+    const double half = std::floor(reach / h) * h;
+    const cg::Axis x_axis = cg::Axis::with_spacing(-half, half, h);
+    cgs.grid = cg::GridSpec::planar(cg::Plane::xz, x_axis, z_axis);
+    grid.nx = x_axis.n;
+    grid.x_mid = x_axis.n / 2;
+    for (int k = grid.x_mid; k < x_axis.n; ++k) grid.r.push_back(x_axis.at(k) - x_axis.at(grid.x_mid));
+  }
+  grid.nz = z_axis.n;
+  for (int k = 0; k < z_axis.n; ++k) grid.z.push_back(z_axis.at(k));
+  const std::size_t nr = grid.r.size(), nz = grid.z.size();
+
+  // --- acceleration bins
+  const double t_d = std::sqrt(2.0 * 2.0 * rp / g);
+  const double dt_s = std::isfinite(st.acceleration_dt) ? st.acceleration_dt : t_d / 8.0;
+  AxialBinning bins;
+  bins.bin_width = st.acceleration_bin_rp * rp;
+  bins.n_bins = static_cast<std::size_t>(std::ceil(st.acceleration_height_over_R * R / bins.bin_width));
+  bins.dim = info.slab ? 2 : 3;
+  AxialAccelerationAccumulator acceleration(bins);
+  struct Kept {
+    double time;
+    std::vector<std::int64_t> id;
+    std::vector<double> position, velocity;
+  };
+  std::deque<Kept> recent;
+
+  // --- stream the snapshots through one CG accumulator per block
+  std::vector<BlockFields> blocks(nb);
+  bool contacts = true;
+  std::size_t next_file = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::size_t end = (b + 1) * files.size() / nb;
+    std::unique_ptr<cg::Accumulator> acc;
+    for (; next_file < end; ++next_file) {
+      Snapshot snap = read_snapshot_file(files[next_file]);
+      if (!acc) {
+        if (next_file == 0) contacts = snap.has_contacts;
+        cgs.fields.contact_stress = contacts;
+        acc = std::make_unique<cg::Accumulator>(cgs);
+      }
+      if (contacts && !snap.has_contacts)
+        throw IoError(files[next_file] + ": snapshot without contacts in a run whose first snapshot has them");
+      acc->add(snap);
+      // Acceleration: pair with the earlier snapshot closest to dt_s before this one.
+      const Kept* partner = nullptr;
+      for (const auto& k : recent)
+        if (std::abs(snap.time - k.time - dt_s) < 0.1 * dt_s &&
+            (!partner || std::abs(snap.time - k.time - dt_s) < std::abs(snap.time - partner->time - dt_s)))
+          partner = &k;
+      if (partner)
+        acceleration.add_pair(partner->id, partner->position, partner->velocity, snap.id, snap.position, snap.velocity,
+                              snap.time - partner->time);
+      recent.push_back({snap.time, std::move(snap.id), std::move(snap.position), std::move(snap.velocity)});
+      while (!recent.empty() && recent.front().time < recent.back().time - 1.5 * dt_s) recent.pop_front();
+      if (progress && (next_file + 1) % 10 == 0)
+        progress(info.name + ": " + std::to_string(next_file + 1) + "/" + std::to_string(files.size()) + " snapshots");
+    }
+    const cg::FieldSet result = acc->result();
+    BlockFields& bf = blocks[b];
+    bf.snapshots = result.snapshots;
+    const std::string zc = "z";
+    bf.density = to_radial(result, "density", "", grid);
+    bf.solid_fraction = to_radial(result, "solid_fraction", "", grid);
+    bf.momentum_z = to_radial(result, "momentum_density", zc, grid);
+    bf.kinetic_pressure =
+        to_radial(result, st.kinetic_stress == "mean_flow" ? "kinetic_pressure_mean_flow" : "kinetic_pressure", "", grid);
+    bf.contact_pressure = contacts ? to_radial(result, "contact_pressure", "", grid) : std::vector<double>(nr * nz, kNaN);
+  }
+
+  const Combined density = combine(blocks, &BlockFields::density);
+  const Combined solid = combine(blocks, &BlockFields::solid_fraction);
+  const Combined momentum = combine(blocks, &BlockFields::momentum_z);
+  const Combined contact = combine(blocks, &BlockFields::contact_pressure);
+  const Combined kinetic = combine(blocks, &BlockFields::kinetic_pressure);
+  std::vector<double> velocity_z(nr * nz, kNaN);
+  for (std::size_t k = 0; k < velocity_z.size(); ++k)
+    if (density.mean[k] > 0) velocity_z[k] = momentum.mean[k] / density.mean[k];
+
+  Json run = Json::object();
+  run.set("directory", info.name);
+  run.set("path", fs::absolute(info.dir).string());
+  run.set("outlet_radius", R);
+  run.set("outlet_radius_rp", R / rp);
+  run.set("config", info.config_text);
+  run.set("n_snapshots", static_cast<double>(files.size()));
+  run.set("steady_window", Json(std::vector<double>{t_begin, t_end}));
+  run.set("column_height", column);
+
+  Json fl = Json::object();
+  fl.set("value", flow.rate);
+  fl.set("error", flow.error);
+  fl.set("regression_error", flow.regression_error);
+  fl.set("t_begin", flow.t_begin);
+  fl.set("t_end", flow.t_end);
+  fl.set("block_rates", Json(flow.block_rates));
+  run.set("flow_rate", fl);
+
+  // --- bulk density: away from the walls, the outlet region and the free surface
+  {
+    const double r_hi = info.silo - 4.0 * rp;
+    double z_lo = 3.0 * R, z_hi = column - 6.0 * rp;
+    if (z_hi - z_lo < 4.0 * rp) z_lo = 0.5 * column;
+    std::vector<double> per_block;
+    for (const auto& b : blocks) {
+      double sum = 0, weight = 0;
+      for (std::size_t ir = 0; ir < nr; ++ir)
+        for (std::size_t iz = 0; iz < nz; ++iz) {
+          if (grid.r[ir] > r_hi || grid.z[iz] < z_lo || grid.z[iz] > z_hi) continue;
+          // Ring area in 3D; the folded slab weighs every |x| the same.
+          const double w = info.slab ? 1.0 : std::max(grid.r[ir], 0.25 * h);
+          sum += w * b.density[ir * nz + iz];
+          weight += w;
+        }
+      per_block.push_back(weight > 0 ? sum / weight : kNaN);
+    }
+    const auto m = mean_with_error(per_block);
+    // A slab's 2D density is per area of the plane; per volume it is that over the gap.
+    const double to_volume = info.slab ? 1.0 / info.gap : 1.0;
+    Json bulk = Json::object();
+    bulk.set("value", m.mean * to_volume);
+    bulk.set("error", m.error * to_volume);
+    bulk.set("solid_fraction", m.mean * to_volume / info.density);
+    bulk.set("z_window", Json(std::vector<double>{z_lo, z_hi}));
+    run.set("bulk_density", bulk);
+  }
+
+  // --- axial profiles at r = 0
+  Json axial = Json::object();
+  axial.set("z", Json(grid.z));
+  axial.set("contact_pressure", Json(column0(contact.mean, nz)));
+  axial.set("contact_pressure_error", Json(column0(contact.error, nz)));
+  axial.set("kinetic_pressure", Json(column0(kinetic.mean, nz)));
+  axial.set("kinetic_pressure_error", Json(column0(kinetic.error, nz)));
+  axial.set("velocity_z", Json(column0(velocity_z, nz)));
+  axial.set("velocity_z_error", Json(column0(momentum.error, nz)));  // replaced below by v error
+  axial.set("solid_fraction", Json(column0(solid.mean, nz)));
+  axial.set("solid_fraction_error", Json(column0(solid.error, nz)));
+  {
+    // Velocity errors from the blocks' own velocities.
+    std::vector<double> v_err(nz, kNaN);
+    if (nb >= 2)
+      for (std::size_t iz = 0; iz < nz; ++iz) {
+        std::vector<double> vs;
+        for (const auto& b : blocks)
+          if (b.density[iz] > 0) vs.push_back(b.momentum_z[iz] / b.density[iz]);
+        v_err[iz] = mean_with_error(vs).error;
+      }
+    axial.set("velocity_z_error", Json(v_err));
+  }
+  run.set("axial", axial);
+
+  // --- contact-pressure gradient on the axis: a straight line per block over the common window
+  {
+    const double z_lo = ctx.gradient_lo, z_hi = std::min(ctx.gradient_hi, column - 4.0 * rp);
+    Json grad = Json::object();
+    grad.set("z_window", Json(std::vector<double>{z_lo, z_hi}));
+    std::vector<double> slopes;
+    if (contacts && z_hi > z_lo + 2 * h) {
+      for (const auto& b : blocks) {
+        std::vector<double> zs, ps;
+        for (std::size_t iz = 0; iz < nz; ++iz)
+          if (grid.z[iz] >= z_lo && grid.z[iz] <= z_hi) zs.push_back(grid.z[iz]), ps.push_back(b.contact_pressure[iz]);
+        if (zs.size() >= 3) slopes.push_back(straight_line_fit(zs, ps).parameters[1]);
+      }
+    }
+    const auto m = mean_with_error(slopes);
+    grad.set("value", slopes.empty() ? kNaN : m.mean);
+    grad.set("error", slopes.empty() ? kNaN : m.error);
+    run.set("contact_pressure_gradient", grad);
+  }
+
+  // --- kinetic-pressure maxima z_c(r) and this run's dome
+  {
+    RadialField mean_field{grid.r, grid.z, kinetic.mean, {}};
+    std::vector<RadialField> block_fields;
+    for (const auto& b : blocks) block_fields.push_back({grid.r, grid.z, b.kinetic_pressure, {}});
+    const double z_lo = st.maxima_z_lo_over_R * R, z_hi = st.maxima_z_hi_over_R * R;
+    const MaximumLocus locus = maximum_locus_with_blocks(mean_field, block_fields, z_lo, z_hi, st.locus_r_max_over_R * R);
+    Json zc = Json::object();
+    zc.set("r", Json(locus.r));
+    zc.set("z", Json(locus.z));
+    zc.set("error", Json(locus.z_error));
+    zc.set("value", Json(locus.value));
+    zc.set("z_window", Json(std::vector<double>{z_lo, z_hi}));
+    run.set("z_c", zc);
+    Json km = Json::object();
+    const bool on_axis = !locus.r.empty() && locus.r.front() == 0.0;
+    km.set("z", on_axis ? locus.z.front() : kNaN);
+    km.set("error", on_axis ? locus.z_error.front() : kNaN);
+    km.set("z_over_R", on_axis ? locus.z.front() / R : kNaN);
+    km.set("z_over_R_error", on_axis ? locus.z_error.front() / R : kNaN);
+    km.set("value", on_axis ? locus.value.front() : kNaN);
+    run.set("kinetic_pressure_maximum", km);
+    std::vector<double> x, y, s;
+    for (std::size_t k = 0; k < locus.r.size(); ++k) {
+      x.push_back(locus.r[k] / R);
+      y.push_back(locus.z[k] / R);
+      s.push_back(locus.z_error[k] / R);
+    }
+    std::size_t inside = 0;
+    for (double v : x) inside += v <= st.dome_x_max ? 1 : 0;
+    if (inside >= 3) run.set("dome", fit_json(fit_dome(x, y, s, st.dome_x_max)));
+  }
+
+  // --- acceleration and gamma
+  const AccelerationProfile prof = acceleration.profile();
+  std::vector<double> h_over_R, f, sf;
+  Json acc = Json::object();
+  {
+    std::vector<double> a_over_g, err, count;
+    for (std::size_t b = 0; b < prof.z.size(); ++b) {
+      a_over_g.push_back(prof.mean[b] / g);
+      err.push_back(prof.error[b] / g);
+      count.push_back(static_cast<double>(prof.count[b]));
+      h_over_R.push_back(prof.z[b] / R);
+    }
+    acc.set("z", Json(prof.z));
+    acc.set("a_over_g", Json(a_over_g));
+    acc.set("error", Json(err));
+    acc.set("count", Json(count));
+    acc.set("pairs", static_cast<double>(acceleration.pairs()));
+    acc.set("rejected", static_cast<double>(acceleration.rejected()));
+    acc.set("dt", dt_s);
+    f = a_over_g;
+    sf = err;
+  }
+  run.set("n_acceleration_pairs", static_cast<double>(acceleration.pairs()));
+  run.set("acceleration", acc);
+  Json gam = Json::object();
+  double gamma = kNaN, gamma_err = kNaN;
+  try {
+    GammaOptions go;
+    go.n_sigma = st.gamma_n_sigma;
+    go.consecutive = st.gamma_consecutive;
+    const GammaResult gr = integrate_gamma(h_over_R, f, sf, go);
+    gamma = gr.gamma;
+    gamma_err = gr.error;
+    gam.set("h_cut", gr.h_cut);
+    gam.set("bins_used", static_cast<double>(gr.bins_used));
+    gam.set("tail_beyond_cut", gr.tail_beyond_cut);
+  } catch (const Error& e) {
+    gam.set("failure", std::string(e.what()));
+  }
+  gam.set("value", gamma);
+  gam.set("error", gamma_err);
+  run.set("gamma", gam);
+
+  // --- outlet velocity at (r, z) = (0, 0) against sqrt(2 gamma g R)
+  {
+    Json ov = Json::object();
+    const double measured = -velocity_z[0];
+    std::vector<double> vs;
+    for (const auto& b : blocks)
+      if (b.density[0] > 0) vs.push_back(-b.momentum_z[0] / b.density[0]);
+    const double err = mean_with_error(vs).error;
+    ov.set("measured", measured);
+    ov.set("error", err);
+    if (std::isfinite(gamma) && gamma > 0) {
+      const auto p = predicted_outlet_velocity(gamma, std::isfinite(gamma_err) ? gamma_err : 0.0, g, R);
+      ov.set("predicted", p.v);
+      ov.set("predicted_error", p.error);
+      ov.set("ratio", measured / p.v);
+      ov.set("ratio_error", measured / p.v * std::hypot(err / measured, p.error / p.v));
+    } else {
+      ov.set("predicted", kNaN);
+      ov.set("predicted_error", kNaN);
+      ov.set("ratio", kNaN);
+      ov.set("ratio_error", kNaN);
+    }
+    run.set("outlet_velocity", ov);
+  }
+
+  if (with_maps) {
+    Json maps = Json::object();
+    maps.set("r", Json(grid.r));
+    maps.set("z", Json(grid.z));
+    maps.set("velocity_z", map_2d(velocity_z, nr, nz));
+    maps.set("solid_fraction", map_2d(solid.mean, nr, nz));
+    maps.set("contact_pressure", map_2d(contact.mean, nr, nz));
+    maps.set("kinetic_pressure", map_2d(kinetic.mean, nr, nz));
+    run.set("maps", maps);
+  }
+  return run;
+}
+
+double member(const Json& j, const char* a, const char* b) {
+  if (!j.contains(a)) return kNaN;
+  return j.at(a).number_or(b, kNaN);
+}
+
+}  // namespace
+
+Json weighted_mean(const std::vector<double>& values, const std::vector<double>& errors) {
+  double sw = 0, swv = 0;
+  std::vector<std::pair<double, double>> ok;
+  for (std::size_t k = 0; k < values.size() && k < errors.size(); ++k)
+    if (std::isfinite(values[k]) && std::isfinite(errors[k]) && errors[k] > 0) ok.emplace_back(values[k], errors[k]);
+  Json out = Json::object();
+  for (const auto& [v, e] : ok) {
+    sw += 1.0 / (e * e);
+    swv += v / (e * e);
+  }
+  const double mean = ok.empty() ? kNaN : swv / sw;
+  double chi2 = 0;
+  for (const auto& [v, e] : ok) chi2 += (v - mean) * (v - mean) / (e * e);
+  out.set("mean", mean);
+  out.set("error", ok.empty() ? kNaN : std::sqrt(1.0 / sw));
+  out.set("reduced_chi2", ok.size() > 1 ? chi2 / static_cast<double>(ok.size() - 1) : kNaN);
+  out.set("n", static_cast<double>(ok.size()));
+  return out;
+}
+
+Json summarize_sweep(const Json& doc) {
+  const auto& runs = doc.at("runs").items();
+  const double rp = doc.at("particle_radius").number(), g = doc.at("gravity").number();
+  const int dim = static_cast<int>(doc.at("dim").number());
+  const Json& settings = doc.at("settings");
+  Json s = Json::object();
+
+  // Dome over every run's maxima, in units of each run's R.
+  {
+    std::vector<double> x, y, e;
+    bool all_errors = true;
+    for (const auto& run : runs) {
+      const double R = run.at("outlet_radius").number();
+      const auto r = run.at("z_c").at("r").numbers(), z = run.at("z_c").at("z").numbers(),
+                 err = run.at("z_c").at("error").numbers();
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        x.push_back(r[k] / R);
+        y.push_back(z[k] / R);
+        e.push_back(err[k] / R);
+        if (!(err[k] > 0) || !std::isfinite(err[k])) all_errors = false;
+      }
+    }
+    try {
+      s.set("dome", fit_json(fit_dome(x, y, all_errors ? e : std::vector<double>{}, settings.number_or("dome_x_max", 1.0))));
+    } catch (const Error& ex) {
+      Json fail = Json::object();
+      fail.set("failure", std::string(ex.what()));
+      s.set("dome", fail);
+    }
+  }
+  std::vector<double> zc0, zc0e, grad, grade, gam, game, radius, vc, vce, rate, ratee;
+  for (const auto& run : runs) {
+    zc0.push_back(member(run, "kinetic_pressure_maximum", "z_over_R"));
+    zc0e.push_back(member(run, "kinetic_pressure_maximum", "z_over_R_error"));
+    grad.push_back(member(run, "contact_pressure_gradient", "value"));
+    grade.push_back(member(run, "contact_pressure_gradient", "error"));
+    gam.push_back(member(run, "gamma", "value"));
+    game.push_back(member(run, "gamma", "error"));
+    radius.push_back(run.at("outlet_radius").number());
+    vc.push_back(member(run, "outlet_velocity", "measured"));
+    vce.push_back(member(run, "outlet_velocity", "error"));
+    rate.push_back(member(run, "flow_rate", "value"));
+    ratee.push_back(member(run, "flow_rate", "error"));
+  }
+  {
+    Json z = weighted_mean(zc0, zc0e);
+    z.set("values", Json(zc0));
+    z.set("errors", Json(zc0e));
+    s.set("z_c0_over_R", z);
+  }
+  {
+    Json gr = weighted_mean(grad, grade);
+    double lo = kNaN, hi = kNaN, sum = 0;
+    std::size_t n = 0;
+    for (double v : grad)
+      if (std::isfinite(v)) {
+        lo = std::isfinite(lo) ? std::min(lo, v) : v;
+        hi = std::isfinite(hi) ? std::max(hi, v) : v;
+        sum += v;
+        ++n;
+      }
+    gr.set("relative_spread", n ? (hi - lo) / std::abs(sum / static_cast<double>(n)) : kNaN);
+    gr.set("values", Json(grad));
+    gr.set("rho_b_g", doc.at("bulk_density").at("value").number() * g);
+    s.set("contact_pressure_gradient", gr);
+  }
+  s.set("gamma", weighted_mean(gam, game));
+  {
+    Json gv = Json::object();
+    try {
+      std::vector<double> rr, vv, ee;
+      for (std::size_t k = 0; k < vc.size(); ++k)
+        if (std::isfinite(vc[k]) && std::isfinite(vce[k]) && vce[k] > 0) rr.push_back(radius[k]), vv.push_back(vc[k]), ee.push_back(vce[k]);
+      const auto r = gamma_from_outlet_velocities(rr, vv, ee, g);
+      gv.set("gamma", r.gamma);
+      gv.set("error", r.error);
+      gv.set("reduced_chi2", r.reduced_chi2);
+    } catch (const Error& ex) {
+      gv.set("failure", std::string(ex.what()));
+      gv.set("gamma", kNaN);
+      gv.set("error", kNaN);
+    }
+    s.set("gamma_from_outlet_velocity", gv);
+  }
+  {
+    Json bj = Json::object();
+    BeverlooSetup setup;
+    setup.bulk_density = doc.at("bulk_density").at("value").number();
+    setup.gravity = g;
+    setup.grain_diameter = 2.0 * rp;
+    setup.dim = dim;
+    setup.slab_depth = dim == 2 ? doc.at("slab_gap").number() : 1.0;
+    std::vector<double> widths;
+    for (double R : radius) widths.push_back(2.0 * R);
+    bool errors_ok = true;
+    for (double e : ratee) errors_ok = errors_ok && std::isfinite(e) && e > 0;
+    try {
+      const auto fit = fit_beverloo(setup, widths, rate, errors_ok ? ratee : std::vector<double>{});
+      bj.set("C", fit.c);
+      bj.set("C_error", fit.c_error);
+      bj.set("k", fit.k);
+      bj.set("k_error", fit.k_error);
+      bj.set("covariance_Ck", fit.covariance_ck);
+      bj.set("reduced_chi2", fit.reduced_chi2);
+    } catch (const Error& ex) {
+      bj.set("failure", std::string(ex.what()));
+      bj.set("C", kNaN);
+      bj.set("C_error", kNaN);
+      bj.set("k", kNaN);
+      bj.set("k_error", kNaN);
+      bj.set("reduced_chi2", kNaN);
+    }
+    bj.set("exponent", dim == 2 ? 1.5 : 2.5);
+    bj.set("orifice_width", "D = 2R");
+    bj.set("slab_depth", dim == 2 ? Json(setup.slab_depth) : Json());
+    s.set("beverloo", bj);
+  }
+  return s;
+}
+
+Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings& st, const ProgressFn& progress) {
+  if (dirs.empty()) throw Error("analyze: no run directories given");
+  if (st.blocks < 2) throw Error("analyze: blocks must be at least 2 (the error bars come from their scatter)");
+  if (st.kinetic_stress != "local" && st.kinetic_stress != "mean_flow")
+    throw Error("analyze: kinetic stress variant must be 'local' or 'mean_flow', not '" + st.kinetic_stress + "'");
+  std::vector<RunInfo> infos;
+  for (const auto& d : dirs) infos.push_back(read_run_info(d));
+  std::sort(infos.begin(), infos.end(), [](const RunInfo& a, const RunInfo& b) { return a.outlet < b.outlet; });
+  const RunInfo& first = infos.front();
+  for (const auto& i : infos) {
+    if (i.slab != first.slab || std::abs(i.rp - first.rp) > 1e-12 * first.rp || std::abs(i.silo - first.silo) > 1e-12 * first.silo)
+      throw Error("analyze: " + i.dir + " and " + first.dir + " differ in geometry, grain size or silo size; "
+                  "a sweep varies the outlet only");
+  }
+  SweepContext ctx;
+  for (const auto& i : infos) ctx.outlet_max = std::max(ctx.outlet_max, i.outlet);
+  ctx.gradient_lo = 0.5 * ctx.outlet_max;
+  ctx.gradient_hi = 2.5 * ctx.outlet_max;
+  const double rp = first.rp;
+  std::size_t maps_index = 0;
+  for (std::size_t k = 0; k < infos.size(); ++k)
+    if (std::abs(infos[k].outlet / rp - st.maps_radius_rp) < std::abs(infos[maps_index].outlet / rp - st.maps_radius_rp))
+      maps_index = k;
+
+  Json doc = Json::object();
+  doc.set("format", "hourglass-analysis");
+  doc.set("version", 1);
+  doc.set("geometry", first.slab ? "slab" : "cylinder");
+  doc.set("dim", first.slab ? 2 : 3);
+  doc.set("particle_radius", rp);
+  doc.set("particle_density", first.density);
+  doc.set("gravity", first.g);
+  if (first.slab) {
+    doc.set("silo_half_width", first.silo);
+    doc.set("slab_gap", first.gap);
+  } else {
+    doc.set("silo_radius", first.silo);
+  }
+  Json units = Json::object();
+  units.set("pressure", first.slab ? "N/m" : "Pa");
+  units.set("cg_density", first.slab ? "kg/m^2" : "kg/m^3");
+  units.set("solid_fraction", first.slab ? "area fraction" : "volume fraction");
+  doc.set("units", units);
+  Json set = Json::object();
+  set.set("cg_kernel", "gaussian");
+  set.set("cg_width", st.cg_width_rp * rp);
+  set.set("cg_cutoff", st.cg_cutoff);
+  set.set("kinetic_stress", st.kinetic_stress);
+  set.set("pressure_convention", "-tr(sigma), positive under compression");
+  set.set("grid_spacing", st.grid_spacing_rp * rp);
+  set.set("blocks", static_cast<double>(st.blocks));
+  set.set("acceleration_dt", std::isfinite(st.acceleration_dt) ? st.acceleration_dt : std::sqrt(4.0 * rp / first.g) / 8.0);
+  set.set("acceleration_bin_width", st.acceleration_bin_rp * rp);
+  set.set("maxima_z_window_over_R", Json(std::vector<double>{st.maxima_z_lo_over_R, st.maxima_z_hi_over_R}));
+  set.set("dome_x_max", st.dome_x_max);
+  set.set("gamma_n_sigma", st.gamma_n_sigma);
+  set.set("gamma_consecutive", static_cast<double>(st.gamma_consecutive));
+  set.set("flow_rate_blocks", static_cast<double>(st.blocks));
+  set.set("contact_gradient_window", Json(std::vector<double>{ctx.gradient_lo, ctx.gradient_hi}));
+  doc.set("settings", set);
+
+  Json runs = Json::array();
+  std::vector<double> bulk, bulk_err;
+  for (std::size_t k = 0; k < infos.size(); ++k) {
+    if (progress) progress(infos[k].name + ": analysing (R = " + std::to_string(infos[k].outlet / rp) + " r_p)");
+    Json run = analyze_run(infos[k], st, ctx, st.maps_for_all || k == maps_index, progress);
+    bulk.push_back(run.at("bulk_density").at("value").number());
+    bulk_err.push_back(run.at("bulk_density").at("error").number());
+    runs.push_back(std::move(run));
+  }
+  doc.set("runs", runs);
+  {
+    const Json wm = weighted_mean(bulk, bulk_err);
+    double mean = wm.at("mean").number(), err = wm.at("error").number();
+    if (!std::isfinite(mean)) {  // no block errors: the plain mean
+      const auto m = mean_with_error(bulk);
+      mean = m.mean;
+      err = m.error;
+    }
+    Json b = Json::object();
+    b.set("value", mean);
+    b.set("error", err);
+    b.set("solid_fraction", mean / first.density);
+    b.set("per_run", Json(bulk));
+    doc.set("bulk_density", b);
+  }
+  doc.set("sweep", summarize_sweep(doc));
+  return doc;
+}
+
+}  // namespace hourglass::analysis

@@ -1,0 +1,209 @@
+// The whole `analyze` pipeline on synthetic run directories with known answers: a uniform gas whose
+// horizontal velocity fluctuations peak on a parabolic dome (the kinetic-pressure maxima), whose
+// grains accelerate downwards by a known a(h) (gamma), and whose discharge log grows linearly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "hourglass/analysis/json.hpp"
+#include "hourglass/analysis/run_analysis.hpp"
+#include "hourglass/core/error.hpp"
+#include "hourglass/io/snapshot_file.hpp"
+
+using namespace hourglass;
+using namespace hourglass::analysis;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kRp = 0.01, kSilo = 16 * kRp, kHeight = 40 * kRp, kG = 9.81, kDensity = 2500.0;
+constexpr double kDomeA = 1.2, kDomeB = 0.6, kGammaScale = 0.8, kRate = 3.0;
+
+double accel_over_g(double h) { return kGammaScale * std::exp(-h); }
+
+// Velocity-fluctuation variance peaked on z_c(r) = R (a - b (r/R)^2).
+double fluctuation_sd(double r, double z, double R) {
+  const double zc = R * (kDomeA - kDomeB * (r / R) * (r / R));
+  const double s = 0.4 * R;
+  return 0.05 + 0.3 * std::exp(-0.5 * (z - zc) * (z - zc) / (s * s));
+}
+
+void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t seed) {
+  fs::create_directories(dir / "snapshots");
+  const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
+  const double dt = 1e-5, t_open = 0.5, snapshot_start = 0.1;
+  const double dt_s = std::sqrt(2 * 2 * kRp / kG) / 8;
+  const double t_end = t_open + snapshot_start + n_snapshots * dt_s;
+  {
+    std::ofstream info(dir / "run_info.json");
+    info << "{\"geometry\": \"cylinder\", \"particle_radius\": " << kRp << ", \"particle_density\": " << kDensity
+         << ", \"particle_mass\": " << mass << ", \"gravity\": " << kG << ", \"silo_radius\": " << kSilo
+         << ", \"outlet_radius\": " << R << ", \"dt\": " << dt << ", \"n_particles\": 3000, \"t_open\": " << t_open
+         << ", \"t_end\": " << t_end << ", \"snapshot_start\": " << snapshot_start << ", \"seed\": " << seed << "}\n";
+    std::ofstream(dir / "config.toml") << "[outlet]\nradius = " << R << "\n";
+  }
+  {
+    std::ofstream log(dir / "discharge.csv");
+    log << "time,step,discharged_mass,discharged_count,column_height,kinetic_energy,contacts\n";
+    for (double t = t_open; t <= t_end + 1e-9; t += 0.005) {
+      const double m = kRate * R / (5 * kRp) * (t - t_open) + 0.002 * std::sin(977.0 * t);
+      log << t << ',' << static_cast<long>(std::llround(t / dt)) << ',' << m << ",0," << kHeight << ",1,0\n";
+    }
+  }
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 3000;
+  Snapshot snap;
+  SnapshotMetadata meta;
+  meta.box_lo = {-kSilo, -kSilo, 0};
+  meta.box_hi = {kSilo, kSilo, kHeight};
+  for (int k = 0; k < n_snapshots; ++k) {
+    const double t = t_open + snapshot_start + k * dt_s;
+    Snapshot next;
+    next.time = t;
+    next.step = static_cast<std::int64_t>(std::llround(t / dt));
+    next.has_contacts = false;
+    for (int i = 0; i < n; ++i) {
+      double x, y, z, vz;
+      if (k % 2 == 0) {
+        // A fresh uniform gas, drifting down at 0.1 m/s.
+        double r2;
+        do {
+          x = (2 * u(gen) - 1) * kSilo;
+          y = (2 * u(gen) - 1) * kSilo;
+          r2 = x * x + y * y;
+        } while (r2 > kSilo * kSilo);
+        z = u(gen) * kHeight;
+        vz = -0.1;
+      } else {
+        // The previous snapshot dt_s later: each grain accelerated by g F(z/R) at its midpoint.
+        x = snap.position[3 * i];
+        y = snap.position[3 * i + 1];
+        const double za = snap.position[3 * i + 2], va = snap.velocity[3 * i + 2];
+        const double a = kG * accel_over_g(std::max(za + 0.5 * va * dt_s, 0.0) / R);
+        vz = va - a * dt_s;
+        z = za + 0.5 * (va + vz) * dt_s;
+        if (z < 0) z += kHeight;  // re-inserted: the pair must be rejected
+      }
+      const double sd = fluctuation_sd(std::hypot(x, y), z, R);
+      // A fresh gas is made of other grains (new ids): only even -> odd pairs match.
+      next.id.push_back(i + n * (k / 2));
+      next.position.insert(next.position.end(), {x, y, z});
+      next.velocity.insert(next.velocity.end(), {sd * normal(gen), sd * normal(gen), vz});
+      next.angular_velocity.insert(next.angular_velocity.end(), {0, 0, 0});
+      next.radius.push_back(kRp);
+      next.mass.push_back(mass);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "snap_%012lld.h5", static_cast<long long>(next.step));
+    write_snapshot_file((dir / "snapshots" / name).string(), next, meta);
+    snap = std::move(next);
+  }
+}
+
+struct SyntheticSweep {
+  fs::path root;
+  SyntheticSweep() {
+    root = fs::temp_directory_path() / ("hourglass_analysis_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    write_run(root / "R04", 4 * kRp, 48, 1);
+    write_run(root / "R05", 5 * kRp, 48, 2);
+  }
+  ~SyntheticSweep() { fs::remove_all(root); }
+};
+
+const Json& sweep_document() {
+  static SyntheticSweep sweep;
+  static Json doc = [] {
+    AnalysisSettings st;
+    st.blocks = 4;
+    st.grid_spacing_rp = 0.5;
+    st.maps_radius_rp = 5;
+    return analyze_sweep({(sweep.root / "R05").string(), (sweep.root / "R04").string()}, st);
+  }();
+  return doc;
+}
+}  // namespace
+
+TEST(RunAnalysis, DocumentShapeAndFlowRate) {
+  const Json& doc = sweep_document();
+  EXPECT_EQ(doc.at("format").string(), "hourglass-analysis");
+  ASSERT_EQ(doc.at("runs").items().size(), 2u);
+  const Json& r5 = doc.at("runs").items()[1];  // sorted by outlet radius
+  EXPECT_EQ(r5.at("directory").string(), "R05");
+  EXPECT_NEAR(r5.at("flow_rate").at("value").number(), kRate, 0.01);
+  EXPECT_GT(r5.at("flow_rate").at("error").number(), 0.0);
+  EXPECT_TRUE(r5.contains("maps"));
+  EXPECT_FALSE(doc.at("runs").items()[0].contains("maps"));
+  EXPECT_EQ(r5.at("n_snapshots").number(), 48.0);
+  // No contacts in the snapshots: the contact pressure is absent, not zero.
+  EXPECT_TRUE(std::isnan(r5.at("contact_pressure_gradient").at("value").number()));
+  // The document survives a write and a read.
+  const Json back = Json::parse(doc.dump());
+  EXPECT_EQ(back.at("runs").items()[1].at("flow_rate").at("value").number(), r5.at("flow_rate").at("value").number());
+}
+
+TEST(RunAnalysis, BulkDensityOfTheUniformGas) {
+  const Json& doc = sweep_document();
+  const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
+  const double expected = 3000 * mass / (M_PI * kSilo * kSilo * kHeight);
+  const Json& b = doc.at("bulk_density");
+  EXPECT_NEAR(b.at("value").number(), expected, 0.06 * expected);
+  EXPECT_NEAR(b.at("solid_fraction").number(), expected / kDensity, 0.06 * expected / kDensity);
+}
+
+TEST(RunAnalysis, KineticPressureMaximaOnTheDome) {
+  const Json& doc = sweep_document();
+  for (const auto& run : doc.at("runs").items()) {
+    const Json& km = run.at("kinetic_pressure_maximum");
+    EXPECT_NEAR(km.at("z_over_R").number(), kDomeA, 0.12) << run.at("directory").string();
+    EXPECT_GT(km.at("z_over_R_error").number(), 0.0);
+  }
+  const Json& dome = doc.at("sweep").at("dome");
+  EXPECT_NEAR(dome.at("a").number(), kDomeA, 0.1);
+  EXPECT_NEAR(dome.at("b").number(), kDomeB, 0.3);
+  EXPECT_GT(dome.at("points").number(), 6.0);
+}
+
+TEST(RunAnalysis, AccelerationAndGamma) {
+  const Json& doc = sweep_document();
+  const double gamma_true = kGammaScale * (1 - std::exp(-6.0));
+  for (const auto& run : doc.at("runs").items()) {
+    const Json& acc = run.at("acceleration");
+    // All 47 consecutive pairs are dt_s apart; only the 24 even -> odd ones share grains, and the
+    // grains that wrapped from the bottom to the top in between are rejected.
+    EXPECT_EQ(acc.at("pairs").number(), 47.0);
+    EXPECT_GT(acc.at("rejected").number(), 0.0);
+    const auto a = acc.at("a_over_g").numbers(), z = acc.at("z").numbers();
+    const double R = run.at("outlet_radius").number();
+    for (std::size_t b = 0; b < a.size(); ++b) EXPECT_NEAR(a[b], accel_over_g(z[b] / R), 0.05) << b;
+    EXPECT_NEAR(run.at("gamma").at("value").number(), gamma_true, 0.05);
+    EXPECT_TRUE(std::isfinite(run.at("outlet_velocity").at("ratio").number()));
+  }
+  EXPECT_NEAR(doc.at("sweep").at("gamma").at("mean").number(), gamma_true, 0.05);
+}
+
+TEST(RunAnalysis, BadInputsNameTheProblem) {
+  auto message = [](const std::vector<std::string>& dirs) {
+    try {
+      analyze_sweep(dirs, AnalysisSettings{});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({"/nonexistent/run"}).find("no run_info.json"), std::string::npos);
+  EXPECT_NE(message({}).find("no run directories"), std::string::npos);
+  const fs::path bad = fs::temp_directory_path() / ("hourglass_bad_" + std::to_string(::getpid()));
+  fs::create_directories(bad);
+  std::ofstream(bad / "run_info.json") << "{\"geometry\": \"cone\"}";
+  EXPECT_NE(message({bad.string()}).find("neither cylinder nor slab"), std::string::npos);
+  std::ofstream(bad / "run_info.json") << "{\"geometry\": \"cylinder\", \"particle_radius\": 0.01, \"particle_density\": 1,"
+                                          " \"gravity\": 9.81, \"dt\": 1e-5, \"silo_radius\": 0.1, \"outlet_radius\": 0.03,"
+                                          " \"t_open\": null}";
+  EXPECT_NE(message({bad.string()}).find("never opened"), std::string::npos);
+  fs::remove_all(bad);
+}
