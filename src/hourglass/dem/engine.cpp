@@ -7,6 +7,11 @@
 
 namespace hourglass::dem {
 
+namespace {
+// Candidates examined per block of the pair loop.
+constexpr std::uint32_t kMaxTouch = 64;
+}  // namespace
+
 Engine::Engine(EngineSettings s) : settings(s) {}
 
 void Engine::set_threads(int n) {
@@ -117,34 +122,53 @@ void Engine::compute_forces_and_kick() {
       const double xi = X[i], yi = Y[i], zi = Z[i], ri = RAD[i], mi = M[i];
       const double vxi = VX[i], vyi = VY[i], vzi = VZ[i], wxi = WX[i], wyi = WY[i], wzi = WZ[i];
       double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
-      for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-        const std::uint32_t j = nbr[k];
-        const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double rs = ri + RAD[j];
-        double* s = S + 3 * static_cast<std::size_t>(k);
-        if (r2 >= rs * rs) {
-          if (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) s[0] = s[1] = s[2] = 0.0;
-          continue;
+      // Pass 1 (branch-free, vectorisable): which candidates touch; springs of the others reset.
+      std::uint32_t touching[kMaxTouch];
+      std::uint32_t n_touch = 0;
+      const std::uint32_t k_end = off[i + 1];
+      for (std::uint32_t k0 = off[i]; k0 < k_end;) {
+        const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
+        n_touch = 0;
+        for (std::uint32_t k = k0; k < k1; ++k) {
+          const std::uint32_t j = nbr[k];
+          const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+          const double rs = ri + RAD[j];
+          const bool hit = dx * dx + dy * dy + dz * dz < rs * rs;
+          const double keep = hit ? 1.0 : 0.0;
+          S[3 * static_cast<std::size_t>(k)] *= keep;
+          S[3 * static_cast<std::size_t>(k) + 1] *= keep;
+          S[3 * static_cast<std::size_t>(k) + 2] *= keep;
+          touching[n_touch] = k;
+          n_touch += hit ? 1u : 0u;
         }
-        const double dist = std::sqrt(r2);
-        const double inv = 1.0 / dist;
-        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double mj = M[j];
-        const double meff = mi * mj / (mi + mj);
-        const ContactOutput c = evaluate_contact(pp, meff, dt, nx, ny, nz, rs - dist, ri, RAD[j], vxi, vyi, vzi, wxi,
-                                                 wyi, wzi, VX[j], VY[j], VZ[j], WX[j], WY[j], WZ[j], s);
-        fxi += c.fx; fyi += c.fy; fzi += c.fz;
-        txi += c.tix; tyi += c.tiy; tzi += c.tiz;
-        double* bj = B + 6 * static_cast<std::size_t>(j);
-        bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
-        bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
-        if constexpr (Record) {
-          PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
-          rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
-          rp.force.insert(rp.force.end(), {c.fx, c.fy, c.fz});
-          rp.branch.insert(rp.branch.end(), {dx, dy, dz});
+        // Pass 2: the contacts.
+        for (std::uint32_t q = 0; q < n_touch; ++q) {
+          const std::uint32_t k = touching[q];
+          const std::uint32_t j = nbr[k];
+          const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const double rs = ri + RAD[j];
+          double* s = S + 3 * static_cast<std::size_t>(k);
+          const double dist = std::sqrt(r2);
+          const double inv = 1.0 / dist;
+          const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+          const double mj = M[j];
+          const double meff = mi * mj / (mi + mj);
+          const ContactOutput c = evaluate_contact(pp, meff, dt, nx, ny, nz, rs - dist, ri, RAD[j], vxi, vyi, vzi, wxi,
+                                                   wyi, wzi, VX[j], VY[j], VZ[j], WX[j], WY[j], WZ[j], s);
+          fxi += c.fx; fyi += c.fy; fzi += c.fz;
+          txi += c.tix; tyi += c.tiy; tzi += c.tiz;
+          double* bj = B + 6 * static_cast<std::size_t>(j);
+          bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
+          bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
+          if constexpr (Record) {
+            PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
+            rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
+            rp.force.insert(rp.force.end(), {c.fx, c.fy, c.fz});
+            rp.branch.insert(rp.branch.end(), {dx, dy, dz});
+          }
         }
+        k0 = k1;
       }
       double* bi = B + 6 * static_cast<std::size_t>(i);
       bi[0] += fxi; bi[1] += fyi; bi[2] += fzi;
