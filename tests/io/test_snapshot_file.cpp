@@ -375,3 +375,29 @@ TEST(SnapshotFile, DISABLED_WriteSpeedOfPaperSizedSnapshot) {
   EXPECT_EQ(back.pair_contacts.size(), 1000000u);
   EXPECT_LT(w, 1.0);
 }
+
+// Writes a sample output directory (snapshots/ + snapshots.xdmf) for tests/io/check_paraview.py:
+//   build/tests/test_io --gtest_also_run_disabled_tests --gtest_filter='*ParaviewSample*'
+// into $HOURGLASS_PARAVIEW_SAMPLE (default /tmp/hourglass_paraview_sample).
+TEST(SnapshotFile, DISABLED_WriteParaviewSample) {
+  const char* env = std::getenv("HOURGLASS_PARAVIEW_SAMPLE");
+  const std::filesystem::path dir = env != nullptr ? env : "/tmp/hourglass_paraview_sample";
+  // 3D with spin, and (in <dir>_2d) 2D tracking-like data without spin or contacts.
+  for (const int dim : {3, 2}) {
+    const std::filesystem::path out = dim == 3 ? dir : std::filesystem::path(dir.string() + "_2d");
+    std::filesystem::remove_all(out);
+    std::filesystem::create_directories(out / "snapshots");
+    for (std::int64_t k = 0; k < 3; ++k) {
+      Snapshot s = make_snapshot(static_cast<std::size_t>(100 + 50 * k), 40, 10, dim, static_cast<std::uint64_t>(k + 1));
+      s.step = 1000 * (k + 1);
+      s.time = 1e-6 * static_cast<double>(s.step);
+      if (dim == 2) {
+        s.angular_velocity.clear();
+        s.has_contacts = false;
+      }
+      write_snapshot_file((out / "snapshots" / snap_name(s.step)).string(), s, make_meta());
+    }
+    write_xdmf_index(out.string(), list_snapshot_files(out.string()));
+    std::printf("wrote %s\n", out.c_str());
+  }
+}

@@ -359,13 +359,13 @@ std::string hyperslab(const std::string& file, const std::string& dataset, hsize
   const std::string src = xml_escape(file) + ":" + dataset;
   if (components > 1)
     return fmt::format(
-        "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0} {1}\" Type=\"HyperSlab\">\n"
+        "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0} {1}\" Type=\"HyperSlab\" NumberType=\"{2}\" Precision=\"{3}\">\n"
         "            <DataItem Dimensions=\"3 3\" Format=\"XML\">0 0 0 1 1 1 1 {0} {1}</DataItem>\n"
         "            <DataItem Dimensions=\"1 {0} {1}\" NumberType=\"{2}\" Precision=\"{3}\" Format=\"HDF\">{4}</DataItem>\n"
         "          </DataItem>\n",
         n, components, number_type, precision, src);
   return fmt::format(
-      "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0}\" Type=\"HyperSlab\">\n"
+      "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0}\" Type=\"HyperSlab\" NumberType=\"{1}\" Precision=\"{2}\">\n"
       "            <DataItem Dimensions=\"3 2\" Format=\"XML\">0 0 1 1 1 {0}</DataItem>\n"
       "            <DataItem Dimensions=\"1 {0}\" NumberType=\"{1}\" Precision=\"{2}\" Format=\"HDF\">{3}</DataItem>\n"
       "          </DataItem>\n",
