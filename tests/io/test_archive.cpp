@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -131,9 +134,10 @@ TEST(Archive, FlippedStringByteIsDetected) {
 
 TEST(Archive, EveryFlippedByteIsRefusedOrHarmless) {
   // Flip every third byte of a small archive: the reader either refuses the file with an IoError
-  // or returns exactly the original values (the byte was padding). Never wrong data.
-  // (HDF5 1.10 leaks its internal state after some metadata-checksum failures and prints
-  // "infinite loop closing library" at exit; plain H5Fopen/H5Aopen reproduce it without us.)
+  // naming it or returns exactly the original values (the byte was padding). Never wrong data.
+  // The loop runs in a child process: HDF5 1.10 keeps internal state after some metadata-checksum
+  // failures (plain H5Fopen/H5Aopen do it too) and would print "infinite loop closing library"
+  // when this process exits; the child leaves with _exit and takes that state with it.
   TempDir dir;
   const std::string path = dir.file("c.h5");
   {
@@ -143,25 +147,44 @@ TEST(Archive, EveryFlippedByteIsRefusedOrHarmless) {
     w.commit();
   }
   const auto original = io_test::read_bytes(path);
-  int refused = 0;
-  int tried = 0;
-  for (std::size_t k = 0; k < original.size(); k += 3, ++tried) {
-    auto bytes = original;
-    bytes[k] = static_cast<char>(bytes[k] ^ 0x5A);
-    const std::string bad = dir.file("bad.h5");
-    io_test::write_bytes(bad, bytes);
-    try {
-      ArchiveReader r(bad);
-      const auto v = r.doubles("v");
-      ASSERT_EQ(v.size(), kDoubles.size()) << "byte " << k;
-      ASSERT_EQ(std::memcmp(v.data(), kDoubles.data(), v.size() * sizeof(double)), 0) << "byte " << k;
-      ASSERT_EQ(r.scalar_int64("step"), 7) << "byte " << k;
-    } catch (const IoError& e) {
-      ++refused;
-      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int counts[4] = {0, 0, 0, 0};  // tried, refused, wrong data, message without the path
+    for (std::size_t k = 0; k < original.size(); k += 3) {
+      ++counts[0];
+      auto bytes = original;
+      bytes[k] = static_cast<char>(bytes[k] ^ 0x5A);
+      const std::string bad = dir.file("bad.h5");
+      io_test::write_bytes(bad, bytes);
+      try {
+        ArchiveReader r(bad);
+        const auto v = r.doubles("v");
+        if (v.size() != kDoubles.size() || std::memcmp(v.data(), kDoubles.data(), v.size() * sizeof(double)) != 0 ||
+            r.scalar_int64("step") != 7)
+          ++counts[2];
+      } catch (const IoError& e) {
+        ++counts[1];
+        if (std::string(e.what()).find(bad) == std::string::npos) ++counts[3];
+      } catch (...) {
+        ++counts[3];
+      }
     }
+    (void)!write(pipe_fds[1], counts, sizeof counts);
+    _exit(0);
   }
-  EXPECT_GT(refused, tried / 4);
+  close(pipe_fds[1]);
+  int counts[4] = {-1, -1, -1, -1};
+  const auto got = read(pipe_fds[0], counts, sizeof counts);
+  close(pipe_fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_EQ(got, static_cast<ssize_t>(sizeof counts));
+  EXPECT_EQ(counts[2], 0) << "flipped bytes that gave wrong data";
+  EXPECT_EQ(counts[3], 0) << "refusals whose message does not name the file";
+  EXPECT_GT(counts[1], counts[0] / 4) << counts[1] << " of " << counts[0] << " refused";
 }
 
 TEST(Archive, MissingTruncatedForeignAndWrongTypeAreClearErrors) {
