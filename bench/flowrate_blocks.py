@@ -3,7 +3,8 @@
 (in.discharge: 'step time atoms f_mflow[1] f_mflow[2] ...', f_mflow[1] = cumulative mass through
 the counting disk) or from an hourglass discharge.csv (time,step,discharged_mass,...).
 
-Time is measured from the opening of the outlet: for LIGGGHTS logs it is (step - step_open) * dt,
+Time is measured from the opening of the outlet: for hourglass, time - t_open of run_info.json;
+for LIGGGHTS logs it is (step - step_open) * dt,
 with step_open the first thermo step of --open-log (the run that removed the plug), because the
 'time' column of a restarted LIGGGHTS run does not tell reliably when the outlet opened.
 
@@ -21,6 +22,7 @@ usage:
 import argparse
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -66,8 +68,15 @@ def liggghts_series(logs, open_log, dt):
 
 
 def hourglass_series(csv_path):
+    """discharge.csv times are absolute; run_info.json beside it says when the outlet opened."""
+    info_path = Path(csv_path).with_name("run_info.json")
+    t_open = float(json.loads(info_path.read_text())["t_open"])
+    if t_open < 0:
+        raise SystemExit(f"{info_path}: the outlet never opened (t_open = {t_open})")
     data = np.genfromtxt(csv_path, delimiter=",", names=True)
-    return np.asarray(data["time"], float), np.asarray(data["discharged_mass"], float)
+    t = np.asarray(data["time"], float) - t_open
+    keep = t >= -1e-12
+    return t[keep], np.asarray(data["discharged_mass"], float)[keep]
 
 
 def block_rates(t, m, t0, t1, tau):
@@ -78,6 +87,8 @@ def block_rates(t, m, t0, t1, tau):
 
 
 def analyse(t, m, t0, t1):
+    if len(t) == 0:
+        raise SystemExit("no flow samples in the input")
     sel = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
     if sel.sum() < 10:
         raise SystemExit(f"only {sel.sum()} samples in window [{t0}, {t1}] (data covers {t[0]:.4f}..{t[-1]:.4f} s)")
