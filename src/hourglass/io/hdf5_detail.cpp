@@ -430,20 +430,23 @@ void remove_quietly(const std::string& path) {
   fs::remove(path, ec);
 }
 
-void publish(const std::string& tmp, const std::string& path) {
-  const int fd = ::open(tmp.c_str(), O_RDONLY);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    remove_quietly(tmp);
-    throw IoError(fmt::format("{}: cannot flush the temporary file '{}': {}", path, tmp, std::strerror(err)));
+void publish(const std::string& tmp, const std::string& path, bool durable) {
+  if (durable) {
+    const int fd = ::open(tmp.c_str(), O_RDONLY);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      const int err = errno;
+      if (fd >= 0) ::close(fd);
+      remove_quietly(tmp);
+      throw IoError(fmt::format("{}: cannot flush the temporary file '{}': {}", path, tmp, std::strerror(err)));
+    }
+    ::close(fd);
   }
-  ::close(fd);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     remove_quietly(tmp);
     throw IoError(fmt::format("{}: cannot replace the file: {}", path, std::strerror(err)));
   }
+  if (!durable) return;
   fs::path dir = fs::path(path).parent_path();
   if (dir.empty()) dir = ".";
   // The rename is durable only once the directory entry is on disk.

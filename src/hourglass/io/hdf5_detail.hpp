@@ -118,8 +118,9 @@ Handle open_file_readonly(const std::string& path);
 std::string temporary_sibling(const std::string& path);
 // Creates a new HDF5 file for writing (checksummed metadata format).
 Handle create_file(const std::string& path, const std::string& reported_path);
-// fsync(tmp); rename(tmp, path); fsync(directory). Removes tmp and throws IoError on failure.
-void publish(const std::string& tmp, const std::string& path);
+// fsync(tmp); rename(tmp, path); fsync(directory) -- the fsyncs only when `durable`. Removes tmp
+// and throws IoError on failure.
+void publish(const std::string& tmp, const std::string& path, bool durable = true);
 void remove_quietly(const std::string& path);
 
 // CRC-32C of raw bytes (hardware instruction where the build targets SSE4.2).

@@ -374,7 +374,7 @@ std::string hyperslab(const std::string& file, const std::string& dataset, hsize
 
 }  // namespace
 
-void write_snapshot_file(const std::string& path, const Snapshot& snap, const SnapshotMetadata& meta) {
+void write_snapshot_file(const std::string& path, const Snapshot& snap, const SnapshotMetadata& meta, bool durable) {
   validate(path, snap);
   io_detail::SilenceHdf5 quiet;
   const std::string tmp = io_detail::temporary_sibling(path);
@@ -382,7 +382,7 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Sn
     Handle file = io_detail::create_file(tmp, path);
     write_contents(path, file.get(), snap, meta);
     if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0 || !file.close()) io_detail::fail(path, "cannot flush the file");
-    io_detail::publish(tmp, path);
+    io_detail::publish(tmp, path, durable);
   } catch (...) {
     io_detail::remove_quietly(tmp);
     throw;

@@ -27,8 +27,12 @@ struct SnapshotMetadata {
   Vec3 box_lo, box_hi;                  // bounding box of the domain [m]
 };
 
-// Writes `snap` to `path` atomically. Throws IoError naming the path on failure.
-void write_snapshot_file(const std::string& path, const Snapshot& snap, const SnapshotMetadata& meta);
+// Writes `snap` to `path` atomically: `path` holds the old file or the complete new one, never a
+// part. Throws IoError naming the path on failure. `durable` also flushes the file and its
+// directory entry to disk before returning (a power loss cannot then lose or tear it); without it
+// the write is about twice as fast and still atomic against a crash of the program.
+void write_snapshot_file(const std::string& path, const Snapshot& snap, const SnapshotMetadata& meta,
+                         bool durable = true);
 
 // Reads a snapshot file. Throws IoError naming the path and what is missing or malformed.
 Snapshot read_snapshot_file(const std::string& path, SnapshotMetadata* meta = nullptr);
