@@ -189,7 +189,7 @@ double max_abs(const std::vector<double>& v) {
 }
 
 void compare_rings(KernelKind kernel, double cutoff, double tol, int n_angles = 360, Axis ar = Axis{0.0, 4.0, 9},
-                   Axis az = Axis{1.5, 4.5, 7}) {
+                   Axis az = Axis{1.5, 4.5, 7}, int order = Settings{}.segment_order) {
   const double w = 1.0;
   // Particles around (and across) the axis, an off-centre axis, pair and wall contacts.
   Snapshot snap = cgtest::random_snapshot(21, 160, {-5.0, -5.0, 0.0}, {5.0, 5.0, 6.0}, 0.5, 1.6, 40);
@@ -203,7 +203,7 @@ void compare_rings(KernelKind kernel, double cutoff, double tol, int n_angles = 
   }
   Settings s = base_settings(w, cutoff, kernel);
   s.grid = GridSpec::axisymmetric(ar, az, 0.3, -0.2);
-  s.segment_order = 8;
+  s.segment_order = order;
   const FieldSet f = coarse_grain(s, snap);
   const RingReference ref = brute_force_rings(s, snap, n_angles);
   const std::size_t n = s.grid.size();

@@ -129,7 +129,8 @@ TEST(Kernel, LucySegmentMatchesQuadrature) {
 }
 
 // Ring moments against a brute-force average over azimuths: the arc inside the cut is found by
-// bisection and integrated by 20000-interval Simpson; agreement to 1e-9 of the peak.
+// bisection and integrated by 20000-interval Simpson; agreement to 1e-8 of the peak (the tabulated far-axis moments are
+// interpolated to ~2e-9).
 TEST(Kernel, RingMomentsMatchBruteForceAverage) {
   Rng rng(3);
   const GaussianKernel g(1.0, 3.0, 3);
@@ -165,15 +166,25 @@ TEST(Kernel, RingMomentsMatchBruteForceAverage) {
   }
 }
 
-// The series used far from the axis and the quadrature used near it agree where they meet.
+// The series used far from the axis and the quadrature used near it agree where they meet, and
+// the table that replaces the series agrees with it.
 TEST(Kernel, GaussianRingBranchesAgree) {
   const double w = 1.0, c = 3.0;
   const GaussianKernel g(w, c, 3);
   for (double dm2 : {0.0, 1.0, 4.0, 8.9}) {
     const double rr = c * c * w * w;
-    const RingMoments lo = g.ring(dm2, rr * (1.0 - 1e-12)), hi = g.ring(dm2, rr);
+    const RingMoments lo = g.ring_direct(dm2, rr * (1.0 - 1e-12)), hi = g.ring_direct(dm2, rr);
     EXPECT_NEAR(lo.m0, hi.m0, 1e-12 * g.norm());
     EXPECT_NEAR(lo.m1, hi.m1, 1e-12 * g.norm());
     EXPECT_NEAR(lo.m2, hi.m2, 1e-12 * g.norm());
   }
+  Rng rng(5);
+  double worst = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const double rr = c * c * std::exp(rng.uniform(0.0, 8.0));
+    const double dm2 = rng.uniform(0.0, c * c);
+    const RingMoments a = g.ring(dm2, rr), b = g.ring_direct(dm2, rr);
+    worst = std::max({worst, std::abs(a.m0 - b.m0), std::abs(a.m1 - b.m1), std::abs(a.m2 - b.m2)});
+  }
+  EXPECT_LT(worst, 1e-9 * g.norm());
 }

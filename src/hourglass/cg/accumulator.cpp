@@ -64,6 +64,8 @@ inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int
   last = static_cast<int>(std::min(static_cast<double>(ax.n - 1), std::max(l, -1.0)));
 }
 
+inline double radial(double x, double y) { return std::sqrt(x * x + y * y); }
+
 // The azimuthal average, in the field point's (r, theta, z) basis, of a tensor given in the
 // source point's (R, Psi, z) basis: see RingMoments.
 inline void ring_tensor(const double* t, const RingMoments& j, double weight, double* out) {
@@ -286,7 +288,7 @@ class Engine {
     std::vector<double> rho_p(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
-      const double rho = std::hypot(x[0], x[1]);
+      const double rho = radial(x[0], x[1]);
       rho_p[i] = rho;
       if (rho <= r_lo || rho >= r_hi) continue;
       int f = 0, l = 0;
@@ -305,8 +307,8 @@ class Engine {
         const double dx = b[0] - a[0], dy = b[1] - a[1];
         const double dd = dx * dx + dy * dy;
         const double s = dd > 0.0 ? std::clamp(-(a[0] * dx + a[1] * dy) / dd, 0.0, 1.0) : 0.0;
-        c_rmin[c] = std::hypot(a[0] + s * dx, a[1] + s * dy);
-        c_rmax[c] = std::max(std::hypot(a[0], a[1]), std::hypot(b[0], b[1]));
+        c_rmin[c] = radial(a[0] + s * dx, a[1] + s * dy);
+        c_rmax[c] = std::max(radial(a[0], a[1]), radial(b[0], b[1]));
         if (c_rmin[c] >= r_hi || c_rmax[c] <= r_lo) continue;
         int f = 0, l = 0;
         axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
@@ -366,7 +368,7 @@ class Engine {
         const int ns = std::min(n_samples, 32);
         for (int q = 0; q <= ns; ++q) {
           const double s = static_cast<double>(q) / ns;
-          srho[q] = std::hypot(a[0] + s * d[0], a[1] + s * d[1]);
+          srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
           sz[q] = a[2] + s * d[2];
         }
         for (std::size_t q = 0; q < rule.x.size(); ++q) fixed[q] = node_at(a, d, t, rule.x[q], rule.w[q]);
@@ -400,25 +402,24 @@ class Engine {
                 ring_tensor(nd.t, k_.ring(dm2, r * nd.rho), nd.weight, acc);
               }
             } else {
+              // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
+              double bp[70];
+              int nb = 0;
+              bp[nb++] = 0.0;
               for (int q = 0; q < ns; ++q) {
-                const bool in0 = g[q] < 0.0, in1 = g[q + 1] < 0.0;
-                if (!in0 && !in1) continue;
-                double s_lo = static_cast<double>(q) / ns, s_hi = static_cast<double>(q + 1) / ns;
-                bool edge_lo = false, edge_hi = false;
-                if (in0 != in1) {
-                  const double s_cross = crossing(a, d, r, zf, h2, s_lo, s_hi, g[q], g[q + 1], -1.0);
-                  if (in0) { s_hi = s_cross; edge_hi = true; } else { s_lo = s_cross; edge_lo = true; }
-                }
-                if ((f[q] < 0.0) != (f[q + 1] < 0.0)) {
-                  const double s_full = crossing(a, d, r, zf, h2, static_cast<double>(q) / ns,
-                                                 static_cast<double>(q + 1) / ns, f[q], f[q + 1], 1.0);
-                  if (s_full > s_lo && s_full < s_hi) {
-                    integrate_piece(a, d, t, r, zf, h2, s_lo, s_full, true, rule, acc);
-                    integrate_piece(a, d, t, r, zf, h2, s_full, s_hi, true, rule, acc);
-                    continue;
-                  }
-                }
-                integrate_piece(a, d, t, r, zf, h2, s_lo, s_hi, edge_lo || edge_hi, rule, acc);
+                const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
+                if ((g[q] < 0.0) != (g[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, g[q], g[q + 1], -1.0);
+                if ((f[q] < 0.0) != (f[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, f[q], f[q + 1], 1.0);
+              }
+              bp[nb++] = 1.0;
+              std::sort(bp, bp + nb);
+              for (int q = 0; q + 1 < nb; ++q) {
+                const double s0 = bp[q], s1 = bp[q + 1];
+                if (!(s1 > s0)) continue;
+                const double sm = 0.5 * (s0 + s1);
+                const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
+                if (rm * rm + zm * zm >= h2) continue;
+                integrate_piece(a, d, t, r, zf, h2, s0, s1, true, rule, acc);
               }
             }
             double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
@@ -435,7 +436,7 @@ class Engine {
   static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
                          double g0, double g1, double sign) {
     auto g = [&](double s) {
-      const double rho = std::hypot(a[0] + s * d[0], a[1] + s * d[1]);
+      const double rho = radial(a[0] + s * d[0], a[1] + s * d[1]);
       const double dz = a[2] + s * d[2] - zf;
       return (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
     };
@@ -756,11 +757,12 @@ struct Accumulator::Impl {
     ++n_blocks;
   }
 
-  Prepared prepare(const Snapshot& snap) const;
+  Prepared prep;  // reused between snapshots: no reallocation once warm
+  void prepare(const Snapshot& snap);
   void add(const Snapshot& snap);
 };
 
-Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
+void Accumulator::Impl::prepare(const Snapshot& snap) {
   const std::size_t n = snap.size();
   const auto where = [&] { return fmt::format("snapshot at t = {:g} s (step {})", snap.time, snap.step); };
   if (snap.position.size() != 3 * n || snap.velocity.size() != 3 * n || snap.mass.size() != n ||
@@ -786,11 +788,14 @@ Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
       out[2] = v[2];
     }
   };
-  Prepared p;
+  Prepared& p = prep;
   p.pos.resize(3 * n);
   p.vel.resize(3 * n);
-  p.mass = snap.mass;
+  p.mass.assign(snap.mass.begin(), snap.mass.end());
   p.volume.resize(n);
+  p.ca.clear();
+  p.cb.clear();
+  p.ct.clear();
   for (std::size_t i = 0; i < n; ++i) {
     frame(&snap.position[3 * i], &p.pos[3 * i], true);
     frame(&snap.velocity[3 * i], &p.vel[3 * i], false);
@@ -803,14 +808,28 @@ Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
           !std::isfinite(snap.velocity[3 * i + static_cast<std::size_t>(a3)]))
         throw Error(fmt::format("{}: particle id {} has a non-finite position or velocity", where(), snap.id[i]));
   }
-  if (!s.fields.contact_stress) return p;
+  if (!s.fields.contact_stress) return;
   if (!snap.has_contacts)
     throw Error(fmt::format("{}: contact stress requested but the snapshot has no contacts (tracking data or a dump "
                             "without contacts: set fields.contact_stress = false)",
                             where()));
+  // Particle ids are usually dense: a direct table then, a hash map otherwise.
+  std::int64_t id_min = std::numeric_limits<std::int64_t>::max(), id_max = std::numeric_limits<std::int64_t>::min();
+  for (std::int64_t id : snap.id) {
+    id_min = std::min(id_min, id);
+    id_max = std::max(id_max, id);
+  }
+  const bool dense = n > 0 && id_max - id_min < 4 * static_cast<std::int64_t>(n) + 16;
+  constexpr std::size_t absent = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> table;
   std::unordered_map<std::int64_t, std::size_t> index;
-  index.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) index.emplace(snap.id[i], i);
+  if (dense) {
+    table.assign(static_cast<std::size_t>(id_max - id_min + 1), absent);
+    for (std::size_t i = 0; i < n; ++i) table[static_cast<std::size_t>(snap.id[i] - id_min)] = i;
+  } else {
+    index.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) index.emplace(snap.id[i], i);
+  }
   const auto& pc = snap.pair_contacts;
   const auto& wc = snap.wall_contacts;
   if (pc.j.size() != pc.size() || pc.force.size() != 3 * pc.size() || pc.branch.size() != 3 * pc.size() ||
@@ -821,11 +840,16 @@ Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
   p.cb.resize(3 * nc);
   p.ct.resize(9 * nc);
   auto lookup = [&](std::int64_t id, const char* what, std::size_t k) {
-    auto it = index.find(id);
-    if (it == index.end())
+    std::size_t found = absent;
+    if (dense) {
+      if (id >= id_min && id <= id_max) found = table[static_cast<std::size_t>(id - id_min)];
+    } else if (auto it = index.find(id); it != index.end()) {
+      found = it->second;
+    }
+    if (found == absent)
       throw Error(fmt::format("{}: {} contact {} refers to particle id {}, which is not in the snapshot", where(), what,
                               k, id));
-    return it->second;
+    return found;
   };
   auto store = [&](std::size_t c, const double* a3, const double* b3, const double* f3, const double* br3) {
     frame(a3, &p.ca[3 * c], true);
@@ -851,11 +875,11 @@ Prepared Accumulator::Impl::prepare(const Snapshot& snap) const {
     const double br[3] = {a[0] - pt[0], a[1] - pt[1], a[2] - pt[2]};
     store(pc.size() + k, a, pt, &wc.force[3 * k], br);
   }
-  return p;
 }
 
 void Accumulator::Impl::add(const Snapshot& snap) {
-  const Prepared p = prepare(snap);
+  prepare(snap);
+  const Prepared& p = prep;
   std::fill(raw.begin(), raw.end(), 0.0);
   const int threads = s.threads > 0 ? s.threads : omp_get_max_threads();
   if (s.kernel == KernelKind::gaussian) {

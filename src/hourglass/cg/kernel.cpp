@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
+#include <utility>
 
 #include "hourglass/cg/quadrature.hpp"
 #include "hourglass/core/error.hpp"
@@ -49,6 +51,44 @@ RingMoments ring_by_quadrature(double dm2, double rr, double h2, const Profile& 
   return m;
 }
 
+// The arc moments J_n = (1/pi) int_0^t_max exp(-kappa (1 - cos t)) cos(n t) dt for kappa >= c^2,
+// where kappa (1 - cos t_max) = Q.
+RingMoments gaussian_arc_series(double q, double kappa) {
+  RingMoments m;
+  // Far from the axis the arc is short: with x = sin(t/2), 1 - cos t = 2 x^2 and
+  //   m_n = (2/pi) int_0^xm exp(-2 kappa x^2) P_n(x^2) (1 - x^2)^(-1/2) dx,
+  // P_0 = 1, P_1 = 1 - 2y, P_2 = 1 - 8y + 8y^2, xm^2 = Q / (2 kappa) <= 1/4 (Q = (h^2 - dm^2)/2w^2).
+  // Expanding (1 - y)^(-1/2) = sum a_k y^k turns it into the moments
+  //   G_k = int_0^xm x^2k exp(-beta x^2) dx,  G_0 = sqrt(pi/beta)/2 erf(sqrt Q),
+  //   G_k = ((2k-1) G_(k-1) - xm^(2k-1) exp(-Q)) / (2 beta),
+  // a recursion whose errors shrink in absolute size since (2k-1)/(2 beta) < 1 here.
+  const double beta = 2.0 * kappa;
+  const double xm2 = q / beta;
+  const double xm = std::sqrt(xm2);
+  const double eq = std::exp(-q);
+  double g = 0.5 * std::sqrt(pi / beta) * std::erf(std::sqrt(q));
+  double a_prev2 = 0.0, a_prev = 0.0, a = 1.0;
+  double s0 = g, s1 = g, s2 = g;  // k = 0 terms: c0 = c1 = c2 = 1
+  double xpow = xm;               // xm^(2k-1) for the next k
+  double bound = 1.0;             // xm^(2k): G_k <= bound * G_0
+  for (int k = 1; k < 60; ++k) {
+    g = ((2.0 * k - 1.0) * g - xpow * eq) / (2.0 * beta);
+    xpow *= xm2;
+    a_prev2 = a_prev;
+    a_prev = a;
+    a = a * (2.0 * k - 1.0) / (2.0 * k);
+    s0 += a * g;
+    s1 += (a - 2.0 * a_prev) * g;
+    s2 += (a - 8.0 * a_prev + 8.0 * a_prev2) * g;
+    bound *= xm2;
+    if (bound * (1.0 + 16.0 * a_prev) < 1e-17) break;
+  }
+  m.m0 = s0 * (2.0 / pi);
+  m.m1 = s1 * (2.0 / pi);
+  m.m2 = s2 * (2.0 / pi);
+  return m;
+}
+
 void check_kernel_args(double width, double cutoff, int dim) {
   if (!(width > 0.0) || !std::isfinite(width)) throw ConfigError("kernel width must be positive and finite");
   if (!(cutoff >= 1.0 && cutoff <= 10.0)) throw ConfigError("kernel cutoff must be in [1, 10] (units of the width)");
@@ -70,12 +110,107 @@ double gaussian_mass_fraction(double cutoff, int dim) {
 
 // ---- Gaussian ----------------------------------------------------------------------------------
 
+// Far from the axis (kappa = r rho / w^2 >= c^2) the ring moments, scaled as
+//   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
+// (J_n the moments of exp(-kappa (1 - cos t)) over the arc inside the cut) are smooth on the
+// rectangle [0, c/sqrt2] x [0, 1/c^2]; at e = 0 they tend to erf(u) / sqrt(2 pi).
+// They are tabulated once per cut-off and interpolated with 4 x 4-point Lagrange polynomials,
+// which replaces an erf, an exp and a series per call.
+struct GaussianKernel::RingTable {
+  static constexpr int nu = 128, ne = 48;
+  double c = 3.0, u_max = 0.0, e_max = 0.0, du = 0.0, de = 0.0;
+  std::vector<double> t;  // ((iu * (ne + 1) + ie) * 3 + n)
+
+  explicit RingTable(double cutoff) : c(cutoff) {
+    u_max = cutoff / std::numbers::sqrt2;
+    e_max = 1.0 / (cutoff * cutoff);
+    du = u_max / nu;
+    de = e_max / ne;
+    t.resize(static_cast<std::size_t>((nu + 1) * (ne + 1) * 3));
+    for (int iu = 0; iu <= nu; ++iu)
+      for (int ie = 0; ie <= ne; ++ie) {
+        const double u = iu * du, e = ie * de, q = u * u;
+        double v[3];
+        if (ie == 0) {
+          v[0] = v[1] = v[2] = std::erf(u) / std::sqrt(2.0 * pi);
+        } else {
+          const double kappa = 1.0 / e;
+          const RingMoments j = gaussian_arc_series(q, kappa);
+          const double f = std::sqrt(kappa);
+          v[0] = f * j.m0;
+          v[1] = f * j.m1;
+          v[2] = f * j.m2;
+        }
+        for (int n = 0; n < 3; ++n)
+          t[(static_cast<std::size_t>(iu) * (ne + 1) + static_cast<std::size_t>(ie)) * 3 + static_cast<std::size_t>(n)] = v[n];
+      }
+  }
+
+  RingMoments at(double u, double e) const {
+    const int iu = std::clamp(static_cast<int>(u / du) - 1, 0, nu - 3);
+    const int ie = std::clamp(static_cast<int>(e / de) - 1, 0, ne - 3);
+    double wu[4], we[4];
+    lagrange4(u / du - iu, wu);
+    lagrange4(e / de - ie, we);
+    RingMoments m;
+    for (int a = 0; a < 4; ++a) {
+      const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 3];
+      double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+      for (int b = 0; b < 4; ++b) {
+        s0 += we[b] * row[3 * b];
+        s1 += we[b] * row[3 * b + 1];
+        s2 += we[b] * row[3 * b + 2];
+      }
+      m.m0 += wu[a] * s0;
+      m.m1 += wu[a] * s1;
+      m.m2 += wu[a] * s2;
+    }
+    return m;
+  }
+
+  // Weights of the cubic through nodes 0, 1, 2, 3 at x (in [0, 3]).
+  static void lagrange4(double x, double* w) {
+    const double x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+    w[0] = -x1 * x2 * x3 / 6.0;
+    w[1] = x * x2 * x3 / 2.0;
+    w[2] = -x * x1 * x3 / 2.0;
+    w[3] = x * x1 * x2 / 6.0;
+  }
+};
+
+namespace {
+std::shared_ptr<const GaussianKernel::RingTable> ring_table_for(double cutoff) {
+  static std::mutex mutex;
+  static std::vector<std::pair<double, std::shared_ptr<const GaussianKernel::RingTable>>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& [c, t] : cache)
+    if (c == cutoff) return t;
+  auto t = std::make_shared<const GaussianKernel::RingTable>(cutoff);
+  cache.emplace_back(cutoff, t);
+  return t;
+}
+}  // namespace
+
 GaussianKernel::GaussianKernel(double width, double cutoff, int dim) : w_(width), c_(cutoff), dim_(dim) {
   check_kernel_args(width, cutoff, dim);
   h_ = c_ * w_;
   h2_ = h_ * h_;
   inv_2w2_ = 0.5 / (w_ * w_);
   norm_ = 1.0 / (std::pow(2.0 * pi * w_ * w_, 0.5 * dim_) * gaussian_mass_fraction(c_, dim_));
+  if (dim_ == 3) table_ = ring_table_for(c_);
+}
+
+RingMoments GaussianKernel::ring(double dm2, double rr) const {
+  const double kappa = rr / (w_ * w_);
+  if (dm2 >= h2_) return {};
+  if (kappa < c_ * c_ || !table_) return ring_direct(dm2, rr);
+  const double u = std::sqrt((h2_ - dm2) * inv_2w2_);
+  const double scale = norm_ * std::exp(-dm2 * inv_2w2_) / std::sqrt(kappa);
+  RingMoments m = table_->at(u, 1.0 / kappa);
+  m.m0 *= scale;
+  m.m1 *= scale;
+  m.m2 *= scale;
+  return m;
 }
 
 double GaussianKernel::segment(double qd, double q2, double l2) const {
@@ -93,7 +228,7 @@ double GaussianKernel::segment(double qd, double q2, double l2) const {
   return norm_ * std::exp(-perp2 * inv_2w2_) * 0.5 * std::sqrt(pi) / k * diff;
 }
 
-RingMoments GaussianKernel::ring(double dm2, double rr) const {
+RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   RingMoments m;
   if (dm2 >= h2_) return m;
   const double kappa = rr / (w_ * w_);
@@ -103,38 +238,7 @@ RingMoments GaussianKernel::ring(double dm2, double rr) const {
       return std::exp(-(r2 - dm2) * inv_2w2_);
     });
   } else {
-    // Far from the axis the arc is short: with x = sin(t/2), 1 - cos t = 2 x^2 and
-    //   m_n = (2/pi) int_0^xm exp(-2 kappa x^2) P_n(x^2) (1 - x^2)^(-1/2) dx,
-    // P_0 = 1, P_1 = 1 - 2y, P_2 = 1 - 8y + 8y^2, xm^2 = Q / (2 kappa) <= 1/4 (Q = (h^2 - dm^2)/2w^2).
-    // Expanding (1 - y)^(-1/2) = sum a_k y^k turns it into the moments
-    //   G_k = int_0^xm x^2k exp(-beta x^2) dx,  G_0 = sqrt(pi/beta)/2 erf(sqrt Q),
-    //   G_k = ((2k-1) G_(k-1) - xm^(2k-1) exp(-Q)) / (2 beta),
-    // a recursion whose errors shrink in absolute size since (2k-1)/(2 beta) < 1 here.
-    const double q = (h2_ - dm2) * inv_2w2_;
-    const double beta = 2.0 * kappa;
-    const double xm2 = q / beta;
-    const double xm = std::sqrt(xm2);
-    const double eq = std::exp(-q);
-    double g = 0.5 * std::sqrt(pi / beta) * std::erf(std::sqrt(q));
-    double a_prev2 = 0.0, a_prev = 0.0, a = 1.0;
-    double s0 = g, s1 = g, s2 = g;  // k = 0 terms: c0 = c1 = c2 = 1
-    double xpow = xm;               // xm^(2k-1) for the next k
-    double bound = 1.0;             // xm^(2k): G_k <= bound * G_0
-    for (int k = 1; k < 60; ++k) {
-      g = ((2.0 * k - 1.0) * g - xpow * eq) / (2.0 * beta);
-      xpow *= xm2;
-      a_prev2 = a_prev;
-      a_prev = a;
-      a = a * (2.0 * k - 1.0) / (2.0 * k);
-      s0 += a * g;
-      s1 += (a - 2.0 * a_prev) * g;
-      s2 += (a - 8.0 * a_prev + 8.0 * a_prev2) * g;
-      bound *= xm2;
-      if (bound * (1.0 + 16.0 * a_prev) < 1e-17) break;
-    }
-    m.m0 = s0 * (2.0 / pi);
-    m.m1 = s1 * (2.0 / pi);
-    m.m2 = s2 * (2.0 / pi);
+    m = gaussian_arc_series((h2_ - dm2) * inv_2w2_, kappa);
   }
   m.m0 *= pre;
   m.m1 *= pre;

@@ -11,8 +11,10 @@
 //   ring(dm2, rr)            the exact azimuthal (ring) average of the 3D kernel, see RingMoments
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
 
 namespace hourglass::cg {
 
@@ -49,10 +51,16 @@ class GaussianKernel {
   // part of the segment inside the cut-off sphere.
   double segment(double q_dot_d, double q2, double l2) const;
   RingMoments ring(double dm2, double rr) const;
+  // The same, evaluated directly (series far from the axis, quadrature near it); ring() uses a
+  // table of this far from the axis (interpolation error ~2e-9 of the peak).
+  RingMoments ring_direct(double dm2, double rr) const;
+
+  struct RingTable;
 
  private:
   double w_, c_, h_, h2_, inv_2w2_, norm_;
   int dim_;
+  std::shared_ptr<const RingTable> table_;
 };
 
 // Lucy's polynomial phi(R) = N (1 + 3 R/h)(1 - R/h)^3 for R < h, with support radius h = c w
