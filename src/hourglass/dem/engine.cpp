@@ -141,7 +141,32 @@ void Engine::compute_forces_and_kick() {
           touching[n_touch] = k;
           n_touch += hit ? 1u : 0u;
         }
-        // Pass 2: the contacts.
+        // Pass 2: the contacts. The partners j of one i are distinct, so the scatter to B[j] has
+        // no conflicts and the loop may run in SIMD lanes.
+        if constexpr (!Record) {
+#pragma omp simd reduction(+ : fxi, fyi, fzi, txi, tyi, tzi)
+          for (std::uint32_t q = 0; q < n_touch; ++q) {
+            const std::uint32_t k = touching[q];
+            const std::uint32_t j = nbr[k];
+            const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            const double rs = ri + RAD[j];
+            double* s = S + 3 * static_cast<std::size_t>(k);
+            const double dist = std::sqrt(r2);
+            const double inv = 1.0 / dist;
+            const double mj = M[j];
+            const ContactOutput c = evaluate_contact(pp, mi * mj / (mi + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist,
+                                                     ri, RAD[j], vxi, vyi, vzi, wxi, wyi, wzi, VX[j], VY[j], VZ[j], WX[j],
+                                                     WY[j], WZ[j], s);
+            fxi += c.fx; fyi += c.fy; fzi += c.fz;
+            txi += c.tix; tyi += c.tiy; tzi += c.tiz;
+            double* bj = B + 6 * static_cast<std::size_t>(j);
+            bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
+            bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
+          }
+          k0 = k1;
+          continue;
+        }
         for (std::uint32_t q = 0; q < n_touch; ++q) {
           const std::uint32_t k = touching[q];
           const std::uint32_t j = nbr[k];

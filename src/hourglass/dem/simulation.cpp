@@ -300,6 +300,8 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
   const std::int64_t settle_min = static_cast<std::int64_t>(std::llround(config_.settle_min_time / config_.dt));
   const std::int64_t settle_max = static_cast<std::int64_t>(std::llround(config_.settle_max_time / config_.dt));
   const auto t0 = std::chrono::steady_clock::now();
+  // A finished run resumed with a longer discharge_time continues its discharge.
+  if (phase_ == Phase::done) phase_ = Phase::discharge;
   while (true) {
     const std::int64_t s = engine_.step_count();
     std::int64_t end_step = -1, snap0 = -1;
