@@ -23,7 +23,8 @@ throughput = atoms x steps / loop time of the timed run (its 200-step warm-up ru
 hourglass throughput = the particle-steps/s its run reports for the stepping loop, or, when its
 output has none, N x steps / wall time of the whole process (start-up and output included, so it
 understates hourglass; the output says which was used). Peak memory per grain = sum over ranks of
-max RSS (/usr/bin/time -v) / N. Ratio = hourglass / peer within a pair; median and min..max over
+max RSS (/usr/bin/time -v) / N. 'cpu' = (user + sys) / (wall x workers) of each run: below ~0.9
+the run shared its cores with other jobs and the pair is less trustworthy. Ratio = hourglass / peer within a pair; median and min..max over
 pairs are printed, with each code's median.
 
 The peer states come from bench/peer_prepare.sh (run it first); every hourglass config is
@@ -75,7 +76,11 @@ def sh(cmd, cwd, log=None):
     return wall
 
 
+CPU_TIME = re.compile(r"(?:User|System) time \(seconds\): ([0-9.]+)")
+
+
 def time_records(prefix):
+    """Per-process /usr/bin/time -v records: max RSS list [bytes], wall [s] of the longest."""
     rss, wall = [], None
     for fn in sorted(Path(prefix).parent.glob(Path(prefix).name + ".time.*")):
         txt = fn.read_text()
@@ -84,8 +89,21 @@ def time_records(prefix):
             rss.append(int(m.group(1)) * 1024)
         m = WALL.search(txt)
         if m:
-            wall = (int(m.group(1) or 0) * 3600 + int(m.group(2)) * 60 + float(m.group(3)))
+            w = int(m.group(1) or 0) * 3600 + int(m.group(2)) * 60 + float(m.group(3))
+            wall = max(wall or 0.0, w)
     return rss, wall
+
+
+def cpu_share(prefix, workers):
+    """(user + sys) / (wall x workers) of a run: below ~0.9 the run was squeezed by other jobs."""
+    cpu, wall = 0.0, 0.0
+    for fn in Path(prefix).parent.glob(Path(prefix).name + ".time.*"):
+        txt = fn.read_text()
+        cpu += sum(float(v) for v in CPU_TIME.findall(txt))
+        m = WALL.search(txt)
+        if m:
+            wall = max(wall, int(m.group(1) or 0) * 3600 + int(m.group(2)) * 60 + float(m.group(3)))
+    return cpu / (wall * workers) if wall > 0 else float("nan")
 
 
 def timed(prefix, np_, exe_args, mpi):
@@ -121,7 +139,7 @@ def run_peer(case, np_, steps, tag):
     t, st, atoms = float(t), int(st), int(atoms)
     rss, _ = time_records(prefix)
     return {"code": c["peer"], "workers": int(procs), "atoms": atoms, "steps": st, "loop_s": t,
-            "pss": atoms * st / t, "timing": "loop", "rss_bytes": sum(rss),
+            "pss": atoms * st / t, "timing": "loop", "rss_bytes": sum(rss), "cpu_share": cpu_share(prefix, np_),
             "bytes_per_grain": sum(rss) / atoms, "log": str(log)}
 
 
@@ -237,6 +255,7 @@ def run_hourglass(binary, case, threads, steps, tag):
         pss, timing = n * total_steps / (twall or wall), "wall (incl. start-up)"
     return {"code": "hourglass", "workers": threads, "atoms": n, "steps": total_steps,
             "wall_s": twall or wall, "pss": pss, "timing": timing, "rss_bytes": sum(rss),
+            "cpu_share": cpu_share(d / "hg", threads),
             "bytes_per_grain": sum(rss) / n, "dir": str(d)}
 
 
@@ -266,8 +285,9 @@ def cmd_throughput(a):
             rows.append(pair)
             p, h = pair["peer"], pair.get("hg")
             print(f"{a.case} w={threads} pair {k} ({'/'.join(order)}): {p['code']} {p['pss']:.3e} p-s/s "
-                  f"({p['bytes_per_grain']:.0f} B/grain)"
-                  + (f" | hourglass {h['pss']:.3e} p-s/s [{h['timing']}] ({h['bytes_per_grain']:.0f} B/grain)"
+                  f"({p['bytes_per_grain']:.0f} B/grain, cpu {p['cpu_share']:.2f})"
+                  + (f" | hourglass {h['pss']:.3e} p-s/s [{h['timing']}] ({h['bytes_per_grain']:.0f} B/grain, "
+                     f"cpu {h['cpu_share']:.2f})"
                      f" | ratio {pair['ratio']:.2f}" if h else ""), flush=True)
     print(f"\nsummary {a.case}, {steps} steps/run, median [min..max] over pairs")
     summary = []

@@ -68,6 +68,8 @@ def summarise(tag):
         # p-steps/s is then not comparable with the peer README's quiet-machine numbers.
         out["cpu_share"] = cpu_s / (wall_s * procs)
         out["process_wall_s"] = wall_s
+        # throughput per CPU-second actually received: removes time-slicing, not cache/SMT contention
+        out["particle_steps_per_cpu_s"] = out["particle_steps_per_s"] / out["cpu_share"]
     if rss_kb:
         out["max_rss_sum_bytes"] = 1024 * sum(rss_kb)
         out["bytes_per_grain"] = 1024 * sum(rss_kb) / atoms
@@ -81,13 +83,13 @@ def main(argv):
         argv = argv[:1] + argv[3:]
     rows = [summarise(tag) for tag in argv[1:]]
     print(f"{'tag':32s} {'ranks':>5s} {'atoms':>7s} {'steps':>6s} {'loop s':>8s} {'p-steps/s':>10s} "
-          f"{'B/grain':>8s} {'load':>5s} {'cpu':>5s}  breakdown %")
+          f"{'B/grain':>8s} {'load':>5s} {'cpu':>5s} {'p-s/cpu-s':>10s}  breakdown %")
     for r in rows:
         bd = "/".join(f"{v:.1f}" for v in r["breakdown_percent"].values())
         print(f"{r['tag']:32s} {r['ranks']:5d} {r['atoms']:7d} {r['steps']:6d} {r['loop_s']:8.2f} "
               f"{r['particle_steps_per_s']:10.3e} {r.get('bytes_per_grain', float('nan')):8.0f} "
               f"{r['load1_at_end'] if r['load1_at_end'] is not None else float('nan'):5.2f} "
-              f"{r.get('cpu_share', float('nan')):5.2f}  "
+              f"{r.get('cpu_share', float('nan')):5.2f} {r.get('particle_steps_per_cpu_s', float('nan')):10.3e}  "
               f"{'/'.join(r['breakdown_percent'].keys())} {bd}")
     if json_out:
         with open(json_out, "w") as f:
