@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -180,12 +181,15 @@ int run_simulation(const RunOptions& opt) {
                phase, eta, rate, flow, column);
   };
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   const std::int64_t step0 = sim.engine().step_count();
   const bool finished = sim.run(hooks, &g_stop);
   dir.write_checkpoint(sim);
   dir.write_run_info(sim, threads);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double rate = static_cast<double>(sim.engine().step_count() - step0) * static_cast<double>(n) / std::max(wall, 1e-9);
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  const double particle_steps = static_cast<double>(sim.engine().step_count() - step0) * static_cast<double>(n);
+  const double rate = particle_steps / std::max(wall, 1e-9);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (!finished) {
@@ -193,10 +197,12 @@ int run_simulation(const RunOptions& opt) {
                "--resume {}\n", g_stop.load(), sim.engine().time(), sim.engine().step_count(), dir.checkpoint_path());
     return 130;
   }
+  // CPU time per thread is the fairer figure on a shared machine.
   fmt::print(stderr, "hourglass run: done at t = {:.6f} s, {} steps in {:.1f} s wall ({:.3g} particle-steps/s on {} "
-             "thread{}, {} neighbour-list builds); discharged {:.6g} kg ({} grains); outputs in {}\n",
-             sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s",
-             sim.engine().rebuild_count(),
+             "thread{}; {:.1f} s CPU, {:.3g} particle-steps per CPU-second per thread; {} neighbour-list builds); "
+             "discharged {:.6g} kg ({} grains); outputs in {}\n",
+             sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s", cpu,
+             particle_steps * threads / std::max(cpu, 1e-9), sim.engine().rebuild_count(),
              sim.discharged_mass(), sim.discharged_count(), out_dir);
   return 0;
 }

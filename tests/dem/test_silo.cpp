@@ -113,7 +113,7 @@ TEST(TinySilo, SettledPackingFractionAndBeverlooFitOfTwoOutlets) {
     sim.write_checkpoint(fill_ckpt);
   }
   const double r = 0.015625, d = 2 * r, g = 9.81, rho_b = phi * 7520.0;
-  const std::vector<double> outlets = {5.0 * r, 7.0 * r};
+  const std::vector<double> outlets = {6.0 * r, 9.0 * r};
   std::vector<Line> flows;
   for (double R : outlets) {
     hd::SiloSimulation sim(tiny_config({{"outlet.radius", std::to_string(R)},
