@@ -127,7 +127,7 @@ TEST(SnapshotFile, RoundTripOf2DDataWithoutContactsOrSpin) {
   expect_same(s, back);
   EXPECT_FALSE(back.has_contacts);
   EXPECT_TRUE(back.angular_velocity.empty());
-  // 2D data is stored with D = 2 components, as H5MD wants for a 2-dimensional box.
+  // 2D data keeps 3 components (z = 0) in a 3-dimensional H5MD box; /parameters says dim = 2.
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   hid_t d = H5Dopen2(f, "particles/all/position/value", H5P_DEFAULT);
   hid_t sp = H5Dget_space(d);
@@ -135,10 +135,68 @@ TEST(SnapshotFile, RoundTripOf2DDataWithoutContactsOrSpin) {
   ASSERT_EQ(H5Sget_simple_extent_ndims(sp), 3);
   H5Sget_simple_extent_dims(sp, dims, nullptr);
   EXPECT_EQ(dims[1], 40u);
-  EXPECT_EQ(dims[2], 2u);
+  EXPECT_EQ(dims[2], 3u);
+  int dim = 0;
+  hid_t a = H5Aopen_by_name(f, "parameters", "dim", H5P_DEFAULT, H5P_DEFAULT);
+  H5Aread(a, H5T_NATIVE_INT, &dim);
+  H5Aclose(a);
+  EXPECT_EQ(dim, 2);
   H5Sclose(sp);
   H5Dclose(d);
   H5Fclose(f);
+}
+
+TEST(SnapshotFile, LargeConfigTextRoundTrips) {
+  TempDir dir;
+  SnapshotMetadata meta = make_meta();
+  for (int k = 0; meta.config_text.size() < 200000; ++k) meta.config_text += fmt::format("key_{} = {}  # m\n", k, k);
+  write_snapshot_file(dir.file("s.h5"), make_snapshot(3, 1, 1), meta);
+  SnapshotMetadata back;
+  read_snapshot_file(dir.file("s.h5"), &back);
+  EXPECT_EQ(back.config_text, meta.config_text);
+}
+
+TEST(SnapshotFile, ReadsFilesOfOtherH5mdWriters) {
+  // Another writer's file: no checksums, no box corners, a 2-dimensional box with (1, N, 2)
+  // vectors and no /parameters. Data are read (z = 0), metadata default to the box edges.
+  TempDir dir;
+  const std::string path = dir.file("s.h5");
+  const Snapshot s = make_snapshot(6, 2, 1, 2);
+  write_snapshot_file(path, s, make_meta());
+  {
+    RawFile f(path);
+    H5Ldelete(f.id, "parameters", H5P_DEFAULT);
+    H5Adelete_by_name(f.id, "contacts/pair/force", "crc32c", H5P_DEFAULT);
+    int two = 2;
+    H5Adelete_by_name(f.id, "particles/all/box", "dimension", H5P_DEFAULT);
+    hid_t scalar = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate_by_name(f.id, "particles/all/box", "dimension", H5T_NATIVE_INT, scalar, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT, &two), 0);
+    H5Aclose(a);
+    H5Sclose(scalar);
+    for (const char* name : {"particles/all/position/value", "particles/all/velocity/value"}) {
+      const auto& src = std::string(name).find("position") != std::string::npos ? s.position : s.velocity;
+      std::vector<double> xy;
+      for (std::size_t k = 0; k < s.size(); ++k) xy.insert(xy.end(), {src[3 * k], src[3 * k + 1]});
+      H5Ldelete(f.id, name, H5P_DEFAULT);
+      const hsize_t dims[3] = {1, s.size(), 2};
+      hid_t sp = H5Screate_simple(3, dims, nullptr);
+      hid_t d = H5Dcreate2(f.id, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, xy.data());
+      H5Dclose(d);
+      H5Sclose(sp);
+    }
+  }
+  SnapshotMetadata meta;
+  const Snapshot back = read_snapshot_file(path, &meta);
+  EXPECT_EQ(back.dim, 2);
+  EXPECT_EQ(back.position, s.position);
+  EXPECT_EQ(back.velocity, s.velocity);
+  EXPECT_EQ(back.pair_contacts.force, s.pair_contacts.force);
+  EXPECT_TRUE(meta.config_text.empty());
+  EXPECT_EQ(meta.box_lo.x, 0.0);
+  EXPECT_EQ(meta.box_hi.x, make_meta().box_hi.x - make_meta().box_lo.x);
 }
 
 TEST(SnapshotFile, EmptySnapshotRoundTrips) {

@@ -238,6 +238,13 @@ void write_double_attribute(const std::string& path, hid_t object, const std::st
   write_attribute(path, object, name, H5T_NATIVE_DOUBLE, space.get(), &value);
 }
 
+void write_double_list_attribute(const std::string& path, hid_t object, const std::string& name,
+                                 const std::vector<double>& values) {
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr));
+  write_attribute(path, object, name, H5T_NATIVE_DOUBLE, space.get(), values.data());
+}
+
 Handle create_group(const std::string& path, hid_t parent, const std::string& name) {
   Handle gcpl(H5Pcreate(H5P_GROUP_CREATE));
   H5Pset_obj_track_times(gcpl.get(), false);
@@ -370,6 +377,31 @@ std::vector<std::int64_t> read_int_attribute(const std::string& path, hid_t obje
   if (!out.empty() && H5Aread(attr.get(), H5T_NATIVE_INT64, out.data()) < 0)
     fail(path, fmt::format("cannot read attribute '{}' of '{}'", name, where));
   return out;
+}
+
+std::vector<double> read_double_attribute(const std::string& path, hid_t object, const std::string& where,
+                                          const std::string& name) {
+  Handle attr = open_attribute(path, object, where, name);
+  Handle type(H5Aget_type(attr.get()));
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER)
+    throw IoError(fmt::format("{}: attribute '{}' of '{}' is not numeric", path, name, where));
+  std::vector<double> out(attribute_count(attr.get()));
+  if (!out.empty() && H5Aread(attr.get(), H5T_NATIVE_DOUBLE, out.data()) < 0)
+    fail(path, fmt::format("cannot read attribute '{}' of '{}'", name, where));
+  return out;
+}
+
+std::vector<std::string> read_string_list_attribute(const std::string& path, hid_t object, const std::string& where,
+                                                    const std::string& name) {
+  Handle attr = open_attribute(path, object, where, name);
+  Handle type(H5Aget_type(attr.get()));
+  try {
+    return read_strings(type.get(), attribute_count(attr.get()),
+                        [&](hid_t mem, void* buf) { return H5Aread(attr.get(), mem, buf); });
+  } catch (const std::runtime_error& e) {
+    throw IoError(fmt::format("{}: attribute '{}' of '{}' {}", path, name, where, e.what()));
+  }
 }
 
 std::uint64_t read_uint64_attribute(const std::string& path, hid_t object, const std::string& where,

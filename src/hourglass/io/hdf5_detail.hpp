@@ -86,6 +86,8 @@ void write_uint32_attribute(const std::string& path, hid_t object, const std::st
 void write_uint64_attribute(const std::string& path, hid_t object, const std::string& name, std::uint64_t value);
 void write_int64_attribute(const std::string& path, hid_t object, const std::string& name, std::int64_t value);
 void write_double_attribute(const std::string& path, hid_t object, const std::string& name, double value);
+void write_double_list_attribute(const std::string& path, hid_t object, const std::string& name,
+                                 const std::vector<double>& values);
 Handle create_group(const std::string& path, hid_t parent, const std::string& name);
 
 // ---- reading ----------------------------------------------------------------------------------
@@ -105,6 +107,10 @@ std::string read_string_attribute(const std::string& path, hid_t object, const s
                                   const std::string& name);
 std::vector<std::int64_t> read_int_attribute(const std::string& path, hid_t object, const std::string& where,
                                              const std::string& name);
+std::vector<double> read_double_attribute(const std::string& path, hid_t object, const std::string& where,
+                                          const std::string& name);
+std::vector<std::string> read_string_list_attribute(const std::string& path, hid_t object, const std::string& where,
+                                                    const std::string& name);
 std::uint64_t read_uint64_attribute(const std::string& path, hid_t object, const std::string& where,
                                     const std::string& name);
 

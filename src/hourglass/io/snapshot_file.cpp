@@ -47,18 +47,6 @@ void validate(const std::string& path, const Snapshot& s) {
   check_size(path, "wall_contacts.point", w.point.size(), 3 * w.id.size());
 }
 
-// H5MD stores D components per particle; the Snapshot always holds 3 (z = 0 in 2D).
-const double* in_plane(const std::vector<double>& xyz, int dim, std::vector<double>& scratch) {
-  if (dim == 3) return xyz.data();
-  const std::size_t n = xyz.size() / 3;
-  scratch.resize(2 * n);
-  for (std::size_t k = 0; k < n; ++k) {
-    scratch[2 * k] = xyz[3 * k];
-    scratch[2 * k + 1] = xyz[3 * k + 1];
-  }
-  return scratch.data();
-}
-
 void write_unit(const std::string& path, hid_t parent, const std::string& dataset, const char* unit) {
   Handle d(H5Dopen2(parent, dataset.c_str(), H5P_DEFAULT));
   if (!d.valid()) io_detail::fail(path, fmt::format("cannot reopen dataset '{}'", dataset));
@@ -89,7 +77,6 @@ void write_contents(const std::string& path, hid_t file, const Snapshot& s, cons
   using namespace io_detail;
   const WriteOptions checked{true};
   const hsize_t n = s.id.size();
-  const hsize_t d = static_cast<hsize_t>(s.dim);
 
   {
     Handle h5md = create_group(path, file, "h5md");
@@ -108,19 +95,18 @@ void write_contents(const std::string& path, hid_t file, const Snapshot& s, cons
     Handle particles_group = create_group(path, file, "particles");
     Handle all = create_group(path, particles_group.get(), "all");
     Handle box = create_group(path, all.get(), "box");
-    write_int_attribute(path, box.get(), "dimension", {s.dim}, true);
-    write_string_list_attribute(path, box.get(), "boundary", std::vector<std::string>(d, "none"));
+    // Vectors always have 3 components, so the box is 3-dimensional even for 2D data (which
+    // lies in z = 0 and says dim = 2 in /parameters).
+    write_int_attribute(path, box.get(), "dimension", {3}, true);
+    write_string_list_attribute(path, box.get(), "boundary", std::vector<std::string>(3, "none"));
     const double edges[3] = {meta.box_hi.x - meta.box_lo.x, meta.box_hi.y - meta.box_lo.y,
                              meta.box_hi.z - meta.box_lo.z};
-    write_dataset(path, box.get(), "edges", H5T_NATIVE_DOUBLE, {d}, edges, checked);
+    write_dataset(path, box.get(), "edges", H5T_NATIVE_DOUBLE, {3}, edges, checked);
     write_unit(path, box.get(), "edges", "m");
     box.reset();
 
-    std::vector<double> scratch;
-    write_element(path, all.get(), "position", H5T_NATIVE_DOUBLE, {1, n, d}, in_plane(s.position, s.dim, scratch),
-                  "m", s, true);
-    write_element(path, all.get(), "velocity", H5T_NATIVE_DOUBLE, {1, n, d}, in_plane(s.velocity, s.dim, scratch),
-                  "m s-1", s, false);
+    write_element(path, all.get(), "position", H5T_NATIVE_DOUBLE, {1, n, 3}, s.position.data(), "m", s, true);
+    write_element(path, all.get(), "velocity", H5T_NATIVE_DOUBLE, {1, n, 3}, s.velocity.data(), "m s-1", s, false);
     if (!s.angular_velocity.empty())
       write_element(path, all.get(), "angular_velocity", H5T_NATIVE_DOUBLE, {1, n, 3}, s.angular_velocity.data(),
                     "rad s-1", s, false);
@@ -156,10 +142,10 @@ void write_contents(const std::string& path, hid_t file, const Snapshot& s, cons
   {
     Handle params = create_group(path, file, "parameters");
     write_int_attribute(path, params.get(), "dim", {s.dim}, true);
-    write_dataset(path, params.get(), "box_lo", H5T_NATIVE_DOUBLE, {3}, &meta.box_lo.x, checked);
-    write_dataset(path, params.get(), "box_hi", H5T_NATIVE_DOUBLE, {3}, &meta.box_hi.x, checked);
-    write_string_dataset(path, params.get(), "config_text", meta.config_text);
-    write_string_list_dataset(path, params.get(), "wall_names", meta.wall_names);
+    write_double_list_attribute(path, params.get(), "box_lo", {meta.box_lo.x, meta.box_lo.y, meta.box_lo.z});
+    write_double_list_attribute(path, params.get(), "box_hi", {meta.box_hi.x, meta.box_hi.y, meta.box_hi.z});
+    write_string_attribute(path, params.get(), "config_text", meta.config_text);
+    write_string_list_attribute(path, params.get(), "wall_names", meta.wall_names);
   }
 }
 
@@ -214,10 +200,11 @@ struct Reader {
     integers(name, dims, mem_type, out);
     return out;
   }
-  // A (1, N, dim) vector element into 3 components per particle (z = 0 in 2D).
-  void vectors(const std::string& name, hsize_t n, int dim, std::vector<double>& out) const {
-    doubles(name, {1, n, static_cast<hsize_t>(dim)}, out);
-    if (dim == 3) return;
+  // A (1, N, D) vector element into 3 components per particle. hourglass writes D = 3; files
+  // of other H5MD writers with a 2-dimensional box have D = 2 (z = 0 then).
+  void vectors(const std::string& name, hsize_t n, int box_dim, std::vector<double>& out) const {
+    doubles(name, {1, n, static_cast<hsize_t>(box_dim)}, out);
+    if (box_dim == 3) return;
     out.resize(3 * n);
     for (std::size_t k = n; k-- > 0;) {
       out[3 * k + 2] = 0.0;
@@ -234,6 +221,40 @@ struct Reader {
   }
 };
 
+// Metadata are optional: a file from another writer may lack any of them (then empty, and the
+// box from /particles/all/box/edges with its lower corner at the origin).
+void read_metadata(const std::string& path, hid_t file, SnapshotMetadata& meta) {
+  meta = SnapshotMetadata{};
+  const std::string where = "/parameters";
+  auto vec3 = [&](hid_t obj, const char* name) {
+    const auto v = io_detail::read_double_attribute(path, obj, where, name);
+    if (v.size() != 3) throw IoError(fmt::format("{}: attribute '{}' of '/parameters' must hold 3 values", path, name));
+    return Vec3{v[0], v[1], v[2]};
+  };
+  if (io_detail::link_exists(file, "parameters")) {
+    Handle params = io_detail::open_group(path, file, "parameters");
+    const hid_t p = params.get();
+    if (io_detail::attribute_exists(p, "config_text"))
+      meta.config_text = io_detail::read_string_attribute(path, p, where, "config_text");
+    if (io_detail::attribute_exists(p, "wall_names"))
+      meta.wall_names = io_detail::read_string_list_attribute(path, p, where, "wall_names");
+    if (io_detail::attribute_exists(p, "box_lo") && io_detail::attribute_exists(p, "box_hi")) {
+      meta.box_lo = vec3(p, "box_lo");
+      meta.box_hi = vec3(p, "box_hi");
+      return;
+    }
+  }
+  if (io_detail::link_exists(file, "particles/all/box/edges")) {
+    const Reader r{path, file};
+    Handle d = io_detail::open_dataset(path, file, "particles/all/box/edges");
+    const auto dims = io_detail::dataset_dims(path, d.get(), "particles/all/box/edges");
+    if (dims.size() == 1 && (dims[0] == 2 || dims[0] == 3)) {
+      const auto e = r.doubles("particles/all/box/edges", dims);
+      meta.box_hi = {e[0], e[1], dims[0] == 3 ? e[2] : 0.0};
+    }
+  }
+}
+
 void read_contents(const std::string& path, hid_t file, Snapshot& s, SnapshotMetadata* meta) {
   const Reader r{path, file};
   if (!io_detail::link_exists(file, "h5md"))
@@ -244,12 +265,23 @@ void read_contents(const std::string& path, hid_t file, Snapshot& s, SnapshotMet
     if (version.size() != 2 || version[0] != 1)
       throw IoError(fmt::format("{}: unsupported H5MD version (expected 1.x)", path));
   }
+  int box_dim = 3;
   {
     Handle box = io_detail::open_group(path, file, "particles/all/box");
     const auto dim = io_detail::read_int_attribute(path, box.get(), "/particles/all/box", "dimension");
     if (dim.size() != 1 || (dim[0] != 2 && dim[0] != 3))
       throw IoError(fmt::format("{}: /particles/all/box dimension must be 2 or 3", path));
-    s.dim = static_cast<int>(dim[0]);
+    box_dim = static_cast<int>(dim[0]);
+  }
+  s.dim = box_dim;
+  if (io_detail::link_exists(file, "parameters")) {
+    Handle params = io_detail::open_group(path, file, "parameters");
+    if (io_detail::attribute_exists(params.get(), "dim")) {
+      const auto dim = io_detail::read_int_attribute(path, params.get(), "/parameters", "dim");
+      if (dim.size() != 1 || (dim[0] != 2 && dim[0] != 3) || dim[0] > box_dim)
+        throw IoError(fmt::format("{}: /parameters dim must be 2 or 3 and at most the box dimension", path));
+      s.dim = static_cast<int>(dim[0]);
+    }
   }
   const std::string base = kParticles;
   const std::string id_name = base + "/id/value";
@@ -264,8 +296,8 @@ void read_contents(const std::string& path, hid_t file, Snapshot& s, SnapshotMet
   r.integers<std::int64_t>(id_name, {1, n}, H5T_NATIVE_INT64, s.id);
   s.step = r.integers<std::int64_t>(base + "/position/step", {1}, H5T_NATIVE_INT64)[0];
   s.time = r.doubles(base + "/position/time", {1})[0];
-  r.vectors(base + "/position/value", n, s.dim, s.position);
-  r.vectors(base + "/velocity/value", n, s.dim, s.velocity);
+  r.vectors(base + "/position/value", n, box_dim, s.position);
+  r.vectors(base + "/velocity/value", n, box_dim, s.velocity);
   if (io_detail::link_exists(file, base + "/angular_velocity"))
     r.doubles(base + "/angular_velocity/value", {1, n, 3}, s.angular_velocity);
   else
@@ -291,15 +323,7 @@ void read_contents(const std::string& path, hid_t file, Snapshot& s, SnapshotMet
     p.i.clear(), p.j.clear(), p.force.clear(), p.branch.clear();
     w.id.clear(), w.wall.clear(), w.force.clear(), w.point.clear();
   }
-  if (meta != nullptr) {
-    const auto lo = r.doubles("parameters/box_lo", {3});
-    const auto hi = r.doubles("parameters/box_hi", {3});
-    meta->box_lo = {lo[0], lo[1], lo[2]};
-    meta->box_hi = {hi[0], hi[1], hi[2]};
-    Handle params = io_detail::open_group(path, file, "parameters");
-    meta->config_text = io_detail::read_string_dataset(path, params.get(), "config_text");
-    meta->wall_names = io_detail::read_string_list_dataset(path, params.get(), "wall_names");
-  }
+  if (meta != nullptr) read_metadata(path, file, *meta);
 }
 
 // step number of "snap_<digits>.h5", or -1.

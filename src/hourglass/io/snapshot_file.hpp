@@ -13,7 +13,11 @@
 //   /contacts/wall/{id,wall}    (K) int64 particle id, int32 wall index
 //   /contacts/wall/force        (K, 3) force on the particle [N]
 //   /contacts/wall/point        (K, 3) contact point [m]
-//   /parameters                 attributes: config text, wall names, dim
+//   /parameters                 attributes: config_text, wall_names (string[W]), dim (2 or 3),
+//                               box_lo, box_hi (float64[3])
+// Vectors always have 3 components and the H5MD box is 3-dimensional; 2D data (tracking) lie in
+// z = 0 with /parameters dim = 2. Every numeric dataset carries a "crc32c" attribute (CRC-32C of
+// its bytes) that the reader verifies. Same data -> byte-identical file. See docs/file_formats.md.
 #include <string>
 #include <vector>
 
