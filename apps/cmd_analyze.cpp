@@ -1,12 +1,130 @@
-// Placeholder registration until the analyze subcommand lands.
+// `hourglass analyze DIR... [--out FILE] [options]`: the paper's numbers (SPEC §4) from the run
+// directories of a sweep, into one JSON document per sweep (schema: docs/analysis.md).
+//
+// DIR is either a sweep directory (from `hourglass sweep`: its sweep.json lists the runs, or every
+// subdirectory holding run_info.json except fill/ counts) or a run directory; several sweep
+// directories are analysed one after the other, several run directories form one sweep.
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "commands.hpp"
+#include "hourglass/analysis/json.hpp"
+#include "hourglass/analysis/run_analysis.hpp"
 #include "hourglass/core/error.hpp"
 
 namespace hourglass::cli {
-void add_analyze_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("analyze", "(not yet available)");
-  sub->callback([] { throw Error("the 'analyze' subcommand is not built yet"); });
+namespace {
+
+namespace fs = std::filesystem;
+
+struct AnalyzeOptions {
+  std::vector<std::string> dirs;
+  std::string out;
+  analysis::AnalysisSettings settings;
+  bool quiet = false;
+};
+
+bool is_run(const fs::path& p) { return fs::exists(p / "run_info.json"); }
+
+// The runs of a sweep directory, from sweep.json when there is one.
+std::vector<std::string> runs_of_sweep(const fs::path& dir) {
+  std::vector<std::string> runs;
+  if (fs::exists(dir / "sweep.json")) {
+    const auto doc = analysis::read_json_file((dir / "sweep.json").string());
+    for (const auto& r : doc.at("runs").items()) {
+      const fs::path p = dir / r.at("directory").string();
+      if (!is_run(p))
+        throw IoError(fmt::format("{}: run '{}' listed in sweep.json has no run_info.json (unfinished? rerun "
+                                  "'hourglass sweep' to complete it)", dir.string(), p.string()));
+      runs.push_back(p.string());
+    }
+    return runs;
+  }
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_directory() && entry.path().filename() != "fill" && is_run(entry.path()))
+      runs.push_back(entry.path().string());
+  std::sort(runs.begin(), runs.end());
+  return runs;
 }
+
+void analyze_to(const std::vector<std::string>& runs, const std::string& out, const AnalyzeOptions& opt) {
+  analysis::ProgressFn progress;
+  if (!opt.quiet) progress = [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); };
+  const auto doc = analysis::analyze_sweep(runs, opt.settings, progress);
+  analysis::write_json_file(out, doc);
+  const auto& s = doc.at("sweep");
+  const auto& g = s.at("gamma");
+  const auto& b = s.at("beverloo");
+  fmt::print("{}: {} runs; gamma = {:.4f} +- {:.4f}; z_c(0)/R = {:.3f} +- {:.3f}; Beverloo C = {:.3f} +- {:.3f}, "
+             "k = {:.2f} +- {:.2f}\n",
+             out, doc.at("runs").items().size(), g.at("mean").number(), g.at("error").number(),
+             s.at("z_c0_over_R").at("mean").number(), s.at("z_c0_over_R").at("error").number(), b.at("C").number(),
+             b.at("C_error").number(), b.at("k").number(), b.at("k_error").number());
+}
+
+void run_analyze(const AnalyzeOptions& opt) {
+  std::vector<std::string> run_dirs, sweep_dirs;
+  for (const auto& d : opt.dirs) {
+    if (!fs::is_directory(d)) throw IoError(fmt::format("analyze: '{}' is not a directory", d));
+    if (is_run(d)) run_dirs.push_back(d);
+    else sweep_dirs.push_back(d);
+  }
+  if (!run_dirs.empty() && !sweep_dirs.empty())
+    throw Error("analyze: give either run directories (one sweep) or sweep directories, not both");
+  if (!sweep_dirs.empty()) {
+    if (!opt.out.empty() && sweep_dirs.size() > 1)
+      throw Error("analyze: --out names one file; with several sweep directories each gets DIR/analysis.json");
+    for (const auto& d : sweep_dirs) {
+      const auto runs = runs_of_sweep(d);
+      if (runs.empty())
+        throw IoError(fmt::format("analyze: '{}' holds no run directory (no run_info.json in it or its subdirectories)", d));
+      analyze_to(runs, opt.out.empty() ? (fs::path(d) / "analysis.json").string() : opt.out, opt);
+    }
+    return;
+  }
+  const std::string out =
+      opt.out.empty() ? (fs::absolute(run_dirs.front()).parent_path() / "analysis.json").string() : opt.out;
+  analyze_to(run_dirs, out, opt);
+}
+
+}  // namespace
+
+void add_analyze_command(CLI::App& app) {
+  auto opt = std::make_shared<AnalyzeOptions>();
+  auto* sub = app.add_subcommand("analyze", "CG maps, axial profiles, z_c dome, acceleration and gamma, v_c, flow rate "
+                                            "and Beverloo fit of a sweep -> analysis.json (docs/analysis.md)");
+  auto& s = opt->settings;
+  sub->add_option("dirs", opt->dirs, "sweep directories (from 'hourglass sweep') or run directories of one sweep")
+      ->required();
+  sub->add_option("--out", opt->out, "output JSON (default: SWEEP/analysis.json, or next to the run directories)");
+  sub->add_option("--blocks", s.blocks, "consecutive snapshot blocks behind every error bar [1]")
+      ->check(CLI::Range(2, 1000))->capture_default_str();
+  sub->add_option("--t-begin", s.t_begin, "start of the steady window [s, absolute] (default: t_open + snapshot_start)");
+  sub->add_option("--max-snapshots", s.max_snapshots, "use at most this many snapshots per run (0: all)")
+      ->capture_default_str();
+  sub->add_option("--width", s.cg_width_rp, "CG Gaussian width w [particle radii]")
+      ->check(CLI::Range(0.1, 20.0))->capture_default_str();
+  sub->add_option("--cutoff", s.cg_cutoff, "CG kernel cut-off [w]")->check(CLI::Range(1.0, 10.0))->capture_default_str();
+  sub->add_option("--spacing", s.grid_spacing_rp, "CG grid spacing [particle radii]")
+      ->check(CLI::Range(0.05, 10.0))->capture_default_str();
+  sub->add_option("--kinetic-stress", s.kinetic_stress, "V in the kinetic stress: local (Eq. 2) or mean_flow")
+      ->check(CLI::IsMember({"local", "mean_flow"}))->capture_default_str();
+  sub->add_option("--maxima-window", s.maxima_z_hi_over_R, "search the kinetic-pressure maximum up to this z/R [1]")
+      ->check(CLI::Range(0.5, 20.0))->capture_default_str();
+  sub->add_option("--acceleration-dt", s.acceleration_dt, "snapshot separation of the acceleration [s] (default t_d/8)");
+  sub->add_option("--maps-radius", s.maps_radius_rp, "write full maps for the run with R nearest this [particle radii]")
+      ->capture_default_str();
+  sub->add_flag("--maps-all", s.maps_for_all, "write full maps for every run");
+  sub->add_option("--threads", s.threads, "OpenMP threads for the coarse-graining (0: default)")
+      ->check(CLI::Range(0, 1024));
+  sub->add_flag("--quiet", opt->quiet, "no progress messages");
+  sub->callback([opt] { run_analyze(*opt); });
+}
+
 }  // namespace hourglass::cli

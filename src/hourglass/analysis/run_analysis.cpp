@@ -400,7 +400,8 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     RadialField mean_field{grid.r, grid.z, kinetic.mean, {}};
     std::vector<RadialField> block_fields;
     for (const auto& b : blocks) block_fields.push_back({grid.r, grid.z, b.kinetic_pressure, {}});
-    const double z_lo = st.maxima_z_lo_over_R * R, z_hi = st.maxima_z_hi_over_R * R;
+    // Grains landing on the free surface raise the kinetic pressure there too: keep clear of it.
+    const double z_lo = st.maxima_z_lo_over_R * R, z_hi = std::min(st.maxima_z_hi_over_R * R, column - 8.0 * rp);
     const MaximumLocus locus = maximum_locus_with_blocks(mean_field, block_fields, z_lo, z_hi, st.locus_r_max_over_R * R);
     Json zc = Json::object();
     zc.set("r", Json(locus.r));

@@ -31,7 +31,7 @@ struct AnalysisSettings {
   std::size_t max_snapshots = 0;   // 0: all snapshots in the window
   std::string kinetic_stress = "local";  // "local" (V of the same snapshot, Eq. 2) or "mean_flow"
   double maxima_z_lo_over_R = 0.1; // window searched for the kinetic-pressure maximum [R]
-  double maxima_z_hi_over_R = 3.0;
+  double maxima_z_hi_over_R = 3.0;  // and at most 8 r_p below the free surface
   double locus_r_max_over_R = 1.2; // radii at which z_c(r) is reported [R]
   double dome_x_max = 1.0;         // dome fit over r/R <= this (within the outlet)
   // Snapshot pairs for the acceleration: Δt_s (NaN: t_d / 8 with t_d = sqrt(2 d / g)); a pair is
