@@ -10,6 +10,7 @@
 
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/archive.hpp"
+#include "hourglass/io/hdf5_detail.hpp"
 #include "hourglass/io/snapshot_file.hpp"
 #include "io_test_util.hpp"
 
@@ -104,6 +105,19 @@ TEST(Archive, FailedCommitKeepsThePreviousCheckpoint) {
   EXPECT_EQ(io_test::read_bytes(path), before);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"c.h5"});
   EXPECT_EQ(ArchiveReader(path).scalar_double("time"), 0.25);
+}
+
+TEST(Archive, DiskFullMidWriteKeepsThePreviousCheckpoint) {
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  write_sample(path);
+  const auto before = io_test::read_bytes(path);
+  io_detail::inject_write_failure_after(3);  // the third dataset write fails as on a full disk
+  const std::string msg = io_error_of([&] { write_sample(path); });
+  io_detail::inject_write_failure_after(0);
+  EXPECT_NE(msg.find(path + ": cannot write dataset 'rng_state'"), std::string::npos) << msg;
+  EXPECT_EQ(io_test::read_bytes(path), before);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"c.h5"});
 }
 
 TEST(Archive, FlippedDataByteIsDetectedAndNamed) {
