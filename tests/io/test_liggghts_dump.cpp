@@ -272,6 +272,10 @@ TEST(LiggghtsDump, MalformedInputsNameFileAndLine) {
        "{a}:5: only orthogonal boxes"},
       {"contact with unknown atom", good_atoms(), std::string(kPairHead) + "1 3 0 1 0 0\n",
        "{p}:10: particle id 3 is not in the atoms frame of step 10"},
+      {"pair listed twice", good_atoms(),
+       "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+       "ITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]\n1 2 0 1 0 0\n2 1 0 -1 0 0\n",
+       "{p}:11: pair (1, 2) appears twice in the frame of step 10 (first at line 10)"},
       {"self contact", good_atoms(), std::string(kPairHead) + "2 2 0 1 0 0\n", "{p}:10: contact of particle 2 with itself"},
       {"contact file at another step", good_atoms(),
        "ITEM: TIMESTEP\n20\nITEM: NUMBER OF ENTRIES\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ENTRIES c_p[1]\n",

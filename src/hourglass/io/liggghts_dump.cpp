@@ -1,10 +1,10 @@
 #include "hourglass/io/liggghts_dump.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
 #include <unordered_map>
-#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -210,14 +210,11 @@ int column_of(const LineReader& in, const FrameHeader& h, const std::vector<Role
   in.fail_at(h.columns_line, fmt::format("no column holds the {}", what));
 }
 
+// A pair (smaller id first) and the line that listed it: sorted afterwards to find repeats,
+// which is several times faster than a hash set for a million contacts.
 struct PairKey {
   std::int64_t a, b;
-  bool operator==(const PairKey&) const = default;
-};
-struct PairKeyHash {
-  std::size_t operator()(const PairKey& k) const {
-    return std::hash<std::int64_t>()(k.a) * 0x9E3779B97F4A7C15ULL ^ std::hash<std::int64_t>()(k.b);
-  }
+  std::size_t line;
 };
 
 }  // namespace
@@ -228,7 +225,7 @@ struct LiggghtsDumpReader::Impl {
   std::optional<LineReader> pairs, walls;
   std::vector<Role> pair_layout, wall_layout;
   std::unordered_map<std::int64_t, std::size_t> index_of;  // atom id -> row of this frame
-  std::unordered_set<PairKey, PairKeyHash> seen_pairs;
+  std::vector<PairKey> seen_pairs;
   std::vector<std::string_view> tokens;
   std::string line;
 
@@ -382,8 +379,7 @@ struct LiggghtsDumpReader::Impl {
       const std::int64_t i = integer(in, ci, h.columns[ci]);
       const std::int64_t j = integer(in, cj, h.columns[cj]);
       if (i == j) in.fail(fmt::format("contact of particle {} with itself", i));
-      if (!seen_pairs.insert({std::min(i, j), std::max(i, j)}).second)
-        in.fail(fmt::format("pair ({}, {}) appears twice in the frame of step {}", i, j, h.step));
+      seen_pairs.push_back({std::min(i, j), std::max(i, j), in.line_number()});
       const std::size_t ri = atom_row(in, i, h.step), rj = atom_row(in, j, h.step);
       p.i[k] = i;
       p.j[k] = j;
@@ -397,6 +393,13 @@ struct LiggghtsDumpReader::Impl {
         p.branch[3 * k + a] = d;
       }
     }
+    std::sort(seen_pairs.begin(), seen_pairs.end(), [](const PairKey& x, const PairKey& y) {
+      return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.line < y.line;
+    });
+    for (std::size_t k = 1; k < seen_pairs.size(); ++k)
+      if (seen_pairs[k].a == seen_pairs[k - 1].a && seen_pairs[k].b == seen_pairs[k - 1].b)
+        in.fail_at(seen_pairs[k].line, fmt::format("pair ({}, {}) appears twice in the frame of step {} (first at line {})",
+                                                   seen_pairs[k].a, seen_pairs[k].b, h.step, seen_pairs[k - 1].line));
   }
 
   void read_walls(const FrameHeader& ah, Snapshot& s) {
