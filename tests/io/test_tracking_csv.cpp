@@ -186,6 +186,17 @@ TEST(TrackingCsv, GivenVelocitiesAndScalesAreUsed) {
   EXPECT_NE(warnings[0].find("columns ignored: quality"), std::string::npos) << warnings[0];
 }
 
+TEST(TrackingCsv, SpreadsheetExportWithByteOrderMarkAndQuotes) {
+  TempDir dir;
+  io_test::write_text(dir.file("t.csv"), "\xEF\xBB\xBF\"frame\",\"time\",\"id\",\"x\",\"y\"\r\n"
+                                         "0,0,\"5\",0.1,0.2\r\n1,0.01,5,0.11,0.18\r\n");
+  const auto frames = read_tracking_csv(options(dir.file("t.csv")));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].id[0], 5);
+  EXPECT_NEAR(frames[0].velocity[0], 1.0, 1e-12);
+  EXPECT_NEAR(frames[1].velocity[1], -2.0, 1e-12);
+}
+
 TEST(TrackingCsv, SameDataThroughSnapshotFile) {
   TempDir dir;
   io_test::write_text(dir.file("t.csv"), make_csv(3, [](std::int64_t, int) { return true; }));

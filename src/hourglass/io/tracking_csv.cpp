@@ -78,9 +78,17 @@ struct TrackingCsvReader::Impl {
     return false;
   }
 
+  // Spreadsheets write a byte-order mark before the header and may quote fields.
+  void split_fields() {
+    if (in.line_number() == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+    io_detail::split_commas(text, fields);
+    for (auto& f : fields)
+      if (f.size() >= 2 && f.front() == '"' && f.back() == '"') f = f.substr(1, f.size() - 2);
+  }
+
   void read_header() {
     if (!content_line()) in.fail("empty file: expected a header line naming the columns frame, time, id, x, y");
-    io_detail::split_commas(text, fields);
+    split_fields();
     std::vector<std::string> ignored;
     for (std::size_t c = 0; c < fields.size(); ++c) {
       const std::string name = lower(fields[c]);
@@ -129,7 +137,7 @@ struct TrackingCsvReader::Impl {
 
   std::optional<Row> read_row() {
     if (!content_line()) return std::nullopt;
-    io_detail::split_commas(text, fields);
+    split_fields();
     if (fields.size() != header.size())
       in.fail(fmt::format("expected {} fields as in the header, found {}", header.size(), fields.size()));
     Row r;
