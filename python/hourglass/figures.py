@@ -27,6 +27,10 @@ from .readers import find_analyses, read_analysis, run_by_radius  # noqa: E402
 FIGURE_RADIUS_RP = 16.0  # Figs. 1 and 2 of the paper are at R = 16 r_p
 
 
+def _unit(doc: dict, key: str, default: str) -> str:
+    return doc.get("units", {}).get(key, default)
+
+
 def _suffix(doc: dict) -> str:
     return "_2d" if doc["dim"] == 2 else ""
 
@@ -89,7 +93,7 @@ def figure_1(doc: dict, out_dir: str) -> List[str]:
     rp = doc["particle_radius"]
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.5), layout="constrained")
     _map_panel(axes[0], doc, maps, "velocity_z", "$v_z$ [m/s]", "viridis")
-    _map_panel(axes[1], doc, maps, "solid_fraction", "solid fraction $\\phi$ [-]", "magma")
+    _map_panel(axes[1], doc, maps, "solid_fraction", f"solid fraction $\\phi$ [-] ({_unit(doc, 'solid_fraction', 'volume fraction')})", "magma")
     for ax, title in zip(axes, ("(a) vertical velocity", "(b) solid fraction")):
         _outlet_marks(ax, run["outlet_radius"], maps)
         ax.set_title(title)
@@ -122,12 +126,12 @@ def figure_2(doc: dict, out_dir: str) -> List[str]:
     axes = axes[0]
     k = 0
     if has_contact:
-        _map_panel(axes[0], doc, maps, "contact_pressure", "contact pressure $-\\mathrm{tr}\\,\\sigma^c$ [Pa]", "cividis")
+        _map_panel(axes[0], doc, maps, "contact_pressure", f"contact pressure $-\\mathrm{{tr}}\\,\\sigma^c$ [{_unit(doc, 'pressure', 'Pa')}]", "cividis")
         axes[0].set_title("(a) contact pressure")
         _outlet_marks(axes[0], R, maps)
         k = 1
     ax = axes[k]
-    _map_panel(ax, doc, maps, "kinetic_pressure", "kinetic pressure $-\\mathrm{tr}\\,\\sigma^k$ [Pa]", "inferno")
+    _map_panel(ax, doc, maps, "kinetic_pressure", f"kinetic pressure $-\\mathrm{{tr}}\\,\\sigma^k$ [{_unit(doc, 'pressure', 'Pa')}]", "inferno")
     zc = run["z_c"]
     if len(zc["r"]):
         rr = np.concatenate([-zc["r"][::-1], zc["r"]])
@@ -156,7 +160,7 @@ def figure_3(doc: dict, out_dir: str) -> List[str]:
         for run, label, colour in runs:
             ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, label=label)
         ax.set_xlabel("z [m] (r = 0)")
-        ax.set_ylabel("contact pressure $-\\mathrm{tr}\\,\\sigma^c$ [Pa]")
+        ax.set_ylabel(f"contact pressure $-\\mathrm{{tr}}\\,\\sigma^c$ [{_unit(doc, 'pressure', 'Pa')}]")
         ax.set_title("(a) contact pressure on the axis")
         ax.legend(fontsize=7)
         k = 1
@@ -164,7 +168,7 @@ def figure_3(doc: dict, out_dir: str) -> List[str]:
     for run, label, colour in runs:
         ax.plot(run["axial"]["z"], run["axial"]["kinetic_pressure"], color=colour, label=label)
     ax.set_xlabel("z [m] (r = 0)")
-    ax.set_ylabel("kinetic pressure $-\\mathrm{tr}\\,\\sigma^k$ [Pa]")
+    ax.set_ylabel(f"kinetic pressure $-\\mathrm{{tr}}\\,\\sigma^k$ [{_unit(doc, 'pressure', 'Pa')}]")
     ax.set_title(("(b)" if has_contact else "") + " kinetic pressure on the axis")
     ax.legend(fontsize=7, loc="upper right")
     inset = ax.inset_axes([0.45, 0.35, 0.5, 0.38])

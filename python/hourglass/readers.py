@@ -132,6 +132,46 @@ def read_snapshot(path: str, contacts: bool = True) -> dict:
     return out
 
 
+def read_cg_fields(path: str) -> dict:
+    """A field file of ``hourglass cg`` (cg/output.hpp layout).
+
+    Returns ``attributes`` (every CG parameter), ``axes`` ({name: coordinates} of the regular
+    axes, or ``points`` (n, 3)), and ``fields``: {name: {"mean", "stderr", "unit", "components"}}
+    with arrays shaped (n2, n1, n0[, ncomp]) as stored (axis 0 fastest; axisymmetric (nz, 1, nr)).
+    """
+    import h5py
+
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise ReadError(f"{path}: cannot open field file ({e})") from e
+    with f:
+        if "fields" not in f or "grid" not in f:
+            raise ReadError(f"{path}: not a coarse-graining field file (no /fields or /grid group)")
+        out = {"attributes": {k: _attr(v) for k, v in f.attrs.items()}, "axes": {}, "fields": {}}
+        for name, ds in f["grid"].items():
+            out["axes"][name] = np.asarray(ds)
+        for name, ds in f["fields"].items():
+            if name.endswith("_stderr"):
+                continue
+            entry = {"mean": np.asarray(ds), "unit": _attr(ds.attrs.get("unit", "")),
+                     "components": _attr(ds.attrs.get("components", ""))}
+            if name + "_stderr" in f["fields"]:
+                entry["stderr"] = np.asarray(f["fields"][name + "_stderr"])
+            out["fields"][name] = entry
+    return out
+
+
+def _attr(value):
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    if isinstance(value, np.ndarray) and value.dtype.kind in "SO":
+        return [v.decode() if isinstance(v, bytes) else str(v) for v in value.tolist()]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
 def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:
     """2D particle-tracking data (frame, time, id, x, y[, vx, vy]) as arrays by column name."""
     with open(path, encoding="utf-8", newline="") as f:

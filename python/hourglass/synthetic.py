@@ -59,6 +59,11 @@ def make_analysis(dim: int = 3, radii_rp=(8, 12, 16, 20), seed: int = 1, maps_fo
         "particle_density": rho_p,
         "gravity": g,
         "bulk_density": {"value": rho_b, "error": 0.005 * rho_b, "solid_fraction": truth["solid_fraction"]},
+        "units": {
+            "pressure": "N/m" if dim == 2 else "Pa",
+            "cg_density": "kg/m^2" if dim == 2 else "kg/m^3",
+            "solid_fraction": "area fraction" if dim == 2 else "volume fraction",
+        },
         "settings": {
             "cg_kernel": "gaussian",
             "cg_width": rp,

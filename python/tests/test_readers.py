@@ -120,3 +120,26 @@ def test_find_analyses(tmp_path):
     (tmp_path / "x.json").write_text('{"format": "other"}')
     with pytest.raises(ReadError, match="not an hourglass analysis"):
         hourglass.read_analysis(str(tmp_path / "x.json"))
+
+
+def test_cg_field_file_layout(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    path = tmp_path / "fields.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["kernel"] = "gaussian"
+        f.attrs["width"] = 0.0156
+        f["grid/r"] = np.linspace(0, 1, 5)
+        f["grid/z"] = np.linspace(0, 2, 7)
+        d = f.create_dataset("fields/kinetic_pressure", data=np.ones((7, 1, 5)))
+        d.attrs["unit"] = "Pa"
+        f["fields/kinetic_pressure_stderr"] = np.zeros((7, 1, 5))
+    out = hourglass.read_cg_fields(str(path))
+    assert out["attributes"]["kernel"] == "gaussian"
+    assert out["axes"]["z"].shape == (7,)
+    assert out["fields"]["kinetic_pressure"]["unit"] == "Pa"
+    assert out["fields"]["kinetic_pressure"]["stderr"].shape == (7, 1, 5)
+    assert "kinetic_pressure_stderr" not in out["fields"]
+    with h5py.File(tmp_path / "other.h5", "w") as f:
+        f["x"] = 1
+    with pytest.raises(ReadError, match="not a coarse-graining field file"):
+        hourglass.read_cg_fields(str(tmp_path / "other.h5"))
