@@ -234,3 +234,36 @@ TEST(TinySilo, SameSeedSameSnapshotsAndResumedRunEqualsUninterrupted) {
   for (std::size_t k = 0; k < a.snaps.size(); ++k) expect_same(a.snaps[k], c.snaps[k]);
   fs::remove_all(dir);
 }
+
+// The quasi-2D slab of the experiment is the same engine with another config: grains stay between
+// the plates and leave through the slit.
+TEST(SlabSilo, GrainsStayBetweenThePlatesAndLeaveThroughTheSlit) {
+  const std::string text = read_text(std::string(HOURGLASS_SOURCE_DIR) + "/examples/slab_2d.toml");
+  std::string deck = text;
+  auto set = [&](const std::string& key, const std::string& value) {
+    const auto at = deck.find("\n" + key + " = ");
+    ASSERT_NE(at, std::string::npos) << key;
+    const auto end = deck.find('\n', at + 1);
+    deck.replace(at + 1, end - at - 1, key + " = " + value);
+  };
+  set("count", "600");
+  set("half_width", "0.015");
+  set("height", "0.05");
+  set("settle_min_time", "0.1");
+  set("settle_max_time", "0.1");
+  set("discharge_time", "0.15");
+  set("snapshot_interval", "0.0");
+  const hd::SiloConfig config = hd::parse_silo_config(hourglass::ConfigFile::parse(deck, "slab.toml"));
+  hd::SiloSimulation sim(config, 1);
+  sim.initialize();
+  ASSERT_TRUE(sim.run({}));
+  const auto& p = sim.engine().particles;
+  const double r = config.radius;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    ASSERT_LE(std::fabs(p.y[i]), 0.5 * config.gap - r + 1e-3 * r) << "grain " << p.id[i] << " left the slab";
+    ASSERT_LE(std::fabs(p.x[i]), config.half_width);
+  }
+  EXPECT_EQ(p.n_owned, 600u);  // re-insertion keeps N
+  EXPECT_GT(sim.discharged_count(), 20);
+  std::cout << "slab: discharged " << sim.discharged_count() << " beads in " << config.discharge_time << " s\n";
+}
