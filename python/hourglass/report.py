@@ -41,6 +41,23 @@ def _deviation(value, error, reference):
     return f"{rel:+.1f}%"
 
 
+def _monotonic(run: dict, doc: dict) -> str:
+    """Whether the axial contact pressure rises with z over the gradient window, within errors."""
+    ax = run["axial"]
+    z = np.asarray(ax["z"], dtype=float)
+    p = np.asarray(ax["contact_pressure"], dtype=float)
+    e = np.asarray(ax.get("contact_pressure_error", np.zeros_like(p)), dtype=float)
+    lo, hi = run["contact_pressure_gradient"].get("z_window", [z[0], z[-1]])
+    sel = (z >= lo) & (z <= hi) & np.isfinite(p)
+    if np.count_nonzero(sel) < 3:
+        return "n/a"
+    dp = np.diff(p[sel])
+    de = np.hypot(e[sel][1:], e[sel][:-1])
+    de = np.where(np.isfinite(de), de, 0.0)
+    drops = int(np.count_nonzero(dp < -2.0 * de))
+    return "yes" if drops == 0 else f"no ({drops} drops > 2σ)"
+
+
 def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[str]:
     rp = doc["particle_radius"]
     dim = doc["dim"]
@@ -58,9 +75,10 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
               f"pressures are {st['pressure_convention']}. Acceleration from snapshot pairs {st['acceleration_dt']:.4g} s apart "
               f"in cubic bins of {st['acceleration_bin_width'] / rp:g} r_p.", ""]
 
+    pu = doc.get("units", {}).get("pressure", "Pa")
     lines += ["### Per outlet radius", "",
-              "| R [r_p] | W [kg/s] | z_c(0)/R | dome a, b (this R) | dp_c/dz [Pa/m] | γ | v_c meas. [m/s] | √(2γgR) [m/s] | ratio |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              f"| R [r_p] | W [kg/s] | z_c(0)/R | dome a, b (this R) | dp_c/dz [{pu}/m] | p_c monotonic | γ | v_c meas. [m/s] | √(2γgR) [m/s] | ratio |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for run in sorted(doc["runs"], key=lambda r: r["outlet_radius"]):
         d = run.get("dome")
         dome = f"{_pm(d['a'], d['a_error'])}, {_pm(d['b'], d['b_error'])}" if d else "n/a"
@@ -70,6 +88,7 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
             f"| {run['outlet_radius'] / rp:.0f} | {_pm(run['flow_rate']['value'], run['flow_rate']['error'])} | "
             f"{_pm(km['z_over_R'], km['z_over_R_error'])} | {dome} | "
             f"{_pm(run['contact_pressure_gradient']['value'], run['contact_pressure_gradient']['error'])} | "
+            f"{_monotonic(run, doc)} | "
             f"{_pm(run['gamma']['value'], run['gamma']['error'])} | {_pm(ov['measured'], ov['error'])} | "
             f"{_pm(ov['predicted'], ov['predicted_error'])} | {_pm(ov['ratio'], ov['ratio_error'])} |")
     lines.append("")
@@ -88,7 +107,7 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
               f"| γ from v_c² = 2γgR | {_pm(gv['gamma'], gv['error'])} | 1.07 ± 0.015 (Janda 2012) | {_deviation(gv['gamma'], gv['error'], 1.07)} |",
               f"| z_c(0)/R, equal across R? | {_pm(zc0['mean'], zc0['error'])} (χ²/dof {zc0['reduced_chi2']:.2f}; values {', '.join(f'{v:.3f}' for v in np.atleast_1d(zc0['values']))}) | collapse with R (Fig. 3b inset, 4) | — |",
               f"| dome z_c/R = a − b (r/R)², all R | a = {_pm(dome['a'], dome['a_error'])}, b = {_pm(dome['b'], dome['b_error'])} (χ²/dof {dome['reduced_chi2']:.2f}, {dome['points']} points) | parabolic dome, no numbers given | — |",
-              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} Pa/m; spread across R {100 * grad['relative_spread']:.1f}% | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} Pa/m | ratio to ρ_b g: {grad['mean'] / grad['rho_b_g']:.2f} |",
+              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} {pu}/m; spread across R {100 * grad['relative_spread']:.1f}% | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} Pa/m | ratio to ρ_b g: {grad['mean'] / grad['rho_b_g']:.2f} |",
               f"| v_c / √(2γgR) | {', '.join(f'{v:.3f}' for v in ratios)} | 1 | max deviation {100 * max(abs(v - 1) for v in ratios):.1f}% |",
               f"| Beverloo C | {_pm(bev['C'], bev['C_error'])} | ≈0.58 (literature, 3D) | — |",
               f"| Beverloo k | {_pm(bev['k'], bev['k_error'])} (χ²/dof {bev['reduced_chi2']:.2f}) | 1–3 (literature) | — |",
@@ -103,6 +122,10 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
     if max(abs(v - 1) for v in ratios) > 0.10:
         notes.append("Some outlet velocities deviate from √(2γgR) by more than 10%: see the table; the CG velocity at "
                      "the outlet plane is smoothed over w and the outlet rim.")
+    if math.isfinite(zc0["reduced_chi2"]) and zc0["reduced_chi2"] > 4.0:
+        notes.append(f"z_c(0)/R is not the same for every R within the errors (χ²/dof {zc0['reduced_chi2']:.1f}): the "
+                     "collapse of the kinetic-pressure maximum with R is not reproduced to that precision; more snapshots, "
+                     "taller columns (the free surface close above 3R shifts the profile) or a wider R range may tell why.")
     if grad["relative_spread"] > 0.2:
         notes.append("The axial contact-pressure gradient varies by more than 20% across R.")
     if notes:
