@@ -318,17 +318,53 @@ def cmd_throughput(a):
     print(f"wrote {out}")
 
 
+def flowrate_json(kind, files, window, label, js, open_log=None):
+    cmd = [PY, str(HERE / "flowrate_blocks.py"), kind, *map(str, files), "--window", *map(str, window),
+           "--label", label, "--json", str(js)]
+    if open_log:
+        cmd += ["--open-log", str(open_log), "--dt", "5e-6"]
+    subprocess.check_call(cmd)
+    return json.loads(Path(js).read_text())
+
+
+def liggghts_rate(R, window):
+    """LIGGGHTS rate at R r_p: the main chain (logs a, b, c of peer_prepare.sh) over `window`, and,
+    where a replica continuation exists (log.flowR<R>r, in.discharge_seed from the 0.4 s restart with
+    another insertion seed), that too over [0.45 s, window end]; the first 0.05 s of the replica are
+    left out because it starts from the main chain's state. The two are averaged with weights
+    proportional to their window lengths (not 1/sigma^2: the sigmas are estimates themselves)."""
+    res = HERE / "peer_results"
+    main = flowrate_json("liggghts", [SCRATCH / f"log.flowR{R}{s}" for s in "bc"], window,
+                         f"LIGGGHTS R={R} r_p", res / f"flowrate_liggghts_R{R}.json",
+                         open_log=SCRATCH / f"log.flowR{R}a")
+    rep_log = SCRATCH / f"log.flowR{R}r"
+    if not rep_log.exists():
+        return main
+    t0 = max(window[0], 0.45)
+    try:
+        rep = flowrate_json("liggghts", [rep_log], [t0, window[1]], f"LIGGGHTS R={R} r_p replica",
+                            res / f"flowrate_liggghts_R{R}_replica.json", open_log=SCRATCH / f"log.flowR{R}a")
+    except subprocess.CalledProcessError:
+        print(f"replica log {rep_log}: too short yet, main chain only")
+        return main
+    parts = [main, rep]
+    w = [p["window_s"][1] - p["window_s"][0] for p in parts]
+    rate = sum(wi * p["rate_kg_s"] for wi, p in zip(w, parts)) / sum(w)
+    err = math.sqrt(sum((wi * p["stderr_kg_s"]) ** 2 for wi, p in zip(w, parts))) / sum(w)
+    comb = {"rate_kg_s": rate, "stderr_kg_s": err, "rel_err": err / rate, "parts": parts,
+            "combination": "window-length weighted mean of independent runs"}
+    print(f"LIGGGHTS R={R} r_p combined ({w[0]:.2f} s + {w[1]:.2f} s): W = {rate:.2f} +- {err:.2f} kg/s "
+          f"({100 * err / rate:.1f} %)")
+    (res / f"flowrate_liggghts_R{R}_combined.json").write_text(json.dumps(comb, indent=1) + "\n")
+    return comb
+
+
 def cmd_flowrate(a):
     """LIGGGHTS rates from the peer_prepare discharge logs; hourglass from its own discharge runs."""
     binary = None if a.peer_only else hourglass_binary(a.hourglass)
     results = []
     for R in a.radii:
-        logs = [str(SCRATCH / f"log.flowR{R}{s}") for s in "bc"]
-        js = HERE / "peer_results" / f"flowrate_liggghts_R{R}.json"
-        subprocess.check_call([PY, str(HERE / "flowrate_blocks.py"), "liggghts", *logs, "--open-log",
-                               str(SCRATCH / f"log.flowR{R}a"), "--dt", "5e-6", "--window", *map(str, a.window),
-                               "--label", f"LIGGGHTS R={R} r_p", "--json", str(js)])
-        peer = json.loads(js.read_text())
+        peer = liggghts_rate(R, a.window)
         row = {"R_over_rp": R, "liggghts": peer}
         if binary:
             d = SCRATCH / "cmp" / f"flowrate_hg_R{R}"
@@ -338,11 +374,8 @@ def cmd_flowrate(a):
                 # same gas and settle as the peer's in.fill, then the window's length of discharge
                 hg_run(binary, d, dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=a.window[1], SEED=a.seed),
                        a.threads)
-            jh = HERE / "peer_results" / f"flowrate_hourglass_R{R}.json"
-            subprocess.check_call([PY, str(HERE / "flowrate_blocks.py"), "hourglass",
-                                   str(d / "out" / "discharge.csv"), "--window", *map(str, a.window),
-                                   "--label", f"hourglass R={R} r_p", "--json", str(jh)])
-            hg = json.loads(jh.read_text())
+            hg = flowrate_json("hourglass", [d / "out" / "discharge.csv"], a.window, f"hourglass R={R} r_p",
+                               HERE / "peer_results" / f"flowrate_hourglass_R{R}.json")
             comb = math.hypot(hg["stderr_kg_s"], peer["stderr_kg_s"])
             diff = hg["rate_kg_s"] - peer["rate_kg_s"]
             row.update({"hourglass": hg, "difference_kg_s": diff, "combined_err_kg_s": comb,

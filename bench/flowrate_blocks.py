@@ -89,6 +89,10 @@ def block_rates(t, m, t0, t1, tau):
 def analyse(t, m, t0, t1):
     if len(t) == 0:
         raise SystemExit("no flow samples in the input")
+    if t1 > t[-1] + 1e-9:
+        # a run still in progress: use what there is, and say so (the JSON keeps the real window)
+        print(f"note: data end at {t[-1]:.4f} s, before the requested window end {t1:.4f} s: window cut there")
+        t1 = float(t[-1])
     sel = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
     if sel.sum() < 10:
         raise SystemExit(f"only {sel.sum()} samples in window [{t0}, {t1}] (data covers {t[0]:.4f}..{t[-1]:.4f} s)")
