@@ -358,7 +358,6 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   axial.set("kinetic_pressure", Json(column0(kinetic.mean, nz)));
   axial.set("kinetic_pressure_error", Json(column0(kinetic.error, nz)));
   axial.set("velocity_z", Json(column0(velocity_z, nz)));
-  axial.set("velocity_z_error", Json(column0(momentum.error, nz)));  // replaced below by v error
   axial.set("solid_fraction", Json(column0(solid.mean, nz)));
   axial.set("solid_fraction_error", Json(column0(solid.error, nz)));
   {
