@@ -4,6 +4,11 @@
 // throughput in particles x grid points per second, and its scaling with w and with threads.
 //
 //   bench_cg [--threads 1,2] [--widths 0.5,1,2] [--repeat 3] [--contacts on|off]
+//            [--integral exact|nodes] [--order n]
+//
+// Times are per snapshot in a stream (after one warm-up snapshot): wall-clock (best of --repeat)
+// and the process CPU time of that best call; on a
+// shared machine the CPU time / threads is the better estimate of the wall time alone.
 //
 // The packing is synthetic: an FCC lattice (nearest-neighbour distance 2 r_p) filling the
 // cylinder from the floor, each sphere displaced at random by up to 0.04 r_p; pairs closer than
@@ -14,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -26,6 +32,12 @@
 using namespace hourglass;
 
 namespace {
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 Vec3 normalize_or(const Vec3& v) {
   const double n = norm(v);
@@ -128,13 +140,16 @@ Snapshot make_packing(std::size_t n_target, double rp, double silo_radius, std::
 int main(int argc, char** argv) {
   std::vector<double> threads{1, 2}, widths{1.0};
   int repeat = 3;
-  bool with_contacts = true;
+  bool with_contacts = true, nodes = false;
+  int order = 0;
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string opt = argv[k];
     if (opt == "--threads") threads = parse_list(argv[k + 1]);
     else if (opt == "--widths") widths = parse_list(argv[k + 1]);
     else if (opt == "--repeat") repeat = std::atoi(argv[k + 1]);
     else if (opt == "--contacts") with_contacts = std::string(argv[k + 1]) != "off";
+    else if (opt == "--integral") nodes = std::string(argv[k + 1]) == "nodes";
+    else if (opt == "--order") order = std::atoi(argv[k + 1]);
   }
   const double rp = 1.0 / 64.0;  // the paper's d = 1/32 m
   const double silo = 32.0 * rp;
@@ -145,7 +160,8 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < snap.size(); ++i) in_window += snap.position[3 * i + 2] < 64 * rp + 3 * rp;
   std::printf("packing: %zu spheres, %zu pair + %zu wall contacts, %zu spheres within reach of the grid (%.1f s to build)\n",
               snap.size(), snap.pair_contacts.size(), snap.wall_contacts.size(), in_window, t_gen);
-  std::printf("%8s %8s %10s %12s %14s %14s\n", "w/r_p", "threads", "points", "time [s]", "part*pts/s", "speed-up");
+  std::printf("contact integral: %s, order %d\n", nodes ? "nodes" : "exact", order > 0 ? order : (nodes ? 3 : 6));
+  std::printf("%8s %8s %10s %12s %12s %14s %14s\n", "w/r_p", "threads", "points", "wall [s]", "cpu [s]", "part*pts/s", "speed-up");
   for (double wf : widths) {
     double t_one = 0.0;
     for (double th : threads) {
@@ -155,18 +171,25 @@ int main(int argc, char** argv) {
       s.grid = cg::GridSpec::axisymmetric(cg::Axis::with_spacing(0.0, 32 * rp, rp / 2), cg::Axis::with_spacing(0.0, 64 * rp, rp / 2));
       s.threads = static_cast<int>(th);
       s.fields.contact_stress = with_contacts;
-      double best = 1e300;
+      if (nodes) s.contact_integral = cg::ContactIntegral::nodes;
+      s.segment_order = order > 0 ? order : (nodes ? 3 : 6);
+      double best = 1e300, best_cpu = 0.0;
+      cg::Accumulator acc(s);
+      acc.add(snap);  // warm-up: buffers allocated and touched, as in a stream of snapshots
       for (int r = 0; r < repeat; ++r) {
-        cg::Accumulator acc(s);
         const auto a = std::chrono::steady_clock::now();
+        const double c0 = cpu_seconds();
         acc.add(snap);
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-        best = std::min(best, t);
+        if (t < best) {
+          best = t;
+          best_cpu = cpu_seconds() - c0;
+        }
       }
       if (th == threads.front()) t_one = best;
       const double pp = static_cast<double>(snap.size()) * static_cast<double>(s.grid.size());
-      std::printf("%8.2f %8d %10zu %12.3f %14.3e %14.2f\n", wf, static_cast<int>(th), s.grid.size(), best, pp / best,
-                  t_one / best);
+      std::printf("%8.2f %8d %10zu %12.3f %12.3f %14.3e %14.2f\n", wf, static_cast<int>(th), s.grid.size(), best, best_cpu,
+                  pp / best, t_one / best);
     }
   }
   return 0;

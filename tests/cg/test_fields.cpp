@@ -271,3 +271,25 @@ TEST(Fields, ResultsDoNotDependOnThreadCount) {
     }
   }
 }
+
+// The approximate contact integral (point sources along each branch) against the exact one, on
+// the same synthetic data as the brute-force comparison: its error is what docs/cg.md quotes.
+TEST(Fields, NodesContactIntegralIsCloseToExact) {
+  Snapshot snap = cgtest::random_snapshot(21, 160, {-5.0, -5.0, 0.0}, {5.0, 5.0, 6.0}, 0.5, 1.6, 40);
+  Settings s = base_settings(1.0, 3.0);
+  s.grid = GridSpec::axisymmetric(Axis{0.0, 4.0, 9}, Axis{1.5, 4.5, 7});
+  const FieldSet exact = coarse_grain(s, snap);
+  s.contact_integral = ContactIntegral::nodes;
+  for (int order : {2, 3, 4}) {
+    s.segment_order = order;
+    const FieldSet approx = coarse_grain(s, snap);
+    const auto& a = approx.field("contact_stress").mean;
+    const auto& e = exact.field("contact_stress").mean;
+    double scale = 0.0, worst = 0.0;
+    for (double x : e) scale = std::max(scale, std::abs(x));
+    for (std::size_t k = 0; k < e.size(); ++k) worst = std::max(worst, std::abs(a[k] - e[k]) / scale);
+    std::printf("  nodes, order %d: worst |nodes - exact| / max = %.2e\n", order, worst);
+    EXPECT_LT(worst, order == 2 ? 2e-2 : 1e-2);  // measured 7.8e-3, 3.3e-3, 3.0e-3 (order 2, 3, 4)
+    EXPECT_EQ(approx.field("density").mean, exact.field("density").mean);
+  }
+}

@@ -321,6 +321,7 @@ class Engine {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int sl = 0; sl < slabs.count; ++sl) {
       const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
+      std::vector<double> dz2v(static_cast<std::size_t>(az.n)), zfv(static_cast<std::size_t>(az.n));
       for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
         const double* x = &p.pos[3 * i];
         const double* v = &p.vel[3 * i];
@@ -336,12 +337,20 @@ class Engine {
         axis_range(az, x[2] - h, x[2] + h, z0, z1);
         z0 = std::max(z0, k_begin);
         z1 = std::min(z1, k_end);
+        if (z1 < z0) continue;
         for (int kz = z0; kz <= z1; ++kz) {
-          const double dz = az.at(kz) - x[2], dz2 = dz * dz;
-          for (int kr = r0; kr <= r1; ++kr) {
-            const double r = ar.at(kr), dr = r - rho, dm2 = dr * dr + dz2;
-            if (dm2 >= h2) continue;
-            const RingMoments j = k_.ring(dm2, r * rho);
+          const double dz = az.at(kz) - x[2];
+          dz2v[static_cast<std::size_t>(kz - z0)] = dz * dz;
+          zfv[static_cast<std::size_t>(kz - z0)] = k_.z_factor(dz * dz);
+        }
+        for (int kr = r0; kr <= r1; ++kr) {
+          const double r = ar.at(kr), dr = r - rho;
+          if (dr * dr >= h2) continue;
+          const auto col = k_.column(r * rho, dr * dr);
+          for (int kz = z0; kz <= z1; ++kz) {
+            const double dz2 = dz2v[static_cast<std::size_t>(kz - z0)];
+            if (dr * dr + dz2 >= h2) continue;
+            const RingMoments j = k_.ring(col, dz2, zfv[static_cast<std::size_t>(kz - z0)]);
             double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw];
             out[lay_.rho] += m * j.m0;
             out[lay_.vol] += vol * j.m0;
@@ -354,6 +363,41 @@ class Engine {
       }
       if (!contacts) continue;
       std::vector<Node> fixed(rule.x.size());
+      if (s_.contact_integral == ContactIntegral::nodes) {
+        // Approximate: each contact becomes segment_order point sources along its branch.
+        for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
+          const double* a = &p.ca[3 * ci];
+          const double* b = &p.cb[3 * ci];
+          const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+          for (std::size_t q = 0; q < rule.x.size(); ++q) {
+            const Node nd = node_at(a, d, &p.ct[9 * ci], rule.x[q], rule.w[q]);
+            int r0, r1, z0, z1;
+            axis_range(ar, nd.rho - h, nd.rho + h, r0, r1);
+            axis_range(az, nd.z - h, nd.z + h, z0, z1);
+            z0 = std::max(z0, k_begin);
+            z1 = std::min(z1, k_end);
+            if (z1 < z0) continue;
+            for (int kz = z0; kz <= z1; ++kz) {
+              const double dz = az.at(kz) - nd.z;
+              dz2v[static_cast<std::size_t>(kz - z0)] = dz * dz;
+              zfv[static_cast<std::size_t>(kz - z0)] = k_.z_factor(dz * dz);
+            }
+            for (int kr = r0; kr <= r1; ++kr) {
+              const double r = ar.at(kr), dr = r - nd.rho;
+              if (dr * dr >= h2) continue;
+              const auto col = k_.column(r * nd.rho, dr * dr);
+              for (int kz = z0; kz <= z1; ++kz) {
+                const double dz2 = dz2v[static_cast<std::size_t>(kz - z0)];
+                if (dr * dr + dz2 >= h2) continue;
+                double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
+                                   static_cast<std::size_t>(lay_.sc)];
+                ring_tensor(nd.t, k_.ring(col, dz2, zfv[static_cast<std::size_t>(kz - z0)]), -nd.weight, out);
+              }
+            }
+          }
+        }
+        continue;
+      }
       for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
         const double* a = &p.ca[3 * ci];
         const double* b = &p.cb[3 * ci];
@@ -442,7 +486,7 @@ class Engine {
     };
     // Illinois regula falsi: superlinear and always bracketed.
     int side = 0;
-    for (int it = 0; it < 100 && s1 - s0 > 1e-15; ++it) {
+    for (int it = 0; it < 100 && s1 - s0 > 1e-11; ++it) {  // the integrand ~ sqrt there: 1e-11 is ample
       const double s = (s0 * g1 - s1 * g0) / (g1 - g0);
       const double gs = g(s);
       if (gs == 0.0) return s;

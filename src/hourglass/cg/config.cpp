@@ -52,7 +52,10 @@ Settings settings_from_config(const ConfigSection& root, std::size_t n_snapshots
   s.kernel = kernel.string("type", "gaussian", {"gaussian", "lucy"}) == "lucy" ? KernelKind::lucy : KernelKind::gaussian;
   s.width = kernel.required_number("width", Range::positive(), "m");
   s.cutoff = kernel.number("cutoff", 3.0, Range::closed(1.0, 10.0), "widths");
-  s.segment_order = static_cast<int>(kernel.integer("segment_order", 6, 2, 32));
+  s.contact_integral =
+      kernel.string("contact_integral", "exact", {"exact", "nodes"}) == "nodes" ? ContactIntegral::nodes : ContactIntegral::exact;
+  s.segment_order = static_cast<int>(kernel.integer("segment_order", s.contact_integral == ContactIntegral::nodes ? 3 : 6,
+                                                    s.contact_integral == ContactIntegral::nodes ? 1 : 2, 32));
 
   const ConfigSection grid = root.section("grid");
   const std::string kind = grid.required_string("kind", {"cartesian", "planar", "axisymmetric", "line"});

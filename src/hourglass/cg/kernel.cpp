@@ -110,73 +110,33 @@ double gaussian_mass_fraction(double cutoff, int dim) {
 
 // ---- Gaussian ----------------------------------------------------------------------------------
 
-// Far from the axis (kappa = r rho / w^2 >= c^2) the ring moments, scaled as
-//   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
-// (J_n the moments of exp(-kappa (1 - cos t)) over the arc inside the cut) are smooth on the
-// rectangle [0, c/sqrt2] x [0, 1/c^2]; at e = 0 they tend to erf(u) / sqrt(2 pi).
-// They are tabulated once per cut-off and interpolated with 4 x 4-point Lagrange polynomials,
-// which replaces an erf, an exp and a series per call.
-struct GaussianKernel::RingTable {
-  static constexpr int nu = 128, ne = 48;
-  double c = 3.0, u_max = 0.0, e_max = 0.0, du = 0.0, de = 0.0;
-  std::vector<double> t;  // ((iu * (ne + 1) + ie) * 3 + n)
-
-  explicit RingTable(double cutoff) : c(cutoff) {
-    u_max = cutoff / std::numbers::sqrt2;
-    e_max = 1.0 / (cutoff * cutoff);
-    du = u_max / nu;
-    de = e_max / ne;
-    t.resize(static_cast<std::size_t>((nu + 1) * (ne + 1) * 3));
-    for (int iu = 0; iu <= nu; ++iu)
-      for (int ie = 0; ie <= ne; ++ie) {
-        const double u = iu * du, e = ie * de, q = u * u;
-        double v[3];
-        if (ie == 0) {
-          v[0] = v[1] = v[2] = std::erf(u) / std::sqrt(2.0 * pi);
-        } else {
-          const double kappa = 1.0 / e;
-          const RingMoments j = gaussian_arc_series(q, kappa);
-          const double f = std::sqrt(kappa);
-          v[0] = f * j.m0;
-          v[1] = f * j.m1;
-          v[2] = f * j.m2;
-        }
-        for (int n = 0; n < 3; ++n)
-          t[(static_cast<std::size_t>(iu) * (ne + 1) + static_cast<std::size_t>(ie)) * 3 + static_cast<std::size_t>(n)] = v[n];
+// The far-axis table (kernel.hpp): values from the series, on the nodes of a regular grid.
+GaussianKernel::RingTable::RingTable(double cutoff) : c(cutoff) {
+  u_max = cutoff / std::numbers::sqrt2;
+  e_max = 1.0 / (cutoff * cutoff);
+  du = u_max / nu;
+  de = e_max / ne;
+  inv_du = 1.0 / du;
+  inv_de = 1.0 / de;
+  t.resize(static_cast<std::size_t>((nu + 1) * (ne + 1) * 3));
+  for (int iu = 0; iu <= nu; ++iu)
+    for (int ie = 0; ie <= ne; ++ie) {
+      const double u = iu * du, e = ie * de, q = u * u;
+      double v[3];
+      if (ie == 0) {
+        v[0] = v[1] = v[2] = std::erf(u) / std::sqrt(2.0 * pi);
+      } else {
+        const double kappa = 1.0 / e;
+        const RingMoments j = gaussian_arc_series(q, kappa);
+        const double f = std::sqrt(kappa);
+        v[0] = f * j.m0;
+        v[1] = f * j.m1;
+        v[2] = f * j.m2;
       }
-  }
-
-  RingMoments at(double u, double e) const {
-    const int iu = std::clamp(static_cast<int>(u / du) - 1, 0, nu - 3);
-    const int ie = std::clamp(static_cast<int>(e / de) - 1, 0, ne - 3);
-    double wu[4], we[4];
-    lagrange4(u / du - iu, wu);
-    lagrange4(e / de - ie, we);
-    RingMoments m;
-    for (int a = 0; a < 4; ++a) {
-      const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 3];
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-      for (int b = 0; b < 4; ++b) {
-        s0 += we[b] * row[3 * b];
-        s1 += we[b] * row[3 * b + 1];
-        s2 += we[b] * row[3 * b + 2];
-      }
-      m.m0 += wu[a] * s0;
-      m.m1 += wu[a] * s1;
-      m.m2 += wu[a] * s2;
+      for (int n = 0; n < 3; ++n)
+        t[(static_cast<std::size_t>(iu) * (ne + 1) + static_cast<std::size_t>(ie)) * 3 + static_cast<std::size_t>(n)] = v[n];
     }
-    return m;
-  }
-
-  // Weights of the cubic through nodes 0, 1, 2, 3 at x (in [0, 3]).
-  static void lagrange4(double x, double* w) {
-    const double x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
-    w[0] = -x1 * x2 * x3 / 6.0;
-    w[1] = x * x2 * x3 / 2.0;
-    w[2] = -x * x1 * x3 / 2.0;
-    w[3] = x * x1 * x2 / 6.0;
-  }
-};
+}
 
 namespace {
 std::shared_ptr<const GaussianKernel::RingTable> ring_table_for(double cutoff) {
@@ -200,18 +160,7 @@ GaussianKernel::GaussianKernel(double width, double cutoff, int dim) : w_(width)
   if (dim_ == 3) table_ = ring_table_for(c_);
 }
 
-RingMoments GaussianKernel::ring(double dm2, double rr) const {
-  const double kappa = rr / (w_ * w_);
-  if (dm2 >= h2_) return {};
-  if (kappa < c_ * c_ || !table_) return ring_direct(dm2, rr);
-  const double u = std::sqrt((h2_ - dm2) * inv_2w2_);
-  const double scale = norm_ * std::exp(-dm2 * inv_2w2_) / std::sqrt(kappa);
-  RingMoments m = table_->at(u, 1.0 / kappa);
-  m.m0 *= scale;
-  m.m1 *= scale;
-  m.m2 *= scale;
-  return m;
-}
+
 
 double GaussianKernel::segment(double qd, double q2, double l2) const {
   if (l2 <= 1e-24 * h2_) return value(q2);

@@ -50,12 +50,105 @@ class GaussianKernel {
   // Closed form: N exp(-perp^2 / 2w^2) sqrt(pi/2) w / L [erf(...) - erf(...)], clipped to the
   // part of the segment inside the cut-off sphere.
   double segment(double q_dot_d, double q2, double l2) const;
-  RingMoments ring(double dm2, double rr) const;
+  RingMoments ring(double dm2, double rr) const {
+    if (dm2 >= h2_) return {};
+    if (rr < c_ * c_ * w_ * w_ || !table_) return ring_direct(dm2, rr);
+    const double e = w_ * w_ / rr;  // 1 / kappa
+    const double u = std::sqrt((h2_ - dm2) * inv_2w2_);
+    const double scale = norm_ * std::exp(-dm2 * inv_2w2_) * std::sqrt(e);
+    RingMoments m = table_->at(u, e);
+    m.m0 *= scale;
+    m.m1 *= scale;
+    m.m2 *= scale;
+    return m;
+  }
+  // ring() split for loops over a grid column: what depends only on r rho and (r - rho)^2 is
+  // computed once per column (column()), what depends on dz once per row (z_factor()).
+  struct Column {
+    double rr = 0.0, dr2 = 0.0, scale = 0.0, fe = 0.0;
+    int ie = 0;
+    double we[4] = {0, 0, 0, 0};
+    bool table = false;
+  };
+  Column column(double rr, double dr2) const {
+    Column c;
+    c.rr = rr;
+    c.dr2 = dr2;
+    c.table = table_ && rr >= c_ * c_ * w_ * w_;
+    if (c.table) {
+      const double e = w_ * w_ / rr;
+      c.scale = norm_ * std::exp(-dr2 * inv_2w2_) * std::sqrt(e);
+      c.fe = e * table_->inv_de;
+      c.ie = static_cast<int>(c.fe) - 1;
+      c.ie = c.ie < 0 ? 0 : (c.ie > RingTable::ne - 3 ? RingTable::ne - 3 : c.ie);
+      RingTable::lagrange4(c.fe - c.ie, c.we);
+    }
+    return c;
+  }
+  double z_factor(double dz2) const { return std::exp(-dz2 * inv_2w2_); }
+  RingMoments ring(const Column& c, double dz2, double zf) const {
+    const double dm2 = c.dr2 + dz2;
+    if (dm2 >= h2_) return {};
+    if (!c.table) return ring_direct(dm2, c.rr);
+    const double u = std::sqrt((h2_ - dm2) * inv_2w2_);
+    RingMoments m = table_->at(u, c.ie, c.we);
+    const double scale = c.scale * zf;
+    m.m0 *= scale;
+    m.m1 *= scale;
+    m.m2 *= scale;
+    return m;
+  }
   // The same, evaluated directly (series far from the axis, quadrature near it); ring() uses a
   // table of this far from the axis (interpolation error ~2e-9 of the peak).
   RingMoments ring_direct(double dm2, double rr) const;
 
-  struct RingTable;
+  // Far from the axis (kappa = r rho / w^2 >= c^2) the ring moments, scaled as
+  //   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
+  // (J_n the moments of exp(-kappa (1 - cos t)) over the arc inside the cut) are smooth on the
+  // rectangle [0, c/sqrt2] x [0, 1/c^2]; at e = 0 they tend to erf(u) / sqrt(2 pi). They are
+  // tabulated once per cut-off and interpolated with 4 x 4-point Lagrange polynomials, which
+  // replaces an erf, an exp and a series per call.
+  struct RingTable {
+    static constexpr int nu = 128, ne = 48;
+    double c = 3.0, u_max = 0.0, e_max = 0.0, du = 0.0, de = 0.0, inv_du = 0.0, inv_de = 0.0;
+    std::vector<double> t;  // ((iu * (ne + 1) + ie) * 3 + n)
+
+    explicit RingTable(double cutoff);
+    RingMoments at(double u, double e) const {
+      const double fe = e * inv_de;
+      int ie = static_cast<int>(fe) - 1;
+      ie = ie < 0 ? 0 : (ie > ne - 3 ? ne - 3 : ie);
+      double we[4];
+      lagrange4(fe - ie, we);
+      return at(u, ie, we);
+    }
+    RingMoments at(double u, int ie, const double* we) const {
+      const double fu = u * inv_du;
+      int iu = static_cast<int>(fu) - 1;
+      iu = iu < 0 ? 0 : (iu > nu - 3 ? nu - 3 : iu);
+      double wu[4];
+      lagrange4(fu - iu, wu);
+      RingMoments m;
+      for (int a = 0; a < 4; ++a) {
+        const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 3];
+        const double s0 = we[0] * row[0] + we[1] * row[3] + we[2] * row[6] + we[3] * row[9];
+        const double s1 = we[0] * row[1] + we[1] * row[4] + we[2] * row[7] + we[3] * row[10];
+        const double s2 = we[0] * row[2] + we[1] * row[5] + we[2] * row[8] + we[3] * row[11];
+        m.m0 += wu[a] * s0;
+        m.m1 += wu[a] * s1;
+        m.m2 += wu[a] * s2;
+      }
+      return m;
+    }
+    // Weights of the cubic through nodes 0, 1, 2, 3 at x (in [0, 3]).
+    static void lagrange4(double x, double* w) {
+      const double x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+      w[0] = -x1 * x2 * x3 * (1.0 / 6.0);
+      w[1] = x * x2 * x3 * 0.5;
+      w[2] = -x * x1 * x3 * 0.5;
+      w[3] = x * x1 * x2 * (1.0 / 6.0);
+    }
+  };
 
  private:
   double w_, c_, h_, h2_, inv_2w2_, norm_;
@@ -83,6 +176,12 @@ class LucyKernel {
   // Closed form (a polynomial plus an asinh term) on the part of the segment inside the support.
   double segment(double q_dot_d, double q2, double l2) const;
   RingMoments ring(double dm2, double rr) const;
+  struct Column {
+    double rr = 0.0, dr2 = 0.0;
+  };
+  Column column(double rr, double dr2) const { return {rr, dr2}; }
+  double z_factor(double) const { return 1.0; }
+  RingMoments ring(const Column& c, double dz2, double) const { return ring(c.dr2 + dz2, c.rr); }
 
  private:
   double w_, c_, h_, h2_, inv_h_, norm_;

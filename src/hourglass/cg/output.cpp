@@ -209,6 +209,7 @@ void write_fields(const FieldSet& fs, const std::string& path) {
     put_double_attr(root, "axis_y", g.axis_y, path);
     put_double_attr(root, "block_size", static_cast<double>(s.block_size), path);
     put_double_attr(root, "segment_order", s.segment_order, path);
+    put_string_attr(root, "contact_integral", to_string(s.contact_integral), path);
     put_double_attr(root, "snapshots", static_cast<double>(fs.snapshots), path);
     put_double_attr(root, "blocks", static_cast<double>(fs.blocks), path);
     put_double_attr(root, "time_first", fs.time_first, path);
@@ -342,6 +343,8 @@ FieldSet read_fields(const std::string& path) {
   s.cutoff = get_double_attr(root, "cutoff", path);
   s.block_size = static_cast<std::size_t>(get_double_attr(root, "block_size", path));
   s.segment_order = static_cast<int>(get_double_attr(root, "segment_order", path));
+  if (has_attr(root, "contact_integral"))
+    s.contact_integral = get_string_attr(root, "contact_integral", path) == "nodes" ? ContactIntegral::nodes : ContactIntegral::exact;
   fs.snapshots = static_cast<std::size_t>(get_double_attr(root, "snapshots", path));
   fs.blocks = static_cast<std::size_t>(get_double_attr(root, "blocks", path));
   fs.time_first = get_double_attr(root, "time_first", path);

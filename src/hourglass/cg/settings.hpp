@@ -16,6 +16,16 @@ struct FieldSelection {
   bool contact_stress = true;  // needs snapshots with contacts (else an error)
 };
 
+// How the contact stress's line integral is evaluated on axisymmetric grids (Cartesian, planar
+// and points grids always use the closed forms).
+enum class ContactIntegral {
+  exact,  // ring moments integrated along the branch, split where the reach of the field point
+          // begins or ends (agrees with brute force to ~4e-5 of the field's maximum at order 6)
+  nodes,  // approximate: segment_order Gauss-Legendre point sources along each branch, no
+          // splitting (faster; error measured in tests/cg and docs/cg.md)
+};
+std::string to_string(ContactIntegral c);
+
 struct Settings {
   KernelKind kernel = KernelKind::gaussian;
   double width = 0.0;   // w [m]: the Gaussian's standard deviation (Lucy: support h = cutoff * w)
@@ -30,6 +40,7 @@ struct Settings {
   // Gauss-Legendre points per piece of a contact's branch segment where no closed form applies
   // (axisymmetric grids; Lucy kernel in Cartesian grids).
   int segment_order = 6;
+  ContactIntegral contact_integral = ContactIntegral::exact;
   // OpenMP threads (0: the OpenMP default). Results do not depend on it: each field point sums
   // its contributions in particle order whatever the thread count.
   int threads = 0;
