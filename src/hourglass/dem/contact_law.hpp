@@ -16,10 +16,8 @@ struct ContactParams {
   double mu = 0.5;        // Coulomb friction coefficient
 };
 
-// Tangential spring elongation [m], stored flat (3 doubles per contact) next to the neighbour list.
-struct TangentialHistory {
-  double* s;  // points at 3 doubles
-};
+// The per-contact history is the tangential spring elongation s [m], 3 doubles stored flat next to
+// the neighbour list; the pieces take it by reference.
 
 // Linear spring normal force magnitude (positive = repulsive).
 inline double normal_elastic(const ContactParams& p, double overlap) { return p.kn * overlap; }
@@ -38,37 +36,33 @@ inline double normal_force(const ContactParams& p, double m_eff, double overlap,
 // point, component in the contact plane), normal force magnitude fn. Updates the spring s in place
 // and writes the tangential force on i into ft.
 inline void tangential_force(const ContactParams& p, double m_eff, double dt, double fn, double nx,
-                             double ny, double nz, double vtx, double vty, double vtz, double* s,
-                             double& ftx, double& fty, double& ftz) {
+                             double ny, double nz, double vtx, double vty, double vtz, double& s0,
+                             double& s1, double& s2, double& ftx, double& fty, double& ftz) {
+  // Written without branches (selects only) so that a loop over contacts runs in SIMD lanes.
   // Keep the spring in the current contact plane: drop its normal part, keep its length.
-  double sx = s[0], sy = s[1], sz = s[2];
+  double sx = s0, sy = s1, sz = s2;
   const double s2_before = sx * sx + sy * sy + sz * sz;
-  if (s2_before > 0.0) {
-    const double sn = sx * nx + sy * ny + sz * nz;
-    sx -= sn * nx; sy -= sn * ny; sz -= sn * nz;
-    const double s2_after = sx * sx + sy * sy + sz * sz;
-    if (s2_after > 0.0) {
-      const double scale = std::sqrt(s2_before / s2_after);
-      sx *= scale; sy *= scale; sz *= scale;
-    }
-  }
-  sx += vtx * dt; sy += vty * dt; sz += vtz * dt;
+  const double sn = sx * nx + sy * ny + sz * nz;
+  sx -= sn * nx; sy -= sn * ny; sz -= sn * nz;
+  const double s2_after = sx * sx + sy * sy + sz * sz;
+  const double keep_length = s2_after > 0.0 ? std::sqrt(s2_before / (s2_after > 0.0 ? s2_after : 1.0)) : 1.0;
+  sx = sx * keep_length + vtx * dt;
+  sy = sy * keep_length + vty * dt;
+  sz = sz * keep_length + vtz * dt;
   const double damp = m_eff * p.nu_t;
-  ftx = -p.kt * sx - damp * vtx;
-  fty = -p.kt * sy - damp * vty;
-  ftz = -p.kt * sz - damp * vtz;
-  const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+  const double tx = -p.kt * sx - damp * vtx;
+  const double ty = -p.kt * sy - damp * vty;
+  const double tz = -p.kt * sz - damp * vtz;
+  const double ft2 = tx * tx + ty * ty + tz * tz;
   const double cap = p.mu * fn;
-  if (ft2 > cap * cap) {
-    // Sliding: the force sits on the Coulomb cone and the spring is set to what would give it.
-    const double scale = ft2 > 0.0 ? cap / std::sqrt(ft2) : 0.0;
-    ftx *= scale; fty *= scale; ftz *= scale;
-    const double inv_kt = p.kt > 0.0 ? 1.0 / p.kt : 0.0;
-    sx = -(ftx + damp * vtx) * inv_kt;
-    sy = -(fty + damp * vty) * inv_kt;
-    sz = -(ftz + damp * vtz) * inv_kt;
-  }
-  s[0] = sx; s[1] = sy; s[2] = sz;
+  // Sliding: the force sits on the Coulomb cone and the spring is set to what would give it.
+  const bool slides = ft2 > cap * cap;
+  const double to_cone = slides ? cap / std::sqrt(ft2 > 0.0 ? ft2 : 1.0) : 1.0;
+  ftx = tx * to_cone; fty = ty * to_cone; ftz = tz * to_cone;
+  const double inv_kt = p.kt > 0.0 ? 1.0 / p.kt : 0.0;
+  s0 = slides ? -(ftx + damp * vtx) * inv_kt : sx;
+  s1 = slides ? -(fty + damp * vty) * inv_kt : sy;
+  s2 = slides ? -(ftz + damp * vtz) * inv_kt : sz;
 }
 
 // Result of one contact: force on i and torque on i; the partner gets -force and its own torque.
@@ -84,10 +78,11 @@ struct ContactOutput {
 inline ContactOutput evaluate_contact(const ContactParams& p, double m_eff, double dt, double nx, double ny,
                                       double nz, double overlap, double ri, double rj, double vix, double viy,
                                       double viz, double wix, double wiy, double wiz, double vjx, double vjy,
-                                      double vjz, double wjx, double wjy, double wjz, double* s) {
+                                      double vjz, double wjx, double wjy, double wjz, double& s0, double& s1,
+                                      double& s2) {
   // Lever arms from the centres to the middle of the overlap region.
   const double ai = ri - 0.5 * overlap;
-  const double aj = rj > 0.0 ? rj - 0.5 * overlap : 0.0;
+  const double aj = rj > 0.0 ? rj - 0.5 * overlap : 0.0;  // rj = 0: a wall
   // Velocity of i's surface minus j's surface at the contact point: c_i = -ai n, c_j = +aj n.
   const double vrx = (vix - vjx) + (-ai) * (wiy * nz - wiz * ny) - aj * (wjy * nz - wjz * ny);
   const double vry = (viy - vjy) + (-ai) * (wiz * nx - wix * nz) - aj * (wjz * nx - wjx * nz);
@@ -96,7 +91,7 @@ inline ContactOutput evaluate_contact(const ContactParams& p, double m_eff, doub
   const double fn = normal_force(p, m_eff, overlap, vn);
   const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
   double ftx, fty, ftz;
-  tangential_force(p, m_eff, dt, fn, nx, ny, nz, vtx, vty, vtz, s, ftx, fty, ftz);
+  tangential_force(p, m_eff, dt, fn, nx, ny, nz, vtx, vty, vtz, s0, s1, s2, ftx, fty, ftz);
   ContactOutput out;
   out.fx = fn * nx + ftx;
   out.fy = fn * ny + fty;

@@ -10,6 +10,40 @@ namespace hourglass::dem {
 namespace {
 // Candidates examined per block of the pair loop.
 constexpr std::uint32_t kMaxTouch = 64;
+// Touching pairs evaluated together in SIMD lanes.
+constexpr std::uint32_t kBlock = 256;
+
+// Evaluates a block of touching pairs into per-contact outputs; no writes to shared particle data
+// other than each contact's own spring, so the lanes are independent.
+void evaluate_pair_block(std::uint32_t nb, const std::uint32_t* __restrict bi, const std::uint32_t* __restrict bj,
+                         const std::uint32_t* __restrict bk, const double* __restrict X, const double* __restrict Y,
+                         const double* __restrict Z, const double* __restrict VX, const double* __restrict VY,
+                         const double* __restrict VZ, const double* __restrict WX, const double* __restrict WY,
+                         const double* __restrict WZ, const double* __restrict RAD, const double* __restrict M,
+                         double* __restrict S, const ContactParams pp, const double dt, double* __restrict ofx,
+                         double* __restrict ofy, double* __restrict ofz, double* __restrict otix,
+                         double* __restrict otiy, double* __restrict otiz, double* __restrict otjx,
+                         double* __restrict otjy, double* __restrict otjz) {
+#pragma omp simd
+  for (std::uint32_t q = 0; q < nb; ++q) {
+    const int i = static_cast<int>(bi[q]), j = static_cast<int>(bj[q]);
+    const int k3 = 3 * static_cast<int>(bk[q]);
+    const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = 1.0 / dist;
+    const double mi = M[i], mj = M[j];
+    const double rs = RAD[i] + RAD[j];
+    double s0 = S[k3], s1 = S[k3 + 1], s2 = S[k3 + 2];
+    const ContactOutput c = evaluate_contact(pp, mi * mj / (mi + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist, RAD[i],
+                                             RAD[j], VX[i], VY[i], VZ[i], WX[i], WY[i], WZ[i], VX[j], VY[j], VZ[j], WX[j],
+                                             WY[j], WZ[j], s0, s1, s2);
+    S[k3] = s0; S[k3 + 1] = s1; S[k3 + 2] = s2;
+    ofx[q] = c.fx; ofy[q] = c.fy; ofz[q] = c.fz;
+    otix[q] = c.tix; otiy[q] = c.tiy; otiz[q] = c.tiz;
+    otjx[q] = c.tjx; otjy[q] = c.tjy; otjz[q] = c.tjz;
+  }
+}
+
 }  // namespace
 
 Engine::Engine(EngineSettings s) : settings(s) {}
@@ -52,7 +86,7 @@ void Engine::run(std::int64_t n) {
       recorded_valid_ = false;
     }
     ++step_;
-    time_ = static_cast<double>(step_) * settings.dt;
+    time_ = time_origin_ + static_cast<double>(step_ - step_origin_) * settings.dt;
   }
 }
 
@@ -118,87 +152,58 @@ void Engine::compute_forces_and_kick() {
     double* __restrict B = buffers_[static_cast<std::size_t>(t)].data();
     const std::uint32_t lo = touch_lo_[t], hi = touch_hi_[t];
     std::fill(B + 6 * static_cast<std::size_t>(lo), B + 6 * static_cast<std::size_t>(hi), 0.0);
+    // Pair contacts in blocks: pass 1 finds the touching candidates of successive grains
+    // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
+    // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
+    alignas(64) std::uint32_t blk_i[kBlock], blk_j[kBlock], blk_k[kBlock];
+    alignas(64) double o_fx[kBlock], o_fy[kBlock], o_fz[kBlock], o_ti[3][kBlock], o_tj[3][kBlock];
+    std::uint32_t nb = 0;
+    auto flush = [&]() {
+      evaluate_pair_block(nb, blk_i, blk_j, blk_k, X, Y, Z, VX, VY, VZ, WX, WY, WZ, RAD, M, S, pp, dt, o_fx, o_fy, o_fz,
+                          o_ti[0], o_ti[1], o_ti[2], o_tj[0], o_tj[1], o_tj[2]);
+      for (std::uint32_t q = 0; q < nb; ++q) {
+        double* bi = B + 6 * static_cast<std::size_t>(blk_i[q]);
+        double* bj = B + 6 * static_cast<std::size_t>(blk_j[q]);
+        bi[0] += o_fx[q]; bi[1] += o_fy[q]; bi[2] += o_fz[q];
+        bi[3] += o_ti[0][q]; bi[4] += o_ti[1][q]; bi[5] += o_ti[2][q];
+        bj[0] -= o_fx[q]; bj[1] -= o_fy[q]; bj[2] -= o_fz[q];
+        bj[3] += o_tj[0][q]; bj[4] += o_tj[1][q]; bj[5] += o_tj[2][q];
+      }
+      if constexpr (Record) {
+        PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
+        for (std::uint32_t q = 0; q < nb; ++q) {
+          const std::uint32_t i = blk_i[q], j = blk_j[q];
+          rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
+          rp.force.insert(rp.force.end(), {o_fx[q], o_fy[q], o_fz[q]});
+          rp.branch.insert(rp.branch.end(), {X[i] - X[j], Y[i] - Y[j], Z[i] - Z[j]});
+        }
+      }
+      nb = 0;
+    };
     for (std::uint32_t i = part_begin_[t]; i < part_begin_[t + 1]; ++i) {
-      const double xi = X[i], yi = Y[i], zi = Z[i], ri = RAD[i], mi = M[i];
-      const double vxi = VX[i], vyi = VY[i], vzi = VZ[i], wxi = WX[i], wyi = WY[i], wzi = WZ[i];
-      double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
-      // Pass 1 (branch-free, vectorisable): which candidates touch; springs of the others reset.
-      std::uint32_t touching[kMaxTouch];
-      std::uint32_t n_touch = 0;
+      const double xi = X[i], yi = Y[i], zi = Z[i], ri = RAD[i];
       const std::uint32_t k_end = off[i + 1];
       for (std::uint32_t k0 = off[i]; k0 < k_end;) {
         const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
-        n_touch = 0;
+        if (nb + (k1 - k0) > kBlock) flush();
         for (std::uint32_t k = k0; k < k1; ++k) {
           const std::uint32_t j = nbr[k];
           const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-          const double rs = ri + RAD[j];
-          const bool hit = dx * dx + dy * dy + dz * dz < rs * rs;
+          const double rsum = ri + RAD[j];
+          const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
           const double keep = hit ? 1.0 : 0.0;
           S[3 * static_cast<std::size_t>(k)] *= keep;
           S[3 * static_cast<std::size_t>(k) + 1] *= keep;
           S[3 * static_cast<std::size_t>(k) + 2] *= keep;
-          touching[n_touch] = k;
-          n_touch += hit ? 1u : 0u;
-        }
-        // Pass 2: the contacts. The partners j of one i are distinct, so the scatter to B[j] has
-        // no conflicts and the loop may run in SIMD lanes.
-        if constexpr (!Record) {
-#pragma omp simd reduction(+ : fxi, fyi, fzi, txi, tyi, tzi)
-          for (std::uint32_t q = 0; q < n_touch; ++q) {
-            const std::uint32_t k = touching[q];
-            const std::uint32_t j = nbr[k];
-            const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            const double rs = ri + RAD[j];
-            double* s = S + 3 * static_cast<std::size_t>(k);
-            const double dist = std::sqrt(r2);
-            const double inv = 1.0 / dist;
-            const double mj = M[j];
-            const ContactOutput c = evaluate_contact(pp, mi * mj / (mi + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist,
-                                                     ri, RAD[j], vxi, vyi, vzi, wxi, wyi, wzi, VX[j], VY[j], VZ[j], WX[j],
-                                                     WY[j], WZ[j], s);
-            fxi += c.fx; fyi += c.fy; fzi += c.fz;
-            txi += c.tix; tyi += c.tiy; tzi += c.tiz;
-            double* bj = B + 6 * static_cast<std::size_t>(j);
-            bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
-            bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
-          }
-          k0 = k1;
-          continue;
-        }
-        for (std::uint32_t q = 0; q < n_touch; ++q) {
-          const std::uint32_t k = touching[q];
-          const std::uint32_t j = nbr[k];
-          const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          const double rs = ri + RAD[j];
-          double* s = S + 3 * static_cast<std::size_t>(k);
-          const double dist = std::sqrt(r2);
-          const double inv = 1.0 / dist;
-          const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-          const double mj = M[j];
-          const double meff = mi * mj / (mi + mj);
-          const ContactOutput c = evaluate_contact(pp, meff, dt, nx, ny, nz, rs - dist, ri, RAD[j], vxi, vyi, vzi, wxi,
-                                                   wyi, wzi, VX[j], VY[j], VZ[j], WX[j], WY[j], WZ[j], s);
-          fxi += c.fx; fyi += c.fy; fzi += c.fz;
-          txi += c.tix; tyi += c.tiy; tzi += c.tiz;
-          double* bj = B + 6 * static_cast<std::size_t>(j);
-          bj[0] -= c.fx; bj[1] -= c.fy; bj[2] -= c.fz;
-          bj[3] += c.tjx; bj[4] += c.tjy; bj[5] += c.tjz;
-          if constexpr (Record) {
-            PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
-            rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
-            rp.force.insert(rp.force.end(), {c.fx, c.fy, c.fz});
-            rp.branch.insert(rp.branch.end(), {dx, dy, dz});
-          }
+          blk_i[nb] = i;
+          blk_j[nb] = j;
+          blk_k[nb] = k;
+          nb += hit ? 1u : 0u;
         }
         k0 = k1;
       }
-      double* bi = B + 6 * static_cast<std::size_t>(i);
-      bi[0] += fxi; bi[1] += fyi; bi[2] += fzi;
-      bi[3] += txi; bi[4] += tyi; bi[5] += tzi;
     }
+    flush();
     for (std::uint32_t c = wall_begin_[t]; c < wall_begin_[t + 1]; ++c) {
       const std::uint32_t i = wall_particle_[c];
       const Wall& w = walls[static_cast<std::size_t>(wall_index_[c])];
@@ -219,7 +224,7 @@ void Engine::compute_forces_and_kick() {
       const double dist = std::sqrt(r2);
       const double inv = 1.0 / dist;
       const ContactOutput co = evaluate_contact(pw, M[i], dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, VX[i],
-                                                VY[i], VZ[i], WX[i], WY[i], WZ[i], 0, 0, 0, 0, 0, 0, s);
+                                                VY[i], VZ[i], WX[i], WY[i], WZ[i], 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
       double* bi = B + 6 * static_cast<std::size_t>(i);
       bi[0] += co.fx; bi[1] += co.fy; bi[2] += co.fz;
       bi[3] += co.tix; bi[4] += co.tiy; bi[5] += co.tiz;
@@ -307,6 +312,9 @@ void Engine::remove_particles(const std::vector<char>& keep) {
 }
 
 void Engine::invalidate_forces() {
+  // A state taken over from another run may have had another time step: time goes on from here.
+  time_origin_ = time_;
+  step_origin_ = step_;
   ready_ = false;
   rebuild_pending_ = true;
 }
@@ -592,6 +600,8 @@ EngineState Engine::export_state() const {
   EngineState s;
   s.time = time_;
   s.step = step_;
+  s.time_origin = time_origin_;
+  s.step_origin = step_origin_;
   s.particles = particles;
   s.ref_x = ref_x_; s.ref_y = ref_y_; s.ref_z = ref_z_;
   s.offsets = offsets_; s.partners = partners_; s.pair_shear = pair_shear_;
@@ -605,6 +615,8 @@ EngineState Engine::export_state() const {
 void Engine::import_state(EngineState s) {
   time_ = s.time;
   step_ = s.step;
+  time_origin_ = s.time_origin;
+  step_origin_ = s.step_origin;
   particles = std::move(s.particles);
   rebuilds_ = s.rebuilds;
   history_captured_ = false;

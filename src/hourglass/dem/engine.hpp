@@ -38,6 +38,8 @@ struct EngineSettings {
 struct EngineState {
   double time = 0.0;
   std::int64_t step = 0;
+  double time_origin = 0.0;  // time = time_origin + (step - step_origin) dt
+  std::int64_t step_origin = 0;
   ParticleStore particles;
   std::vector<double> ref_x, ref_y, ref_z;  // positions at the last list build
   std::vector<std::uint32_t> offsets, partners;
@@ -106,6 +108,8 @@ class Engine {
 
   double time_ = 0.0;
   std::int64_t step_ = 0;
+  double time_origin_ = 0.0;
+  std::int64_t step_origin_ = 0;
   std::int64_t rebuilds_ = 0;
   int threads_ = 1;
   bool ready_ = false;

@@ -297,8 +297,6 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
   const std::int64_t ckpt_steps = config_.checkpoint_interval > 0 ? steps_of(config_.checkpoint_interval) : 0;
   const std::int64_t snap_steps = config_.snapshot_interval > 0 ? steps_of(config_.snapshot_interval) : 0;
   const std::int64_t poll_steps = 2000;
-  const std::int64_t settle_min = static_cast<std::int64_t>(std::llround(config_.settle_min_time / config_.dt));
-  const std::int64_t settle_max = static_cast<std::int64_t>(std::llround(config_.settle_max_time / config_.dt));
   const auto t0 = std::chrono::steady_clock::now();
   // A finished run resumed with a longer discharge_time continues its discharge.
   if (phase_ == Phase::done) phase_ = Phase::discharge;
@@ -335,9 +333,10 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     if (phase_ == Phase::discharge && next % reinsert_steps == 0) reinsert_or_remove();
     if (next % log_steps == 0 || next == end_step) {
       if (hooks.on_log) hooks.on_log(record());
-      if (phase_ == Phase::settle && next >= settle_min) {
+      const double half_step = 0.5 * config_.dt;
+      if (phase_ == Phase::settle && engine_.time() >= config_.settle_min_time - half_step) {
         const double per_grain = kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, engine_.particles.n_owned));
-        if (per_grain < config_.settle_energy || next >= settle_max) {
+        if (per_grain < config_.settle_energy || engine_.time() >= config_.settle_max_time - half_step) {
           open_outlet();
           if (hooks.on_outlet_open) hooks.on_outlet_open();
         }
@@ -381,6 +380,8 @@ void SiloSimulation::write_checkpoint(const std::string& path) const {
   w.put_string("config_text", config_.config_text);
   w.put_scalar("time", st.time);
   w.put_scalar("step", st.step);
+  w.put_scalar("time_origin", st.time_origin);
+  w.put_scalar("step_origin", st.step_origin);
   w.put_scalar("rebuilds", st.rebuilds);
   w.put_scalar("ready", static_cast<std::int64_t>(st.ready));
   w.put_scalar("rebuild_pending", static_cast<std::int64_t>(st.rebuild_pending));
@@ -430,6 +431,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
   EngineState& st = out.state;
   st.time = r.scalar_double("time");
   st.step = r.scalar_int64("step");
+  st.time_origin = r.contains("time_origin") ? r.scalar_double("time_origin") : 0.0;
+  st.step_origin = r.contains("step_origin") ? r.scalar_int64("step_origin") : 0;
   st.rebuilds = r.scalar_int64("rebuilds");
   st.ready = r.scalar_int64("ready") != 0;
   st.rebuild_pending = r.scalar_int64("rebuild_pending") != 0;
