@@ -129,7 +129,7 @@ TEST(Output, RoundTripAndParaViewSidecar) {
     expect_same_fields(f, g, 0.0);
     EXPECT_EQ(g.field("contact_stress").unit, kind == GridKind::planar ? "N m^-1" : "Pa");
     const std::string xdmf = read_text(path + ".xdmf");
-    EXPECT_NE(xdmf.find(kind == GridKind::points ? "Polyvertex" : "3DRectMesh"), std::string::npos);
+    EXPECT_NE(xdmf.find(kind == GridKind::points ? "Polyvertex" : "3DCoRectMesh"), std::string::npos);
     EXPECT_NE(xdmf.find("AttributeType=\"Tensor\""), std::string::npos);
     EXPECT_NE(xdmf.find("kinetic_pressure_mean_flow"), std::string::npos);
     EXPECT_FALSE(fs::exists(path + ".tmp"));
@@ -407,4 +407,20 @@ TEST(BadInputs, EachGivesAClearError) {
   nan.position[4] = std::nan("");
   s.fields.contact_stress = false;
   has(error_of([&] { coarse_grain(s, nan); }), "non-finite");
+}
+
+// Writes one file per grid kind for tests/cg/check_paraview_cg.py (not run by CI):
+//   build/tests/test_cg --gtest_also_run_disabled_tests --gtest_filter='*ParaviewSamples*'
+//   pvpython tests/cg/check_paraview_cg.py /tmp/hourglass_cg_sample_*.h5
+TEST(Output, DISABLED_ParaviewSamples) {
+  const Snapshot snap = cgtest::random_snapshot(3, 120, {-3, -3, 0}, {3, 3, 6}, 0.4, 1.2, 10);
+  for (GridKind kind : {GridKind::axisymmetric, GridKind::cartesian, GridKind::planar, GridKind::points}) {
+    Settings s;
+    s.width = 0.5;
+    if (kind == GridKind::axisymmetric) s.grid = GridSpec::axisymmetric(Axis{0, 4, 9}, Axis{0, 6, 13});
+    if (kind == GridKind::cartesian) s.grid = GridSpec::cartesian(Axis{-3, 3, 7}, Axis{-3, 3, 5}, Axis{0, 6, 4});
+    if (kind == GridKind::planar) s.grid = GridSpec::planar(Plane::xz, Axis{-3, 3, 13}, Axis{0, 6, 7});
+    if (kind == GridKind::points) s.grid = GridSpec::line({0, 0, 0}, {0, 0, 6}, 25);
+    write_fields(coarse_grain(s, snap), "/tmp/hourglass_cg_sample_" + to_string(kind) + ".h5");
+  }
 }

@@ -125,7 +125,8 @@ Job job_from_config(const ConfigFile& file, const std::string& output_override) 
   if (!job.block_size_given) job.blocks = static_cast<std::size_t>(stats.integer("blocks", 10, 1, 1'000'000));
 
   const ConfigSection out = root.section("output");
-  job.output = output_override.empty() ? resolve(base, out.string("path", "cg.h5")) : output_override;
+  const std::string out_path = resolve(base, out.string("path", "cg.h5"));
+  job.output = output_override.empty() ? out_path : output_override;
   job.profile_csv = resolve(base, out.string("profile_csv", ""));
   if (job.input.format == "tracking_csv" && job.settings.fields.contact_stress)
     throw ConfigError(fmt::format("{}: tracking data has no contacts: set fields.contact_stress = false",

@@ -290,13 +290,16 @@ void write_fields(const FieldSet& fs, const std::string& path) {
     hsize_t sh[3];
     paraview_axes(g, xyz, sh);
     dims_str = fmt::format("{} {} {}", sh[0], sh[1], sh[2]);
-    x << "   <Topology TopologyType=\"3DRectMesh\" Dimensions=\"" << dims_str << "\"/>\n"
-      << "   <Geometry GeometryType=\"VXVYVZ\">\n";
-    const char* pv[3] = {"paraview_x", "paraview_y", "paraview_z"};
-    for (int a = 0; a < 3; ++a)
-      x << "    <DataItem Dimensions=\"" << xyz[a].size() << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-        << h5name << ":/grid/" << pv[a] << "</DataItem>\n";
-    x << "   </Geometry>\n";
+    // Every regular grid is uniform: an image (3DCoRectMesh) with origin and spacing in z y x
+    // order. (ParaView's XDMF readers misread VXVYVZ rectilinear coordinates from HDF5.)
+    auto step = [](const std::vector<double>& c) { return c.size() > 1 ? c[1] - c[0] : 1.0; };
+    x << "   <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << dims_str << "\"/>\n"
+      << "   <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+      << fmt::format("    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">{:.17g} {:.17g} {:.17g}</DataItem>\n",
+                     xyz[2][0], xyz[1][0], xyz[0][0])
+      << fmt::format("    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">{:.17g} {:.17g} {:.17g}</DataItem>\n",
+                     step(xyz[2]), step(xyz[1]), step(xyz[0]))
+      << "   </Geometry>\n";
   }
   for (const Field& f : fs.fields) {
     std::size_t nc = f.ncomp();

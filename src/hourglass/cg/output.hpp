@@ -12,7 +12,7 @@
 //                           block (axisymmetric: (nz, 1, nr); planar xz: (nz, 1, nx)); points:
 //                           (n[, ncomp]). Attributes: unit, description, components.
 //   /fields/<name>_stderr   the standard errors, same shape and attributes
-// The XDMF sidecar (<file>.xdmf) describes the same file as a 3DRectMesh (points: Polyvertex)
+// The XDMF sidecar (<file>.xdmf) describes the same file as a 3DCoRectMesh (points: Polyvertex)
 // with scalars, vectors (3 components; planar vectors padded with a zero) and tensors, so
 // ParaView opens it directly; for axisymmetric grids ParaView's x is r, its z is z.
 #include <string>
