@@ -122,6 +122,7 @@ std::vector<std::string> run_jobs(const std::vector<Job>& jobs, int parallel, co
   std::map<pid_t, const Job*> running;
   std::vector<std::string> failed;
   std::size_t next = 0;
+  bool forwarded = false;
   while (next < jobs.size() || !running.empty()) {
     while (!g_interrupted && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
       const Job& job = jobs[next++];
@@ -130,6 +131,12 @@ std::vector<std::string> run_jobs(const std::vector<Job>& jobs, int parallel, co
       running[spawn(exe, job.args, log)] = &job;
     }
     if (running.empty()) break;
+    if (g_interrupted && !forwarded) {
+      // A signal sent to the sweep alone (not to its process group) must still stop the runs, each
+      // of which writes a checkpoint on SIGTERM.
+      for (const auto& [pid, job] : running) kill(pid, SIGTERM);
+      forwarded = true;
+    }
     int status = 0;
     const pid_t done = waitpid(-1, &status, 0);
     if (done < 0) {

@@ -50,7 +50,7 @@ def _save(fig, out_dir: str, name: str) -> List[str]:
     paths = []
     for ext in ("png", "pdf"):
         path = os.path.join(out_dir, f"{name}.{ext}")
-        fig.savefig(path, dpi=130, bbox_inches="tight")
+        fig.savefig(path, dpi=120)
         paths.append(path)
     plt.close(fig)
     return paths
@@ -152,7 +152,8 @@ def figure_2(doc: dict, out_dir: str) -> List[str]:
 def figure_3(doc: dict, out_dir: str) -> List[str]:
     runs = _label_runs(doc)
     has_contact = any(np.any(np.isfinite(run["axial"]["contact_pressure"])) for run, _, _ in runs)
-    fig, axes = plt.subplots(1, 2 if has_contact else 1, figsize=(11 if has_contact else 6, 4.5), squeeze=False)
+    fig, axes = plt.subplots(1, 2 if has_contact else 1, figsize=(11 if has_contact else 6, 4.5), squeeze=False,
+                             layout="constrained")
     axes = axes[0]
     k = 0
     if has_contact:
@@ -186,7 +187,7 @@ def figure_3(doc: dict, out_dir: str) -> List[str]:
 
 
 def figure_4(doc: dict, out_dir: str) -> List[str]:
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
     for run, label, colour in _label_runs(doc):
         R = run["outlet_radius"]
         zc = run["z_c"]
@@ -208,7 +209,7 @@ def figure_4(doc: dict, out_dir: str) -> List[str]:
 
 
 def figure_5(doc: dict, out_dir: str) -> List[str]:
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), layout="constrained")
     ax.fill_between([0, 1], [1, 1], 0, color="0.85", label="free-fall arch: $a/g = \\Theta(1 - h)$")
     for run, label, colour in _label_runs(doc):
         a = run["acceleration"]
@@ -231,7 +232,7 @@ def figure_flow_rate(doc: dict, out_dir: str) -> List[str]:
     R = np.asarray([r["outlet_radius"] for r in runs])
     W = np.asarray([r["flow_rate"]["value"] for r in runs])
     We = np.asarray([r["flow_rate"]["error"] for r in runs])
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
     ax.errorbar(R / rp, W, yerr=We, fmt="o", color="k", capsize=2, label="measured (steady state)")
     bev = doc["sweep"].get("beverloo")
     if bev and np.isfinite(bev.get("C", np.nan)):
@@ -257,7 +258,7 @@ def figure_outlet_velocity(doc: dict, out_dir: str) -> List[str]:
     pred_e = np.asarray([r["outlet_velocity"]["predicted_error"] for r in runs])
     meas = np.asarray([r["outlet_velocity"]["measured"] for r in runs])
     meas_e = np.asarray([r["outlet_velocity"]["error"] for r in runs])
-    fig, ax = plt.subplots(figsize=(5.5, 5))
+    fig, ax = plt.subplots(figsize=(5.5, 5), layout="constrained")
     top = 1.15 * max(np.nanmax(pred), np.nanmax(meas))
     line = np.linspace(0, top, 10)
     ax.fill_between(line, 0.9 * line, 1.1 * line, color="0.9", label="$\\pm$10%")
