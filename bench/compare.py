@@ -371,9 +371,12 @@ def cmd_flowrate(a):
             if d.exists() and not a.reuse:
                 shutil.rmtree(d)
             if not (d / "out" / "discharge.csv").exists():
-                # same gas and settle as the peer's in.fill, then the window's length of discharge
-                hg_run(binary, d, dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=a.window[1], SEED=a.seed),
-                       a.threads)
+                # same gas and settle as the peer's in.fill, then the window's length of discharge;
+                # --from-settled skips the settle by opening the prepared settled20k column at once
+                values = dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=a.window[1], SEED=a.seed)
+                if a.from_settled:
+                    values.update(OPEN_AT_ONCE, STATE=hg_state(binary, "settled20k", a.threads))
+                hg_run(binary, d, values, a.threads)
             hg = flowrate_json("hourglass", [d / "out" / "discharge.csv"], a.window, f"hourglass R={R} r_p",
                                HERE / "peer_results" / f"flowrate_hourglass_R{R}.json")
             comb = math.hypot(hg["stderr_kg_s"], peer["stderr_kg_s"])
@@ -384,7 +387,7 @@ def cmd_flowrate(a):
                   f"{peer['rate_kg_s']:.1f} +- {peer['stderr_kg_s']:.1f} kg/s; difference {diff:+.1f} = "
                   f"{diff / comb:+.2f} combined sigma -> {'agree' if abs(diff) <= comb else 'DISAGREE'}")
         results.append(row)
-    (HERE / "peer_results" / "flowrate_compare.json").write_text(json.dumps(results, indent=1) + "\n")
+        (HERE / "peer_results" / f"flowrate_compare_R{R}.json").write_text(json.dumps(row, indent=1) + "\n")
 
 
 def cmd_scan(a):
@@ -454,6 +457,8 @@ def main():
     f.add_argument("--seed", type=int, default=12345)
     f.add_argument("--peer-only", action="store_true")
     f.add_argument("--reuse", action="store_true", help="keep an existing hourglass discharge run")
+    f.add_argument("--from-settled", action="store_true",
+                   help="open the prepared hourglass settled20k column instead of settling a new gas")
     f.add_argument("--hourglass")
     s = sub.add_parser("scan")
     s.add_argument("--sizes", type=int, nargs="+", default=[5000, 10000, 20000, 60000, 100000, 200000])
