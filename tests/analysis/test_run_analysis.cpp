@@ -30,7 +30,10 @@ double fluctuation_sd(double r, double z, double R) {
   return 0.05 + 0.3 * std::exp(-0.5 * (z - zc) * (z - zc) / (s * s));
 }
 
-void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t seed) {
+constexpr double kGap = 2.2 * kRp;
+
+// slab: the quasi-2D geometry, x in [-kSilo, kSilo], y across the gap, fluctuations in x only.
+void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t seed, bool slab = false) {
   fs::create_directories(dir / "snapshots");
   const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
   const double dt = 1e-5, t_open = 0.5, snapshot_start = 0.1;
@@ -38,9 +41,13 @@ void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t see
   const double t_end = t_open + snapshot_start + n_snapshots * dt_s;
   {
     std::ofstream info(dir / "run_info.json");
-    info << "{\"geometry\": \"cylinder\", \"particle_radius\": " << kRp << ", \"particle_density\": " << kDensity
-         << ", \"particle_mass\": " << mass << ", \"gravity\": " << kG << ", \"silo_radius\": " << kSilo
-         << ", \"outlet_radius\": " << R << ", \"dt\": " << dt << ", \"n_particles\": 3000, \"t_open\": " << t_open
+    info << "{\"geometry\": \"" << (slab ? "slab" : "cylinder") << "\", \"particle_radius\": " << kRp
+         << ", \"particle_density\": " << kDensity << ", \"particle_mass\": " << mass << ", \"gravity\": " << kG;
+    if (slab)
+      info << ", \"silo_half_width\": " << kSilo << ", \"slab_gap\": " << kGap << ", \"outlet_half_width\": " << R;
+    else
+      info << ", \"silo_radius\": " << kSilo << ", \"outlet_radius\": " << R;
+    info << ", \"dt\": " << dt << ", \"n_particles\": 3000, \"t_open\": " << t_open
          << ", \"t_end\": " << t_end << ", \"snapshot_start\": " << snapshot_start << ", \"seed\": " << seed << "}\n";
     std::ofstream(dir / "config.toml") << "[outlet]\nradius = " << R << "\n";
   }
@@ -73,8 +80,8 @@ void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t see
         double r2;
         do {
           x = (2 * u(gen) - 1) * kSilo;
-          y = (2 * u(gen) - 1) * kSilo;
-          r2 = x * x + y * y;
+          y = slab ? (u(gen) - 0.5) * kGap : (2 * u(gen) - 1) * kSilo;
+          r2 = slab ? 0.0 : x * x + y * y;
         } while (r2 > kSilo * kSilo);
         z = u(gen) * kHeight;
         vz = -0.1;
@@ -88,11 +95,13 @@ void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t see
         z = za + 0.5 * (va + vz) * dt_s;
         if (z < 0) z += kHeight;  // re-inserted: the pair must be rejected
       }
-      const double sd = fluctuation_sd(std::hypot(x, y), z, R);
+      const double sd = fluctuation_sd(slab ? std::abs(x) : std::hypot(x, y), z, R);
       // A fresh gas is made of other grains (new ids): only even -> odd pairs match.
       next.id.push_back(i + n * (k / 2));
       next.position.insert(next.position.end(), {x, y, z});
-      next.velocity.insert(next.velocity.end(), {sd * normal(gen), sd * normal(gen), vz});
+      // In the slab only the in-plane x fluctuation counts; give it the variance of both 3D ones.
+      const double vx = slab ? std::sqrt(2.0) * sd * normal(gen) : sd * normal(gen);
+      next.velocity.insert(next.velocity.end(), {vx, slab ? 0.0 : sd * normal(gen), vz});
       next.angular_velocity.insert(next.angular_velocity.end(), {0, 0, 0});
       next.radius.push_back(kRp);
       next.mass.push_back(mass);
@@ -106,57 +115,23 @@ void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t see
 
 struct SyntheticSweep {
   fs::path root;
-  SyntheticSweep() {
-    root = fs::temp_directory_path() / ("hourglass_analysis_" + std::to_string(::getpid()));
+  explicit SyntheticSweep(bool slab) {
+    root = fs::temp_directory_path() / ("hourglass_analysis_" + std::string(slab ? "slab_" : "") + std::to_string(::getpid()));
     fs::remove_all(root);
-    write_run(root / "R04", 4 * kRp, 48, 1);
-    write_run(root / "R05", 5 * kRp, 48, 2);
+    write_run(root / "R04", 4 * kRp, 48, 1, slab);
+    write_run(root / "R05", 5 * kRp, 48, 2, slab);
   }
   ~SyntheticSweep() { fs::remove_all(root); }
-};
-
-const Json& sweep_document() {
-  static SyntheticSweep sweep;
-  static Json doc = [] {
+  Json analyze() const {
     AnalysisSettings st;
     st.blocks = 4;
     st.grid_spacing_rp = 0.5;
     st.maps_radius_rp = 5;
-    return analyze_sweep({(sweep.root / "R05").string(), (sweep.root / "R04").string()}, st);
-  }();
-  return doc;
-}
-}  // namespace
+    return analyze_sweep({(root / "R05").string(), (root / "R04").string()}, st);
+  }
+};
 
-TEST(RunAnalysis, DocumentShapeAndFlowRate) {
-  const Json& doc = sweep_document();
-  EXPECT_EQ(doc.at("format").string(), "hourglass-analysis");
-  ASSERT_EQ(doc.at("runs").items().size(), 2u);
-  const Json& r5 = doc.at("runs").items()[1];  // sorted by outlet radius
-  EXPECT_EQ(r5.at("directory").string(), "R05");
-  EXPECT_NEAR(r5.at("flow_rate").at("value").number(), kRate, 0.01);
-  EXPECT_GT(r5.at("flow_rate").at("error").number(), 0.0);
-  EXPECT_TRUE(r5.contains("maps"));
-  EXPECT_FALSE(doc.at("runs").items()[0].contains("maps"));
-  EXPECT_EQ(r5.at("n_snapshots").number(), 48.0);
-  // No contacts in the snapshots: the contact pressure is absent, not zero.
-  EXPECT_TRUE(std::isnan(r5.at("contact_pressure_gradient").at("value").number()));
-  // The document survives a write and a read.
-  const Json back = Json::parse(doc.dump());
-  EXPECT_EQ(back.at("runs").items()[1].at("flow_rate").at("value").number(), r5.at("flow_rate").at("value").number());
-}
-
-TEST(RunAnalysis, BulkDensityOfTheUniformGas) {
-  const Json& doc = sweep_document();
-  const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
-  const double expected = 3000 * mass / (M_PI * kSilo * kSilo * kHeight);
-  const Json& b = doc.at("bulk_density");
-  EXPECT_NEAR(b.at("value").number(), expected, 0.06 * expected);
-  EXPECT_NEAR(b.at("solid_fraction").number(), expected / kDensity, 0.06 * expected / kDensity);
-}
-
-TEST(RunAnalysis, KineticPressureMaximaOnTheDome) {
-  const Json& doc = sweep_document();
+void check_dome_and_gamma(const Json& doc) {
   for (const auto& run : doc.at("runs").items()) {
     const Json& km = run.at("kinetic_pressure_maximum");
     EXPECT_NEAR(km.at("z_over_R").number(), kDomeA, 0.12) << run.at("directory").string();
@@ -166,10 +141,7 @@ TEST(RunAnalysis, KineticPressureMaximaOnTheDome) {
   EXPECT_NEAR(dome.at("a").number(), kDomeA, 0.1);
   EXPECT_NEAR(dome.at("b").number(), kDomeB, 0.3);
   EXPECT_GT(dome.at("points").number(), 6.0);
-}
 
-TEST(RunAnalysis, AccelerationAndGamma) {
-  const Json& doc = sweep_document();
   const double gamma_true = kGammaScale * (1 - std::exp(-6.0));
   for (const auto& run : doc.at("runs").items()) {
     const Json& acc = run.at("acceleration");
@@ -184,6 +156,53 @@ TEST(RunAnalysis, AccelerationAndGamma) {
     EXPECT_TRUE(std::isfinite(run.at("outlet_velocity").at("ratio").number()));
   }
   EXPECT_NEAR(doc.at("sweep").at("gamma").at("mean").number(), gamma_true, 0.05);
+}
+}  // namespace
+
+TEST(RunAnalysis, CylinderSweepKnownAnswers) {
+  const SyntheticSweep sweep(false);
+  const Json doc = sweep.analyze();
+  EXPECT_EQ(doc.at("format").string(), "hourglass-analysis");
+  EXPECT_EQ(doc.at("dim").number(), 3.0);
+  ASSERT_EQ(doc.at("runs").items().size(), 2u);
+  const Json& r5 = doc.at("runs").items()[1];  // sorted by outlet radius
+  EXPECT_EQ(r5.at("directory").string(), "R05");
+  EXPECT_NEAR(r5.at("flow_rate").at("value").number(), kRate, 0.01);
+  EXPECT_GT(r5.at("flow_rate").at("error").number(), 0.0);
+  EXPECT_TRUE(r5.contains("maps"));
+  EXPECT_FALSE(doc.at("runs").items()[0].contains("maps"));
+  EXPECT_EQ(r5.at("n_snapshots").number(), 48.0);
+  // No contacts in the snapshots: the contact pressure is absent, not zero.
+  EXPECT_TRUE(std::isnan(r5.at("contact_pressure_gradient").at("value").number()));
+  // The document survives a write and a read.
+  const Json back = Json::parse(doc.dump());
+  EXPECT_EQ(back.at("runs").items()[1].at("flow_rate").at("value").number(), r5.at("flow_rate").at("value").number());
+
+  const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
+  const double expected = 3000 * mass / (M_PI * kSilo * kSilo * kHeight);
+  const Json& bulk = doc.at("bulk_density");
+  EXPECT_NEAR(bulk.at("value").number(), expected, 0.06 * expected);
+  EXPECT_NEAR(bulk.at("solid_fraction").number(), expected / kDensity, 0.06 * expected / kDensity);
+  check_dome_and_gamma(doc);
+}
+
+TEST(RunAnalysis, SlabSweepFoldsThePlaneAndUsesSquareBins) {
+  const SyntheticSweep sweep(true);
+  const Json doc = sweep.analyze();
+  EXPECT_EQ(doc.at("dim").number(), 2.0);
+  EXPECT_EQ(doc.at("units").at("pressure").string(), "N/m");
+  const Json& r5 = doc.at("runs").items()[1];
+  // The folded grid runs from the slit centre outwards.
+  const auto r = r5.at("maps").at("r").numbers();
+  EXPECT_EQ(r.front(), 0.0);
+  EXPECT_NEAR(r[1], 0.5 * kRp, 1e-12);
+  // Areal CG density over the gap is the bulk density per volume.
+  const double mass = kDensity * 4.0 / 3.0 * M_PI * kRp * kRp * kRp;
+  const double expected = 3000 * mass / (2 * kSilo * kHeight * kGap);
+  EXPECT_NEAR(doc.at("bulk_density").at("value").number(), expected, 0.06 * expected);
+  EXPECT_EQ(doc.at("sweep").at("beverloo").at("exponent").number(), 1.5);
+  EXPECT_NEAR(doc.at("sweep").at("beverloo").at("slab_depth").number(), kGap, 1e-15);
+  check_dome_and_gamma(doc);
 }
 
 TEST(RunAnalysis, BadInputsNameTheProblem) {
