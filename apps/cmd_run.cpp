@@ -2,6 +2,7 @@
 // the DEM silo simulation (dem/). Everything is validated before the output directory is touched,
 // so a bad input never damages the outputs of an earlier run.
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <ctime>
@@ -41,54 +42,101 @@ struct RunOptions {
   bool overwrite = false;
 };
 
-// Applies `key=value` to the parsed deck. The value is read as a TOML value (number, boolean,
-// string in quotes, array); anything that does not parse as one is taken as a bare string.
-void apply_override(toml::table& root, const std::string& assignment) {
+// Applies `key=value` to the deck's text: the key's line in its [section] is replaced, or the key
+// is added to the section (the section is added if absent). Working on the text keeps the deck's
+// comments and its numbers exactly as written. The value is taken as a TOML value when it parses
+// as one (number, boolean, "string", array), otherwise as a bare string.
+std::string apply_override(const std::string& deck, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError(fmt::format("--set '{}': expected key=value, e.g. --set outlet.radius=0.125", assignment));
   const std::string key = assignment.substr(0, eq);
-  const std::string value_text = assignment.substr(eq + 1);
-  toml::table parsed;
+  std::string value = assignment.substr(eq + 1);
   try {
-    parsed = toml::parse("v = " + value_text);
+    (void)toml::parse("v = " + value);
   } catch (const toml::parse_error&) {
-    toml::table quoted;
-    quoted.insert("v", value_text);
-    parsed = std::move(quoted);
-  }
-  toml::table* table = &root;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw ConfigError(fmt::format("--set '{}': empty component in key '{}'", assignment, key));
-    if (dot == std::string::npos) {
-      table->insert_or_assign(part, *parsed.get("v"));
-      break;
+    std::string quoted = "\"";
+    for (char ch : value) {
+      if (ch == '"' || ch == '\\') quoted += '\\';
+      quoted += ch;
     }
-    toml::node* child = table->get(part);
-    if (!child) {
-      table->insert(part, toml::table{});
-      child = table->get(part);
-    }
-    if (!child->is_table())
-      throw ConfigError(fmt::format("--set '{}': '{}' is not a table in the config", assignment, part));
-    table = child->as_table();
-    start = dot + 1;
+    value = quoted + "\"";
   }
+  for (char ch : key)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
+      throw ConfigError(fmt::format("--set '{}': key '{}' may hold only letters, digits, '_', '-' and '.'", assignment, key));
+  const auto dot = key.rfind('.');
+  const std::string section = dot == std::string::npos ? std::string() : key.substr(0, dot);
+  const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
+  if (leaf.empty() || (dot != std::string::npos && section.empty()))
+    throw ConfigError(fmt::format("--set '{}': empty component in key '{}'", assignment, key));
+
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(deck);
+    std::string line;
+    while (std::getline(in, line)) lines.push_back(line);
+  }
+  auto trim = [](const std::string& t) {
+    const auto a = t.find_first_not_of(" \t");
+    if (a == std::string::npos) return std::string();
+    const auto b = t.find_last_not_of(" \t\r");
+    return t.substr(a, b - a + 1);
+  };
+  auto header_of = [&](const std::string& line) -> std::string {
+    const std::string t = trim(line);
+    if (t.size() < 3 || t[0] != '[' || t[1] == '[') return "\x01";  // not a [table] header
+    const auto close = t.find(']');
+    if (close == std::string::npos) return "\x01";
+    return trim(t.substr(1, close - 1));
+  };
+  std::string current;  // root
+  std::size_t insert_at = 0;
+  bool section_found = section.empty();
+  // Root keys go before the first header.
+  for (std::size_t n = 0; n <= lines.size(); ++n) {
+    const bool at_end = n == lines.size();
+    const std::string h = at_end ? std::string("\x02") : header_of(lines[n]);
+    if (h != "\x01") {
+      if (current == section && section_found) {
+        // End of the target section without finding the key: add it here.
+        std::size_t at = insert_at;
+        lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(at), leaf + " = " + value);
+        goto done;
+      }
+      if (at_end) break;
+      current = h;
+      if (current == section) { section_found = true; insert_at = n + 1; }
+      continue;
+    }
+    if (current != section) continue;
+    {
+      const std::string t = trim(lines[n]);
+      if (!t.empty() && t[0] != '#') insert_at = n + 1;
+      const auto e = t.find('=');
+      if (e != std::string::npos && trim(t.substr(0, e)) == leaf) {
+        lines[n] = leaf + " = " + value + "  # --set";
+        goto done;
+      }
+    }
+  }
+  lines.push_back("");
+  lines.push_back("[" + section + "]");
+  lines.push_back(leaf + " = " + value);
+done:
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
 }
 
 std::string deck_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
   const ConfigFile original = ConfigFile::load(path);  // syntax errors are reported against the file
   if (overrides.empty()) return original.text();
-  toml::table root = toml::parse(original.text(), path);
-  for (const auto& o : overrides) apply_override(root, o);
-  std::ostringstream out;
-  out << "# hourglass run: " << path << " with overrides";
-  for (const auto& o : overrides) out << " --set " << o;
-  out << "\n# (comments of the original deck are not reproduced)\n" << root << "\n";
-  return out.str();
+  std::string deck = original.text();
+  for (const auto& o : overrides) deck = apply_override(deck, o);
+  std::string header = "# hourglass run: " + path + " with overrides";
+  for (const auto& o : overrides) header += " --set " + o;
+  return header + "\n" + deck;
 }
 
 std::string human_seconds(double s) {
