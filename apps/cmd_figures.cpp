@@ -1,4 +1,4 @@
-// `hourglass figures DIR [--out FIGDIR] [--no-report]`: the paper's figures (PNG and PDF) and the
+// `hourglass figures DIR [--out FIGDIR] [--no-report] [--only fig1,...]`: the paper's figures (PNG and PDF) and the
 // Markdown report from the analysis.json files in DIR (or its subdirectories), drawn by the Python
 // layer (python/hourglass/figures.py) with Debian's /usr/bin/python3 and matplotlib.
 #include <sys/wait.h>
@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct FiguresOptions {
-  std::string dir, out, python = "/usr/bin/python3";
+  std::string dir, out, only, python = "/usr/bin/python3";
   bool no_report = false;
 };
 
@@ -57,6 +57,7 @@ void run_figures(const FiguresOptions& opt) {
   std::vector<std::string> args = {opt.python, "-m", "hourglass.figures", opt.dir};
   if (!opt.out.empty()) args.insert(args.end(), {"--out", opt.out});
   if (opt.no_report) args.push_back("--no-report");
+  if (!opt.only.empty()) args.insert(args.end(), {"--only", opt.only});
   const pid_t pid = fork();
   if (pid < 0) throw Error(fmt::format("figures: cannot start Python: {}", std::strerror(errno)));
   if (pid == 0) {
@@ -85,6 +86,7 @@ void add_figures_command(CLI::App& app) {
   sub->add_option("--out", opt->out, "figure directory (default DIR/figures)");
   sub->add_option("--python", opt->python, "Python interpreter with numpy and matplotlib")->capture_default_str();
   sub->add_flag("--no-report", opt->no_report, "do not write DIR/report.md");
+  sub->add_option("--only", opt->only, "comma-separated subset: fig1,fig2,fig3,fig4,fig5,flow_rate,outlet_velocity");
   sub->callback([opt] { run_figures(*opt); });
 }
 

@@ -276,10 +276,20 @@ def figure_outlet_velocity(doc: dict, out_dir: str) -> List[str]:
 
 
 ALL_FIGURES = (figure_1, figure_2, figure_3, figure_4, figure_5, figure_flow_rate, figure_outlet_velocity)
+FIGURE_NAMES = {
+    "fig1": figure_1, "fig2": figure_2, "fig3": figure_3, "fig4": figure_4, "fig5": figure_5,
+    "flow_rate": figure_flow_rate, "outlet_velocity": figure_outlet_velocity,
+}
 
 
-def make_all(directory: str, out_dir: str | None = None) -> Dict[str, List[str]]:
-    """Every figure for every analysis.json under ``directory``; returns {analysis path: files}."""
+def make_all(directory: str, out_dir: str | None = None, only: List[str] | None = None) -> Dict[str, List[str]]:
+    """Every figure (or those named in ``only``, keys of FIGURE_NAMES) for every analysis.json
+    under ``directory``; returns {analysis path: files}."""
+    if only:
+        unknown = [n for n in only if n not in FIGURE_NAMES]
+        if unknown:
+            raise RuntimeError(f"unknown figure(s) {', '.join(unknown)}; choose from {', '.join(FIGURE_NAMES)}")
+    makers = [FIGURE_NAMES[n] for n in only] if only else list(ALL_FIGURES)
     analyses = find_analyses(directory)
     if not analyses:
         raise FileNotFoundError(f"{directory}: no analysis.json here or in its subdirectories (run 'hourglass analyze' first)")
@@ -289,7 +299,7 @@ def make_all(directory: str, out_dir: str | None = None) -> Dict[str, List[str]]
     for path in analyses:
         doc = read_analysis(path)
         files: List[str] = []
-        for make in ALL_FIGURES:
+        for make in makers:
             files += make(doc, out_dir)
         written[path] = files
     return written
@@ -300,9 +310,10 @@ def main(argv=None) -> int:
     parser.add_argument("directory", help="results directory holding analysis.json (or subdirectories that do)")
     parser.add_argument("--out", help="where the figures go (default DIR/figures)")
     parser.add_argument("--no-report", action="store_true", help="skip DIR/report.md")
+    parser.add_argument("--only", help=f"comma-separated subset of: {', '.join(FIGURE_NAMES)}")
     args = parser.parse_args(argv)
     try:
-        written = make_all(args.directory, args.out)
+        written = make_all(args.directory, args.out, args.only.split(",") if args.only else None)
     except (FileNotFoundError, RuntimeError) as e:
         print(f"hourglass figures: error: {e}", file=sys.stderr)
         return 2

@@ -69,12 +69,17 @@ def test_figures_module_command(tmp_path):
     synthetic.write_synthetic_sweep(str(tmp_path / "only2d"), dim=2, radii_rp=(8, 12, 16))
     env = dict(os.environ)
     out = subprocess.run(
-        ["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "only2d"), "--out", str(tmp_path / "figs")],
+        ["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "only2d"), "--out", str(tmp_path / "figs"),
+         "--only", "fig4,flow_rate"],
         capture_output=True, text=True, env=env, timeout=120,
     )
     assert out.returncode == 0, out.stderr
-    assert os.path.isfile(tmp_path / "figs" / "fig4_maxima_dome_2d.png")
+    assert sorted(os.listdir(tmp_path / "figs")) == [
+        "fig4_maxima_dome_2d.pdf", "fig4_maxima_dome_2d.png", "flow_rate_beverloo_2d.pdf", "flow_rate_beverloo_2d.png"]
     assert os.path.isfile(tmp_path / "only2d" / "report.md")
     bad = subprocess.run(["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "nothing")],
                          capture_output=True, text=True, env=env, timeout=60)
     assert bad.returncode == 2 and "no analysis.json" in bad.stderr
+    unknown = subprocess.run(["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "only2d"), "--only", "fig9"],
+                             capture_output=True, text=True, env=env, timeout=60)
+    assert unknown.returncode == 2 and "unknown figure" in unknown.stderr
