@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "hourglass/core/rng.hpp"
 #include "hourglass/dem/engine.hpp"
@@ -62,6 +63,9 @@ TEST(ContactLaw, HeadOnPairCollisionMatchesAnalyticRestitutionAndContactTime) {
   const auto& p = e.particles;
   const double restitution = (p.vx[1] - p.vx[0]) / (2.0 * v);
   const auto expected = hd::linear_dashpot_collision(1e8, 1e3, 0.5 * kMass);
+  std::cout << "pair collision: restitution " << restitution << " (analytic " << expected.restitution
+            << "), contact time " << static_cast<double>(steps_in_contact) * dt << " s (analytic "
+            << expected.contact_time << " s)\n";
   EXPECT_NEAR(restitution / expected.restitution, 1.0, 0.01) << restitution;
   EXPECT_NEAR(static_cast<double>(steps_in_contact) * dt / expected.contact_time, 1.0, 0.01)
       << static_cast<double>(steps_in_contact) * dt;
@@ -83,6 +87,8 @@ TEST(ContactLaw, SphereOnWallMatchesAnalyticRestitutionAndContactTime) {
     if (e.particles.z[0] < kRadius) ++steps_in_contact;
   }
   const double restitution = e.particles.vz[0] / 0.5;
+  std::cout << "wall collision: restitution " << restitution << ", contact time "
+            << static_cast<double>(steps_in_contact) * dt << " s\n";
   EXPECT_NEAR(restitution, 0.947, 0.947 * 0.01);
   EXPECT_NEAR(static_cast<double>(steps_in_contact) * dt, 1.09e-4, 1.09e-6);
 }
@@ -132,6 +138,8 @@ TEST(ContactLaw, SlidingSphereDeceleratesAtMuGAndEndsRollingAtFiveSevenths) {
   const SlopeRun r = run_on_floor(0.0, v0, 0.12, mu);
   const double t_roll = 2.0 / 7.0 * v0 / (mu * g);  // 0.058 s
   const double decel = -slope_of(r, 0.005, 0.8 * t_roll);
+  std::cout << "sliding: deceleration / (mu g) = " << decel / (mu * g) << ", final v / (5/7 v0) = "
+            << r.vx.back() / (5.0 / 7.0 * v0) << "\n";
   EXPECT_NEAR(decel / (mu * g), 1.0, 0.02) << decel;
   EXPECT_NEAR(r.vx.back() / (5.0 / 7.0 * v0), 1.0, 0.02) << r.vx.back();
   // Once rolling, the speed stays put.
@@ -145,6 +153,7 @@ TEST(ContactLaw, InclineRollsWithoutSlipBelowTheCriticalAngleAndSlipsAbove) {
     const double th = deg * M_PI / 180.0;
     const SlopeRun r = run_on_floor(th, 0.0, 0.05, mu);
     const double a = slope_of(r, 0.005, 0.05);
+    std::cout << "incline " << deg << " deg: a / (5/7 g sin) = " << a / (5.0 / 7.0 * g * std::sin(th)) << "\n";
     EXPECT_NEAR(a / (5.0 / 7.0 * g * std::sin(th)), 1.0, 0.02) << deg << " deg: a = " << a;
   }
   // Above it: slipping at g (sin - mu cos).
@@ -152,6 +161,8 @@ TEST(ContactLaw, InclineRollsWithoutSlipBelowTheCriticalAngleAndSlipsAbove) {
     const double th = deg * M_PI / 180.0;
     const SlopeRun r = run_on_floor(th, 0.0, 0.05, mu);
     const double a = slope_of(r, 0.005, 0.05);
+    std::cout << "incline " << deg << " deg: a / (g (sin - mu cos)) = " << a / (g * (std::sin(th) - mu * std::cos(th)))
+              << "\n";
     EXPECT_NEAR(a / (g * (std::sin(th) - mu * std::cos(th))), 1.0, 0.02) << deg << " deg: a = " << a;
     EXPECT_GT(a, 1.02 * 5.0 / 7.0 * g * std::sin(th));
   }
@@ -205,6 +216,7 @@ TEST(Conservation, ElasticFrictionlessGasInClosedBoxKeepsItsEnergy) {
   const std::int64_t rebuilds0 = e.rebuild_count();
   e.run(100000);
   const double e1 = energy();
+  std::cout << "closed elastic gas: relative energy drift over 1e5 steps " << (e1 - e0) / e0 << "\n";
   EXPECT_LT(std::fabs(e1 - e0) / e0, 1e-4) << e0 << " -> " << e1;
   EXPECT_GT(e.rebuild_count() - rebuilds0, 10);  // the gas really moved
 }
