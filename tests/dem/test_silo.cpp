@@ -274,3 +274,18 @@ TEST(SlabSilo, GrainsStayBetweenThePlatesAndLeaveThroughTheSlit) {
   EXPECT_GT(sim.discharged_count(), 20);
   std::cout << "slab: discharged " << sim.discharged_count() << " beads in " << config.discharge_time << " s\n";
 }
+
+// Finite discharge: without re-insertion the grains that leave are removed and counted.
+TEST(TinySilo, FiniteDischargeWithoutReinsertionRemovesAndCountsGrains) {
+  hd::SiloConfig config = small_config();
+  config.reinsert = false;
+  hd::SiloSimulation sim(config, 1);
+  sim.initialize();
+  ASSERT_TRUE(sim.run({}));
+  const auto n_left = static_cast<std::int64_t>(sim.engine().particles.n_owned);
+  EXPECT_GT(sim.discharged_count(), 20);
+  EXPECT_EQ(n_left + sim.discharged_count(), config.count);
+  EXPECT_NEAR(sim.discharged_mass(), static_cast<double>(sim.discharged_count()) * config.particle_mass(), 1e-9);
+  for (std::size_t i = 0; i < sim.engine().particles.n_owned; ++i)
+    EXPECT_GT(sim.engine().particles.z[i], -config.reinsert_margin);
+}
