@@ -151,6 +151,7 @@ int main(int argc, char** argv) {
     else if (opt == "--integral") nodes = std::string(argv[k + 1]) == "nodes";
     else if (opt == "--order") order = std::atoi(argv[k + 1]);
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured
   const double rp = 1.0 / 64.0;  // the paper's d = 1/32 m
   const double silo = 32.0 * rp;
   const auto t0 = std::chrono::steady_clock::now();
