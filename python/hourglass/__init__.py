@@ -15,6 +15,7 @@ __path__ = _pkgutil.extend_path(__path__, __name__)
 from .readers import (  # noqa: F401
     list_snapshots,
     read_analysis,
+    read_archive,
     read_cg_fields,
     read_discharge,
     read_run_info,
@@ -31,6 +32,7 @@ __all__ = [
     "core",
     "list_snapshots",
     "read_analysis",
+    "read_archive",
     "read_cg_fields",
     "read_discharge",
     "read_run_info",

@@ -172,6 +172,35 @@ def _attr(value):
     return value
 
 
+def read_archive(path: str) -> Dict[str, object]:
+    """An hourglass archive (io/archive.hpp), e.g. ``DIR/checkpoint.h5``: {name: value} with
+    arrays as numpy arrays, scalars as Python numbers and strings decoded. Checksums are checked
+    by the C++ reader, not here; this is for looking inside."""
+    import h5py
+
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise ReadError(f"{path}: cannot open archive ({e})") from e
+    out: Dict[str, object] = {}
+    with f:
+        if _attr(f.attrs.get("format", b"")) != "hourglass archive":
+            raise ReadError(f"{path}: not an hourglass archive (no 'format' attribute 'hourglass archive')")
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                value = obj[()]
+                if isinstance(value, bytes):
+                    out[name] = value.decode("utf-8", "replace")
+                elif np.ndim(value) == 0:
+                    out[name] = value.item()
+                else:
+                    out[name] = np.asarray(value)
+
+        f.visititems(visit)
+    return out
+
+
 def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:
     """2D particle-tracking data (frame, time, id, x, y[, vx, vy]) as arrays by column name."""
     with open(path, encoding="utf-8", newline="") as f:

@@ -143,3 +143,20 @@ def test_cg_field_file_layout(tmp_path):
         f["x"] = 1
     with pytest.raises(ReadError, match="not a coarse-graining field file"):
         hourglass.read_cg_fields(str(tmp_path / "other.h5"))
+
+
+def test_archive_layout(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    path = tmp_path / "checkpoint.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = b"hourglass archive"
+        f["config_text"] = np.bytes_("[run]\nseed = 1\n")
+        f["n_owned"] = np.int64(3)
+        f["particle_radius"] = np.full(3, 0.01)
+    a = hourglass.read_archive(str(path))
+    assert a["config_text"].startswith("[run]") and a["n_owned"] == 3
+    assert a["particle_radius"].shape == (3,)
+    with h5py.File(tmp_path / "other.h5", "w") as f:
+        f["x"] = 1
+    with pytest.raises(ReadError, match="not an hourglass archive"):
+        hourglass.read_archive(str(tmp_path / "other.h5"))
