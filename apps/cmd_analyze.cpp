@@ -57,6 +57,10 @@ void analyze_to(const std::vector<std::string>& runs, const std::string& out, co
   analysis::ProgressFn progress;
   if (!opt.quiet) progress = [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); };
   const auto doc = analysis::analyze_sweep(runs, opt.settings, progress);
+  const fs::path parent = fs::absolute(out).parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw IoError(fmt::format("analyze: cannot create '{}' for {}: {}", parent.string(), out, ec.message()));
   analysis::write_json_file(out, doc);
   const auto& s = doc.at("sweep");
   const auto& g = s.at("gamma");
