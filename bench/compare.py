@@ -167,6 +167,10 @@ TIMED = {"flow20k": ("flow20k", {}), "flow60k": ("flow60k", {"COUNT": 60000, "HE
 def hourglass_binary(arg):
     for cand in [arg, REPO / "build-bench/bin/hourglass", REPO / "build/bin/hourglass"]:
         if cand and Path(cand).is_file() and os.access(cand, os.X_OK):
+            if arg and Path(cand) != Path(arg):
+                print(f"note: --hourglass {arg} is not an executable; using {cand}")
+            stamp = time.strftime("%Y-%m-%d %H:%M", time.gmtime(Path(cand).stat().st_mtime))
+            print(f"hourglass binary: {cand} (built {stamp} UTC)", flush=True)
             return str(cand)
     raise SystemExit("no hourglass binary: build target hourglass_cli in build-bench (see bench/README.md) "
                      "or pass --hourglass PATH")
