@@ -195,7 +195,7 @@ def figure_4(doc: dict, out_dir: str) -> List[str]:
             continue
         ax.errorbar(zc["r"] / R, zc["z"] / R, yerr=zc["error"] / R, fmt="o", ms=3, color=colour, label=label, capsize=1.5)
     dome = doc["sweep"].get("dome")
-    if dome:
+    if dome and "a" in dome:
         x = np.linspace(0, doc["settings"]["dome_x_max"], 100)
         ax.plot(x, dome["a"] - dome["b"] * x**2, "r-", lw=2,
                 label=f"fit $z_c/R = ({dome['a']:.3f}\\pm{dome['a_error']:.3f}) - ({dome['b']:.3f}\\pm{dome['b_error']:.3f})(r/R)^2$")

@@ -95,7 +95,8 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
 
     g = s["gamma"]
     paper_g = PAPER["gamma_2d" if dim == 2 else "gamma_3d"][0]
-    dome = s["dome"]
+    dome = s["dome"] if "a" in s["dome"] else {"a": math.nan, "a_error": math.nan, "b": math.nan, "b_error": math.nan,
+                                                "reduced_chi2": math.nan, "points": 0}
     zc0 = s["z_c0_over_R"]
     grad = s["contact_pressure_gradient"]
     bev = s["beverloo"]

@@ -83,3 +83,20 @@ def test_figures_module_command(tmp_path):
     unknown = subprocess.run(["/usr/bin/python3", "-m", "hourglass.figures", str(tmp_path / "only2d"), "--only", "fig9"],
                              capture_output=True, text=True, env=env, timeout=60)
     assert unknown.returncode == 2 and "unknown figure" in unknown.stderr
+
+
+def test_failed_steps_do_not_break_figures_or_report(tmp_path):
+    """A sweep whose dome fit failed (too few maxima) still gets its figures and report."""
+    import json
+
+    path = synthetic.write_synthetic_sweep(str(tmp_path / "3d"), dim=3, radii_rp=(8, 12))
+    doc = json.load(open(path))
+    doc["sweep"]["dome"] = {"failure": "fit_dome: 2 maxima within r/R <= 1; the dome fit needs at least 3"}
+    for run in doc["runs"]:
+        run.pop("dome", None)
+    json.dump(doc, open(path, "w"))
+    figures.make_all(str(tmp_path), only=["fig4"])
+    from hourglass.report import write_report
+
+    text = open(write_report(str(tmp_path)), encoding="utf-8").read()
+    assert "a = n/a" in text
