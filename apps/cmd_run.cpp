@@ -247,7 +247,7 @@ int run_simulation(const RunOptions& opt) {
   }
   // CPU time per thread is the fairer figure on a shared machine.
   fmt::print(stderr, "hourglass run: done at t = {:.6f} s, {} steps in {:.1f} s wall ({:.3g} particle-steps/s on {} "
-             "thread{}; {:.1f} s CPU, {:.3g} particle-steps per CPU-second per thread; {} neighbour-list builds); "
+             "thread{}; {:.1f} s CPU: {:.3g} particle-steps/s if every thread had its own core; {} neighbour-list builds); "
              "discharged {:.6g} kg ({} grains); outputs in {}\n",
              sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s", cpu,
              particle_steps * threads / std::max(cpu, 1e-9), sim.engine().rebuild_count(),

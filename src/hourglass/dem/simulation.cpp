@@ -512,12 +512,16 @@ void SiloSimulation::load_initial_state(const std::string& path) {
       throw ConfigError(fmt::format("{}: initial.state '{}' has grains of radius {:g} m, particles.radius = {:g} m",
                                     config_.config_name, path, ck.state.particles.radius[i], config_.radius));
     }
-  // The state's history and velocities are kept; this run's outlet starts closed and opens at
-  // the first settling check.
+  // The state's history and velocities are kept. A state taken while its outlet was open (a
+  // flowing silo, or a fill that ended when it opened) discharges at once: closing the plate under
+  // grains that are in the hole would launch them. Otherwise the outlet opens at the first
+  // settling check.
+  const bool was_open = ck.phase != Phase::settle;
   phase_ = Phase::settle;
   engine_.walls[bottom_wall_].open = false;
   engine_.import_state(std::move(ck.state));
   engine_.invalidate_forces();
+  if (was_open) open_outlet();
 }
 
 }  // namespace hourglass::dem
