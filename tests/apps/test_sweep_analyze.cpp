@@ -64,7 +64,16 @@ TEST(SweepCommand, RunsEveryRadiusResumesAfterInterruptAndSkipsFinishedRuns) {
     execl("/bin/sh", "sh", "-c", (sweep_command(dir) + " > /dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Wait until the first outlet's run is discharging (its log has rows), then interrupt it.
+  const fs::path first_log = dir / "R04" / "discharge.csv";
+  for (int k = 0; k < 600; ++k) {
+    std::ifstream in(first_log);
+    std::string line;
+    int rows = 0;
+    while (std::getline(in, line)) ++rows;
+    if (rows >= 4) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   kill(-pid, SIGINT);  // the whole group, as Ctrl-C would
   int status = 0;
   waitpid(pid, &status, 0);
