@@ -99,9 +99,17 @@ def analyse(t, m, t0, t1):
     ts, ms = t[sel], m[sel]
     slope, _ = np.polyfit(ts, ms, 1)
     sample_dt = float(np.median(np.diff(ts)))
+    # The counted mass may advance in batches (hourglass counts grains when it re-inserts them,
+    # every reinsert.check_interval): a block length that is not a multiple of that period
+    # aliases whole batches into neighbouring blocks and inflates the scatter, so such lengths
+    # are skipped.
+    changes = ts[1:][np.diff(ms) != 0]
+    period = float(np.median(np.diff(changes))) if len(changes) > 2 else sample_dt
+    period = max(period, sample_dt)
     scan = []
     for tau in (0.01, 0.02, 0.025, 0.04, 0.05, 0.075, 0.1, 0.15, 0.2):
-        if tau < sample_dt * 0.999:
+        ratio = tau / period
+        if tau < period * 0.999 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
             continue
         r = block_rates(t, m, t0, t1, tau)
         if len(r) < 4:
@@ -114,6 +122,7 @@ def analyse(t, m, t0, t1):
     err = max(s["stderr_kg_s"] for s in trusted)
     rate = (np.interp(t1, t, m) - np.interp(t0, t, m)) / (t1 - t0)
     return {"window_s": [t0, t1], "samples": int(sel.sum()), "sample_interval_s": sample_dt,
+            "count_update_period_s": period,
             "rate_kg_s": float(rate), "stderr_kg_s": float(err), "rel_err": float(err / rate),
             "rate_grains_s": float(rate / GRAIN_MASS), "lsq_slope_kg_s": float(slope),
             "mass_in_window_kg": float(np.interp(t1, t, m) - np.interp(t0, t, m)),
@@ -140,7 +149,8 @@ def main():
     res = analyse(t, m, *a.window)
     res.update({"source": a.kind, "files": a.files, "label": a.label})
     print(f"{a.label or a.kind}: window {res['window_s'][0]:.3f}-{res['window_s'][1]:.3f} s after opening, "
-          f"{res['samples']} samples every {res['sample_interval_s']:.4f} s, {res['mass_in_window_kg']:.1f} kg")
+          f"{res['samples']} samples every {res['sample_interval_s']:.4f} s (count updates every "
+          f"{res['count_update_period_s']:.4f} s), {res['mass_in_window_kg']:.1f} kg")
     for s in res["block_scan"]:
         print(f"   tau {s['tau_s']:.3f} s  K={s['blocks']:3d}  rate {s['rate_kg_s']:8.2f}  +- {s['stderr_kg_s']:6.2f} kg/s")
     print(f"  W = {res['rate_kg_s']:.2f} +- {res['stderr_kg_s']:.2f} kg/s ({100 * res['rel_err']:.1f} %), "
