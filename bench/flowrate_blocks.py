@@ -18,6 +18,7 @@ long enough). The least-squares slope of M(t) is printed as a check.
 usage:
   flowrate_blocks.py liggghts --open-log LOG_A --dt DT --window T0 T1 LOG [LOG ...] [--json OUT]
   flowrate_blocks.py hourglass --window T0 T1 DIR/discharge.csv [--json OUT]
+  flowrate_blocks.py --selftest      (coverage of the error bar on synthetic Poisson arrivals)
 """
 import argparse
 import json
@@ -129,7 +130,31 @@ def analyse(t, m, t0, t1):
             "block_scan": scan}
 
 
+def selftest(trials=200, seed=1):
+    """Coverage of the quoted error on synthetic Poisson arrivals at 1000 grains/s (the R = 8 r_p
+    rate), sampled every 5 ms, counted continuously and in 10 ms batches as hourglass does."""
+    rng = np.random.default_rng(seed)
+    true = 1000.0 * GRAIN_MASS
+    for batch in (None, 0.01):
+        errs, devs = [], []
+        for _ in range(trials):
+            arr = np.sort(rng.uniform(0.0, 1.0, rng.poisson(1000)))
+            if batch:
+                arr = np.ceil(arr / batch) * batch + 1e-9
+            t = np.arange(0.0, 1.0001, 0.005)
+            r = analyse(t, np.searchsorted(arr, t, side="right") * GRAIN_MASS, 0.2, 0.8)
+            errs.append(r["stderr_kg_s"])
+            devs.append(r["rate_kg_s"] - true)
+        cover = float(np.mean(np.abs(devs) < np.array(errs)))
+        print(f"batches {batch or 'none'}: quoted error {np.mean(errs):.2f} kg/s, actual scatter "
+              f"{np.std(devs):.2f} kg/s, 1-sigma coverage {cover:.2f} (Gaussian 0.68)")
+
+
 def main():
+    import sys
+    if sys.argv[1:] == ["--selftest"]:
+        selftest()
+        return
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("kind", choices=["liggghts", "hourglass"])
     ap.add_argument("files", nargs="+")
