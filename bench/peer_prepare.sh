@@ -10,6 +10,8 @@
 #             c = 0.4 s more (dt 5e-6); R8 and R12 run side by side (1 rank each)
 #   closed    20k settled closed silo throughput, dt 1e-6 (also dumps dump.settled20k)
 #   lammps    LAMMPS gran/hooke/history on that same configuration
+#   replica   R = 8 r_p continuation from flow_R8_b with another insertion seed (in.discharge_seed),
+#             0.4 s: an independent second sample for the flow-rate error bar
 #   bflow     20k flowing throughput, dt 1e-6, from flow_R8_b (steady) and flow_R8_a (early)
 #   s60k      ~60k column: 3 stacked settled 20k columns, closed settle, R8 discharge 0.1 s
 #   b60k      60k flowing throughput, 60k closed throughput (LIGGGHTS), LAMMPS on that closed state
@@ -49,6 +51,13 @@ stage_flow() {
   discharge_chain 12 &
   local p12=$!
   wait $p8; wait $p12
+}
+
+stage_replica() {
+  [ -s restart/flow_R8_r.restart ] && return 0
+  run_peer liggghts 1 flowR8r -in "$HERE/in.discharge_seed" -var SEED 15485867 \
+    -var RESTART restart/flow_R8_b.restart -var PLATE meshes/plate_R8.stl -var DT 5e-6 -var NRUN 80000 \
+    -var THERMO 1000 -var ZINS0 0.70 -var ZINS1 0.80 -var RESOUT restart/flow_R8_r.restart
 }
 
 stage_closed() {
