@@ -78,7 +78,8 @@ TEST(RunResume, InterruptedAndResumedRunEqualsUninterrupted) {
   }
   const int status = wait_status(pid);
   ASSERT_TRUE(signalled);
-  if (status == 0) GTEST_SKIP() << "the run finished before the signal arrived";
+  // The signal lands after the first snapshot, thousands of steps before the end of the discharge
+  // (the stop flag is polled every 2000 steps), so a clean exit here means SIGINT was ignored.
   ASSERT_EQ(status, 130);
   ASSERT_TRUE(fs::exists(cut / "checkpoint.h5"));
   const std::string partial = read_text(cut / "discharge.csv");
