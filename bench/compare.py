@@ -218,18 +218,19 @@ def hg_state(binary, name, threads=2):
     return ck
 
 
-def checkpoint_step(path):
-    """Step counter stored in an hourglass checkpoint: a run started from it continues that count,
-    and fill.settle_min_time / settle_max_time are compared with the absolute step x dt."""
+def checkpoint_time(path):
+    """Simulated time stored in an hourglass checkpoint [s]: a run started from it continues that
+    clock, and fill.settle_min_time / settle_max_time are compared with it. (The step counter is
+    no substitute: it counts steps of the dt the state was made with, usually 5e-6 s.)"""
     import h5py
     with h5py.File(path, "r") as f:
-        return int(f["step"][()])
+        return float(f["time"][()])
 
 
 def closed_values(state, steps):
     """Keys that keep the outlet shut for `steps` steps at dt = 1e-6 from `state`, then end the run
     (the outlet opens at the first 1 ms log step past the target; discharge_time = 0 ends it there)."""
-    t_stop = (checkpoint_step(state) + steps) * 1e-6
+    t_stop = checkpoint_time(state) + steps * 1e-6
     return {"T_DISCHARGE": 0.0, "SETTLE_MIN": f"{t_stop:.9g}", "SETTLE_MAX": f"{t_stop:.9g}",
             "SETTLE_ENERGY": 1e-30, "LOG_INTERVAL": 1e-3}
 
