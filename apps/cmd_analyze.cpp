@@ -121,6 +121,21 @@ void add_analyze_command(CLI::App& app) {
       ->check(CLI::IsMember({"local", "mean_flow"}))->capture_default_str();
   sub->add_option("--maxima-window", s.maxima_z_hi_over_R, "search the kinetic-pressure maximum up to this z/R [1]")
       ->check(CLI::Range(0.5, 20.0))->capture_default_str();
+  sub->add_option("--gradient-band", s.contact_gradient_band_rp,
+                  "axial contact-pressure gradient: average over r <= this [particle radii]")
+      ->check(CLI::Range(0.0, 64.0))
+      ->capture_default_str();
+  sub->add_option("--gradient-z-lo", s.contact_gradient_z_lo_rp,
+                  "axial contact-pressure gradient: lowest height fitted [particle radii]")
+      ->check(CLI::Range(0.0, 64.0))
+      ->capture_default_str();
+  sub->add_option("--contact-integral", s.contact_integral,
+                  "contact stress on the grid: exact, or nodes (point sources along each branch, ~1e-3, 4x faster)")
+      ->check(CLI::IsMember({"exact", "nodes"}))
+      ->capture_default_str();
+  sub->add_option("--segment-order", s.segment_order, "points per branch of the contact integral (0: default, 6 exact / 3 nodes)")
+      ->check(CLI::Range(0, 32))
+      ->capture_default_str();
   sub->add_option("--acceleration-dt", s.acceleration_dt, "snapshot separation of the acceleration [s] (default t_d/8)");
   sub->add_option("--maps-radius", s.maps_radius_rp, "write full maps for the run with R nearest this [particle radii]")
       ->capture_default_str();

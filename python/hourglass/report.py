@@ -42,11 +42,19 @@ def _deviation(value, error, reference):
 
 
 def _monotonic(run: dict, doc: dict) -> str:
-    """Whether the axial contact pressure rises with z over the gradient window, within errors."""
-    ax = run["axial"]
-    z = np.asarray(ax["z"], dtype=float)
-    p = np.asarray(ax["contact_pressure"], dtype=float)
-    e = np.asarray(ax.get("contact_pressure_error", np.zeros_like(p)), dtype=float)
+    """Whether the contact pressure near the axis never drops with height by more than 2σ between
+    neighbouring grid heights over the fitted window (the band-averaged profile where the analysis
+    wrote one, else the r = 0 line)."""
+    band = run.get("contact_pressure_band")
+    if band:
+        z = np.asarray(band["z"], dtype=float)
+        p = np.asarray(band["mean"], dtype=float)
+        e = np.asarray(band["error"], dtype=float)
+    else:
+        ax = run["axial"]
+        z = np.asarray(ax["z"], dtype=float)
+        p = np.asarray(ax["contact_pressure"], dtype=float)
+        e = np.asarray(ax.get("contact_pressure_error", np.zeros_like(p)), dtype=float)
     lo, hi = run["contact_pressure_gradient"].get("z_window", [z[0], z[-1]])
     sel = (z >= lo) & (z <= hi) & np.isfinite(p)
     if np.count_nonzero(sel) < 3:
@@ -56,6 +64,14 @@ def _monotonic(run: dict, doc: dict) -> str:
     de = np.where(np.isfinite(de), de, 0.0)
     drops = int(np.count_nonzero(dp < -2.0 * de))
     return "yes" if drops == 0 else f"no ({drops} drops > 2σ)"
+
+
+def _gradient_cell(run: dict, rp: float) -> str:
+    g = run["contact_pressure_gradient"]
+    cell = _pm(g["value"], g["error"])
+    if "break_z" in g and math.isfinite(g["break_z"]):
+        cell += f" (ramp to {g['break_z'] / rp:.1f} r_p)"
+    return cell
 
 
 def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[str]:
@@ -87,7 +103,7 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
         lines.append(
             f"| {run['outlet_radius'] / rp:.0f} | {_pm(run['flow_rate']['value'], run['flow_rate']['error'])} | "
             f"{_pm(km['z_over_R'], km['z_over_R_error'])} | {dome} | "
-            f"{_pm(run['contact_pressure_gradient']['value'], run['contact_pressure_gradient']['error'])} | "
+            f"{_gradient_cell(run, rp)} | "
             f"{_monotonic(run, doc)} | "
             f"{_pm(run['gamma']['value'], run['gamma']['error'])} | {_pm(ov['measured'], ov['error'])} | "
             f"{_pm(ov['predicted'], ov['predicted_error'])} | {_pm(ov['ratio'], ov['ratio_error'])} |")
@@ -127,6 +143,20 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
         notes.append(f"z_c(0)/R is not the same for every R within the errors (χ²/dof {zc0['reduced_chi2']:.1f}): the "
                      "collapse of the kinetic-pressure maximum with R is not reproduced to that precision; more snapshots, "
                      "taller columns (the free surface close above 3R shifts the profile) or a wider R range may tell why.")
+    runs_sorted = sorted(doc["runs"], key=lambda r: r["outlet_radius"])
+    if "break_z" in runs_sorted[0]["contact_pressure_gradient"]:
+        g0 = runs_sorted[0]["contact_pressure_gradient"]
+        fixed = [r["contact_pressure_gradient"].get("fixed_window", {}) for r in runs_sorted]
+        fv = [f.get("value", math.nan) for f in fixed]
+        fspread = (max(fv) - min(fv)) / abs(float(np.mean(fv))) if all(math.isfinite(v) for v in fv) else math.nan
+        fw = fixed[0].get("z_window", [math.nan, math.nan])
+        notes.append(
+            f"dp_c/dz is the slope of the ramp-plateau fit p = a + G min(z, z_b) to the contact pressure averaged over "
+            f"r ≤ {g0['band_r_max'] / rp:g} r_p, over z = {g0['z_window'][0] / rp:g} r_p to 8 r_p below the free surface: "
+            "in this short column the axial contact pressure rises from the outlet and then saturates (Janssen), so a "
+            "straight line over a fixed window mixes the two regimes. For comparison, the straight line on the r = 0 "
+            f"profile over the common window {fw[0] / rp:g}–{fw[1] / rp:g} r_p gives "
+            f"{', '.join(f'{v:.4g}' for v in fv)} {pu}/m (spread {100 * fspread:.0f}%).")
     if grad["relative_spread"] > 0.2:
         notes.append("The axial contact-pressure gradient varies by more than 20% across R.")
     if notes:

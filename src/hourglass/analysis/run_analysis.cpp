@@ -14,6 +14,7 @@
 #include "hourglass/analysis/flow_rate.hpp"
 #include "hourglass/analysis/least_squares.hpp"
 #include "hourglass/analysis/maxima.hpp"
+#include "hourglass/analysis/ramp_fit.hpp"
 #include "hourglass/analysis/statistics.hpp"
 #include "hourglass/cg/accumulator.hpp"
 #include "hourglass/core/error.hpp"
@@ -215,6 +216,11 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   cgs.cutoff = st.cg_cutoff;
   cgs.threads = st.threads;
   cgs.block_size = 1;
+  if (st.contact_integral == "nodes") {
+    cgs.contact_integral = cg::ContactIntegral::nodes;
+    cgs.segment_order = 3;
+  }
+  if (st.segment_order > 0) cgs.segment_order = st.segment_order;
   const cg::Axis z_axis = cg::Axis::with_spacing(0.0, z_top, h);
   if (!info.slab) {
     const cg::Axis r_axis = cg::Axis::with_spacing(0.0, info.silo, h);
@@ -374,24 +380,100 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   }
   run.set("axial", axial);
 
-  // --- contact-pressure gradient on the axis: a straight line per block over the common window
+  // --- contact-pressure gradient near the axis. The profile is averaged over the central band
+  // r <= contact_gradient_band (ring-area weights; the folded slab weighs every |x| alike), which
+  // holds several grains per height where the r = 0 line holds about two, and fitted with the
+  // ramp-plateau model (ramp_fit.hpp) over [contact_gradient_z_lo, column - 8 r_p]: the break is
+  // chosen on the mean profile, the gradient fitted per block at that break (its error from their
+  // scatter). The straight line over the sweep's common window is kept as `fixed_window`.
   {
-    const double z_lo = ctx.gradient_lo, z_hi = std::min(ctx.gradient_hi, column - 4.0 * rp);
+    const double band = st.contact_gradient_band_rp * rp;
+    std::vector<double> weight(nr, 0.0);
+    for (std::size_t ir = 0; ir < nr; ++ir)
+      if (grid.r[ir] <= band + 1e-9 * h) weight[ir] = info.slab ? 1.0 : std::max(grid.r[ir], 0.25 * h);
+    auto band_profile = [&](const std::vector<double>& field) {
+      std::vector<double> out(nz, 0.0);
+      double total = 0;
+      for (std::size_t ir = 0; ir < nr; ++ir) total += weight[ir];
+      for (std::size_t ir = 0; ir < nr; ++ir)
+        if (weight[ir] > 0)
+          for (std::size_t iz = 0; iz < nz; ++iz) out[iz] += weight[ir] / total * field[ir * nz + iz];
+      return out;
+    };
     Json grad = Json::object();
+    grad.set("model", "ramp-plateau p = a + G min(z, z_b), band-averaged");
+    grad.set("band_r_max", band);
+    const double z_lo = st.contact_gradient_z_lo_rp * rp, z_hi = column - 8.0 * rp;
     grad.set("z_window", Json(std::vector<double>{z_lo, z_hi}));
     std::vector<double> slopes;
-    if (contacts && z_hi > z_lo + 2 * h) {
+    double break_z = kNaN;
+    std::vector<double> mean_band(nz, 0.0);
+    std::vector<std::vector<double>> block_band;
+    if (contacts) {
+      double total = 0;
+      for (const auto& b : blocks) total += static_cast<double>(b.snapshots);
       for (const auto& b : blocks) {
-        std::vector<double> zs, ps;
-        for (std::size_t iz = 0; iz < nz; ++iz)
-          if (grid.z[iz] >= z_lo && grid.z[iz] <= z_hi) zs.push_back(grid.z[iz]), ps.push_back(b.contact_pressure[iz]);
-        if (zs.size() >= 3) slopes.push_back(straight_line_fit(zs, ps).parameters[1]);
+        block_band.push_back(band_profile(b.contact_pressure));
+        for (std::size_t iz = 0; iz < nz; ++iz) mean_band[iz] += block_band.back()[iz] * static_cast<double>(b.snapshots) / total;
+      }
+      std::vector<double> zs, ps, cands;
+      for (std::size_t iz = 0; iz < nz; ++iz)
+        if (grid.z[iz] >= z_lo && grid.z[iz] <= z_hi) {
+          zs.push_back(grid.z[iz]);
+          ps.push_back(mean_band[iz]);
+          if (grid.z[iz] >= z_lo + 4.0 * rp && grid.z[iz] <= z_hi - 4.0 * rp) cands.push_back(grid.z[iz]);
+        }
+      try {
+        break_z = ramp_plateau_fit(zs, ps, cands).break_x;
+        for (const auto& bb : block_band) {
+          std::vector<double> pb;
+          for (std::size_t iz = 0; iz < nz; ++iz)
+            if (grid.z[iz] >= z_lo && grid.z[iz] <= z_hi) pb.push_back(bb[iz]);
+          slopes.push_back(ramp_fit_at(zs, pb, break_z).gradient);
+        }
+      } catch (const Error&) {
+        slopes.clear();  // column too short for the model: reported as NaN
       }
     }
     const auto m = mean_with_error(slopes);
     grad.set("value", slopes.empty() ? kNaN : m.mean);
     grad.set("error", slopes.empty() ? kNaN : m.error);
+    grad.set("break_z", break_z);
+    grad.set("block_values", Json(slopes));
+    {
+      // The plain straight line over the common window, on the r = 0 profile.
+      const double f_lo = ctx.gradient_lo, f_hi = std::min(ctx.gradient_hi, column - 4.0 * rp);
+      std::vector<double> fs;
+      if (contacts && f_hi > f_lo + 2 * h)
+        for (const auto& b : blocks) {
+          std::vector<double> zs, ps;
+          for (std::size_t iz = 0; iz < nz; ++iz)
+            if (grid.z[iz] >= f_lo && grid.z[iz] <= f_hi) zs.push_back(grid.z[iz]), ps.push_back(b.contact_pressure[iz]);
+          if (zs.size() >= 3) fs.push_back(straight_line_fit(zs, ps).parameters[1]);
+        }
+      const auto fm = mean_with_error(fs);
+      Json fixed = Json::object();
+      fixed.set("z_window", Json(std::vector<double>{f_lo, f_hi}));
+      fixed.set("value", fs.empty() ? kNaN : fm.mean);
+      fixed.set("error", fs.empty() ? kNaN : fm.error);
+      grad.set("fixed_window", fixed);
+    }
     run.set("contact_pressure_gradient", grad);
+    if (contacts) {
+      Json bp = Json::object();
+      bp.set("r_max", band);
+      bp.set("z", Json(grid.z));
+      bp.set("mean", Json(mean_band));
+      std::vector<double> err(nz, kNaN);
+      if (block_band.size() >= 2)
+        for (std::size_t iz = 0; iz < nz; ++iz) {
+          std::vector<double> v;
+          for (const auto& bb : block_band) v.push_back(bb[iz]);
+          err[iz] = mean_with_error(v).error;
+        }
+      bp.set("error", Json(err));
+      run.set("contact_pressure_band", bp);
+    }
   }
 
   // --- kinetic-pressure maxima z_c(r) and this run's dome
@@ -659,6 +741,8 @@ Json summarize_sweep(const Json& doc) {
 Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings& st, const ProgressFn& progress) {
   if (dirs.empty()) throw Error("analyze: no run directories given");
   if (st.blocks < 2) throw Error("analyze: blocks must be at least 2 (the error bars come from their scatter)");
+  if (st.contact_integral != "exact" && st.contact_integral != "nodes")
+    throw Error("analyze: contact integral must be 'exact' or 'nodes', not '" + st.contact_integral + "'");
   if (st.kinetic_stress != "local" && st.kinetic_stress != "mean_flow")
     throw Error("analyze: kinetic stress variant must be 'local' or 'mean_flow', not '" + st.kinetic_stress + "'");
   std::vector<RunInfo> infos;
@@ -703,6 +787,8 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   set.set("cg_kernel", "gaussian");
   set.set("cg_width", st.cg_width_rp * rp);
   set.set("cg_cutoff", st.cg_cutoff);
+  set.set("cg_contact_integral", st.contact_integral);
+  set.set("cg_segment_order", static_cast<double>(st.segment_order > 0 ? st.segment_order : (st.contact_integral == "nodes" ? 3 : 6)));
   set.set("kinetic_stress", st.kinetic_stress);
   set.set("pressure_convention", "-tr(sigma), positive under compression");
   set.set("grid_spacing", st.grid_spacing_rp * rp);
@@ -715,6 +801,8 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   set.set("gamma_consecutive", static_cast<double>(st.gamma_consecutive));
   set.set("flow_rate_blocks", static_cast<double>(st.blocks));
   set.set("contact_gradient_window", Json(std::vector<double>{ctx.gradient_lo, ctx.gradient_hi}));
+  set.set("contact_gradient_band", st.contact_gradient_band_rp * rp);
+  set.set("contact_gradient_z_lo", st.contact_gradient_z_lo_rp * rp);
   doc.set("settings", set);
 
   Json runs = Json::array();

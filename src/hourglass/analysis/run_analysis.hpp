@@ -23,6 +23,11 @@ namespace hourglass::analysis {
 struct AnalysisSettings {
   double cg_width_rp = 1.0;        // Gaussian width w in particle radii (paper: w = r_p)
   double cg_cutoff = 3.0;          // kernel cut-off in units of w
+  // Contact stress on the (r, z) grid: "exact" (the branch integral of the ring moments, split at
+  // the reach edges) or "nodes" (segment_order point sources per branch; ~1e-3 of the field's
+  // maximum, 4x faster: for long sweeps whose statistical errors are far larger).
+  std::string contact_integral = "exact";
+  int segment_order = 0;           // 0: the engine's default for that integral
   double grid_spacing_rp = 0.5;    // CG grid spacing in particle radii
   std::size_t blocks = 8;          // consecutive blocks of snapshots behind every error bar
   // Start of the steady window [s, absolute]; NaN: t_open + snapshot_start from run_info.json
@@ -39,6 +44,10 @@ struct AnalysisSettings {
   double acceleration_dt = std::numeric_limits<double>::quiet_NaN();
   double acceleration_bin_rp = 2.0;      // bin width in particle radii (paper: 2 r_p)
   double acceleration_height_over_R = 6.0;  // bins stacked up to this height [R]
+  // Axial contact-pressure gradient: band r <= this around the axis [r_p] and lower end of the
+  // fitted heights [r_p] (the upper end is 8 r_p below the free surface).
+  double contact_gradient_band_rp = 2.0;
+  double contact_gradient_z_lo_rp = 1.0;
   double gamma_n_sigma = 1.0;
   std::size_t gamma_consecutive = 3;
   double maps_radius_rp = 16.0;    // the run whose full maps go into the JSON (nearest R)
