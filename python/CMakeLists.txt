@@ -6,7 +6,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 find_package(pybind11 CONFIG REQUIRED)
 file(GLOB HOURGLASS_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(HOURGLASS_PY_SOURCES)
-  pybind11_add_module(_core ${HOURGLASS_PY_SOURCES})
+  # NO_EXTRAS: no link-time optimisation for a thin binding layer (it only warned about serial
+  # LTRANS jobs and bought nothing: the engine is in the static libraries).
+  pybind11_add_module(_core NO_EXTRAS ${HOURGLASS_PY_SOURCES})
   target_link_libraries(_core PRIVATE hourglass)
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/hourglass)
   # Copy the pure-Python files beside the compiled module so one PYTHONPATH entry serves both; on

@@ -158,11 +158,35 @@ def figure_3(doc: dict, out_dir: str) -> List[str]:
     k = 0
     if has_contact:
         ax = axes[0]
+        banded = all("contact_pressure_band" in run for run, _, _ in runs)
+        rp = doc["particle_radius"]
         for run, label, colour in runs:
-            ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, label=label)
-        ax.set_xlabel("z [m] (r = 0)")
+            if banded:
+                # The r = 0 line holds ~2 grains per height: faint; the band the gradient is
+                # fitted on, solid; the ramp-plateau fit, dashed over its window.
+                ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, alpha=0.25, lw=0.8)
+                band = run["contact_pressure_band"]
+                ax.plot(band["z"], band["mean"], color=colour, label=label)
+                g = run["contact_pressure_gradient"]
+                if g.get("value") is not None and g.get("break_z") is not None and np.isfinite(g["value"]):
+                    lo, hi = g["z_window"]
+                    zz = np.linspace(lo, hi, 200)
+                    zb = g["break_z"]
+                    zm = np.asarray(band["z"], dtype=float)
+                    pm = np.asarray(band["mean"], dtype=float)
+                    sel = (zm >= lo) & (zm <= hi)
+                    # intercept of the mean profile's fit at the per-block mean gradient
+                    a = float(np.mean(pm[sel] - g["value"] * np.minimum(zm[sel], zb)))
+                    ax.plot(zz, a + g["value"] * np.minimum(zz, zb), color=colour, ls="--", lw=0.9)
+            else:
+                ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, label=label)
+        ax.set_xlabel("z [m]")
         ax.set_ylabel(f"contact pressure $-\\mathrm{{tr}}\\,\\sigma^c$ [{_unit(doc, 'pressure', 'Pa')}]")
-        ax.set_title("(a) contact pressure on the axis")
+        if banded:
+            band_rp = runs[0][0]["contact_pressure_band"]["r_max"] / rp
+            ax.set_title(f"(a) contact pressure, r \u2264 {band_rp:g} $r_p$ (faint: r = 0; dashed: ramp fit)", fontsize=10)
+        else:
+            ax.set_title("(a) contact pressure on the axis")
         ax.legend(fontsize=7)
         k = 1
     ax = axes[k]

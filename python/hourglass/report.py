@@ -124,7 +124,7 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
               f"| γ from v_c² = 2γgR | {_pm(gv['gamma'], gv['error'])} | 1.07 ± 0.015 (Janda 2012) | {_deviation(gv['gamma'], gv['error'], 1.07)} |",
               f"| z_c(0)/R, equal across R? | {_pm(zc0['mean'], zc0['error'])} (χ²/dof {zc0['reduced_chi2']:.2f}; values {', '.join(f'{v:.3f}' for v in np.atleast_1d(zc0['values']))}) | collapse with R (Fig. 3b inset, 4) | — |",
               f"| dome z_c/R = a − b (r/R)², all R | a = {_pm(dome['a'], dome['a_error'])}, b = {_pm(dome['b'], dome['b_error'])} (χ²/dof {dome['reduced_chi2']:.2f}, {dome['points']} points) | parabolic dome, no numbers given | — |",
-              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} {pu}/m; spread across R {100 * grad['relative_spread']:.1f}% | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} Pa/m | ratio to ρ_b g: {grad['mean'] / grad['rho_b_g']:.2f} |",
+              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} {pu}/m; spread across R {100 * grad['relative_spread']:.1f}% (χ²/dof {grad['reduced_chi2']:.2f}) | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} {pu}/m{' (per unit area of the plane)' if dim == 2 else ''} | ratio to ρ_b g: {grad['mean'] / grad['rho_b_g']:.2f} |",
               f"| v_c / √(2γgR) | {', '.join(f'{v:.3f}' for v in ratios)} | 1 | max deviation {100 * max(abs(v - 1) for v in ratios):.1f}% |",
               f"| Beverloo C | {_pm(bev['C'], bev['C_error'])} | ≈0.58 (literature, 3D) | — |",
               f"| Beverloo k | {_pm(bev['k'], bev['k_error'])} (χ²/dof {bev['reduced_chi2']:.2f}) | 1–3 (literature) | — |",
@@ -159,6 +159,10 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
             f"{', '.join(f'{v:.4g}' for v in fv)} {pu}/m (spread {100 * fspread:.0f}%).")
     if grad["relative_spread"] > 0.2:
         notes.append("The axial contact-pressure gradient varies by more than 20% across R.")
+    elif math.isfinite(grad.get("reduced_chi2", math.nan)) and grad["reduced_chi2"] > 2.0:
+        notes.append(f"The axial contact-pressure gradients agree within {100 * grad['relative_spread']:.0f}% across R, "
+                     f"but not within their errors (χ²/dof {grad['reduced_chi2']:.1f}): a weak dependence on R, or "
+                     "block errors that are too small for a time series correlated over more than a block, remains.")
     if notes:
         lines += ["Notes:", ""] + [f"- {n}" for n in notes] + [""]
     figs = sorted(f for f in os.listdir(figure_dir) if f.endswith(".png") and (f.endswith("_2d.png") == (dim == 2)))

@@ -681,7 +681,10 @@ Json summarize_sweep(const Json& doc) {
       }
     gr.set("relative_spread", n ? (hi - lo) / std::abs(sum / static_cast<double>(n)) : kNaN);
     gr.set("values", Json(grad));
-    gr.set("rho_b_g", doc.at("bulk_density").at("value").number() * g);
+    // The slab's pressures are per unit length (N/m), their gradients N/m^2: compare with the
+    // weight per unit area of the plane, the bulk density per volume times the gap.
+    const double per_plane = doc.at("dim").number() == 2 ? doc.at("slab_gap").number() : 1.0;
+    gr.set("rho_b_g", doc.at("bulk_density").at("value").number() * per_plane * g);
     s.set("contact_pressure_gradient", gr);
   }
   s.set("gamma", weighted_mean(gam, game));
