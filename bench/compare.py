@@ -150,7 +150,13 @@ def run_peer(case, np_, steps, tag):
 RP = 0.015625
 BASE = {"SEED": 20151, "DT": "5.0e-6", "T_DISCHARGE": 0.0, "COUNT": 20000, "SILO_RADIUS": 0.5,
         "HEIGHT": 1.6, "OUTLET_RADIUS": 8 * RP, "VOLUME_FRACTION": 0.3, "SETTLE_ENERGY": 3.7e-4,
-        "SETTLE_MIN": 0.55, "SETTLE_MAX": 2.0, "LOG_INTERVAL": 0.005, "STATE": ""}
+        "SETTLE_MIN": 0.55, "SETTLE_MAX": 2.0, "LOG_INTERVAL": 0.005, "STATE": "",
+        "KN": "1.0e8", "KT": "2.857142857e7", "NU_N": 1000.0, "NU_T": 333.3333333}
+# The N scan's grains: kn = 1e6 N/m with nu_n = 100 1/s (the reduced preset's law: restitution
+# unchanged, contact time 10x longer), so a column settles at dt = 5e-5 s in 12000 steps instead
+# of 120000. The per-step cost of a contact does not depend on kn, so its throughput at dt = 1e-6
+# stands for the stiff column's; what changes is only how fast the state was made.
+SOFT = {"KN": "1.0e6", "KT": "2.857142857e5", "NU_N": 100.0, "NU_T": 33.33333333}
 # opened at the first log step: settle_min 0 and an energy bound every state is below
 OPEN_AT_ONCE = {"SETTLE_MIN": 0.0, "SETTLE_MAX": 0.0, "SETTLE_ENERGY": 1.0e9}
 STATES = {   # name: (values over BASE, state it starts from)
@@ -367,6 +373,7 @@ def liggghts_rate(R, window):
 def cmd_flowrate(a):
     """LIGGGHTS rates from the peer_prepare discharge logs; hourglass from its own discharge runs."""
     binary = None if a.peer_only else hourglass_binary(a.hourglass)
+    hg_window = a.hg_window or a.window
     results = []
     for R in a.radii:
         peer = liggghts_rate(R, a.window)
@@ -378,11 +385,11 @@ def cmd_flowrate(a):
             if not (d / "out" / "discharge.csv").exists():
                 # same gas and settle as the peer's in.fill, then the window's length of discharge;
                 # --from-settled skips the settle by opening the prepared settled20k column at once
-                values = dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=a.window[1], SEED=a.seed)
+                values = dict(BASE, OUTLET_RADIUS=R * RP, T_DISCHARGE=hg_window[1], SEED=a.seed)
                 if a.from_settled:
                     values.update(OPEN_AT_ONCE, STATE=hg_state(binary, "settled20k", a.threads))
                 hg_run(binary, d, values, a.threads)
-            hg = flowrate_json("hourglass", [d / "out" / "discharge.csv"], a.window, f"hourglass R={R} r_p",
+            hg = flowrate_json("hourglass", [d / "out" / "discharge.csv"], hg_window, f"hourglass R={R} r_p",
                                HERE / "peer_results" / f"flowrate_hourglass_R{R}.json")
             comb = math.hypot(hg["stderr_kg_s"], peer["stderr_kg_s"])
             diff = hg["rate_kg_s"] - peer["rate_kg_s"]
@@ -397,27 +404,33 @@ def cmd_flowrate(a):
 
 def cmd_scan(a):
     """hourglass throughput against N: closed silos whose radius grows as sqrt(N) so every column
-    is as high as the 20k one (~0.7 m), each settled from the peer's gas; timed at dt = 1e-6."""
+    is as high as the 20k one (~0.7 m), each settled from the peer's gas with the SOFT contact law
+    at dt = 5e-5 s, then timed at dt = 1e-6 s with the outlet closed."""
     binary = hourglass_binary(a.hourglass)
     rows = []
     for n in a.sizes:
         radius = 0.5 * math.sqrt(n / 20000.0)
-        geo = {"COUNT": n, "SILO_RADIUS": f"{radius:.6g}", "HEIGHT": 1.6}
-        name = f"scan_{n}"
+        geo = {"COUNT": n, "SILO_RADIUS": f"{radius:.6g}", "HEIGHT": 1.6, **SOFT}
+        name = f"scan_soft_{n}"
         ck = SCRATCH / "hg" / name / "out" / "checkpoint.h5"
         if not ck.exists():
             print(f"preparing {name} (silo radius {radius:.3f} m) ...", flush=True)
-            hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, SETTLE_MIN=a.settle), 2)
+            hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, DT="5.0e-5", SETTLE_MIN=a.settle, SETTLE_MAX=1.0,
+                                                        SETTLE_ENERGY=1e-4), a.prepare_threads)
         steps = max(1000, int(a.particle_steps / n) // 1000 * 1000)
-        for threads in a.threads:
+        for threads in ([] if a.prepare_only else a.threads):
             values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(ck, steps))
             out, wall, rss, twall = hg_run(binary, SCRATCH / "cmp" / f"scan_{n}_w{threads}", values, threads)
             rates = HG_RATE.findall(out)
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)
             rows.append({"n": n, "threads": threads, "steps": steps, "silo_radius_m": radius, "pss": pss,
-                         "timing": "reported" if rates else "wall", "bytes_per_grain": sum(rss) / n})
+                         "timing": "reported" if rates else "wall", "bytes_per_grain": sum(rss) / n,
+                         "cpu_share": cpu_share(SCRATCH / "cmp" / f"scan_{n}_w{threads}" / "hg", threads)})
             print(f"N={n:7d} threads={threads} steps={steps:6d}: {pss:.3e} p-s/s "
-                  f"({rows[-1]['timing']}), {rows[-1]['bytes_per_grain']:.0f} B/grain", flush=True)
+                  f"({rows[-1]['timing']}), {rows[-1]['bytes_per_grain']:.0f} B/grain, cpu {rows[-1]['cpu_share']:.2f}",
+                  flush=True)
+    if a.prepare_only:
+        return
     ns = sorted({r["n"] for r in rows})
     for threads in a.threads:
         sel = {r["n"]: r["pss"] for r in rows if r["threads"] == threads}
@@ -458,6 +471,8 @@ def main():
     f = sub.add_parser("flowrate")
     f.add_argument("--radii", type=int, nargs="+", default=[8, 12])
     f.add_argument("--window", type=float, nargs=2, default=[0.2, 0.8])
+    f.add_argument("--hg-window", type=float, nargs=2,
+                   help="hourglass's window [s after opening] when it differs from the peer's (a longer run)")
     f.add_argument("--threads", type=int, default=2)
     f.add_argument("--seed", type=int, default=12345)
     f.add_argument("--peer-only", action="store_true")
@@ -469,7 +484,9 @@ def main():
     s.add_argument("--sizes", type=int, nargs="+", default=[5000, 10000, 20000, 60000, 100000, 200000])
     s.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     s.add_argument("--particle-steps", type=float, default=2e8, help="work per run: N x steps")
-    s.add_argument("--settle", type=float, default=0.55, help="settling time of the prepared states [s]")
+    s.add_argument("--settle", type=float, default=0.6, help="settling time of the prepared states [s]")
+    s.add_argument("--prepare-threads", type=int, default=2, help="threads of the settling runs")
+    s.add_argument("--prepare-only", action="store_true", help="make the settled states, time nothing")
     s.add_argument("--hourglass")
     s.add_argument("--json")
     p = sub.add_parser("prepare", help="make the hourglass states (settled / flowing) once")
