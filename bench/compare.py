@@ -224,21 +224,13 @@ def hg_state(binary, name, threads=2):
     return ck
 
 
-def checkpoint_time(path):
-    """Simulated time stored in an hourglass checkpoint [s]: a run started from it continues that
-    clock, and fill.settle_min_time / settle_max_time are compared with it. (The step counter is
-    no substitute: it counts steps of the dt the state was made with, usually 5e-6 s.)"""
-    import h5py
-    with h5py.File(path, "r") as f:
-        return float(f["time"][()])
-
-
 def closed_values(state, steps):
-    """Keys that keep the outlet shut for `steps` steps at dt = 1e-6 from `state`, then end the run
-    (the outlet opens at the first 1 ms log step past the target; discharge_time = 0 ends it there)."""
-    t_stop = checkpoint_time(state) + steps * 1e-6
-    return {"T_DISCHARGE": 0.0, "SETTLE_MIN": f"{t_stop:.9g}", "SETTLE_MAX": f"{t_stop:.9g}",
-            "SETTLE_ENERGY": 1e-30, "LOG_INTERVAL": 1e-3}
+    """Keys for `steps` steps at dt = 1e-6 of a closed column from `state`. Every prepared state
+    was taken with its outlet open (a settle run ends by opening it), so a run from it is in its
+    discharge phase from the first step and runs discharge_time past that: the orifice is shut by
+    giving it zero radius, and discharge_time = steps x dt."""
+    del state  # the run's length no longer depends on the state's clock
+    return {"OUTLET_RADIUS": 0.0, "T_DISCHARGE": f"{steps * 1e-6:.9g}", "LOG_INTERVAL": 1e-3}
 
 
 STEPS_DONE = re.compile(r"done at t = [0-9.eE+-]+ s, (\d+) steps in ([0-9.]+) s wall")
