@@ -66,10 +66,15 @@ def _monotonic(run: dict, doc: dict) -> str:
     return "yes" if drops == 0 else f"no ({drops} drops > 2σ)"
 
 
+def _num(x) -> float:
+    """A JSON number, or NaN where the analysis wrote null."""
+    return math.nan if x is None else float(x)
+
+
 def _gradient_cell(run: dict, rp: float) -> str:
     g = run["contact_pressure_gradient"]
     cell = _pm(g["value"], g["error"])
-    if "break_z" in g and math.isfinite(g["break_z"]):
+    if math.isfinite(_num(g.get("break_z"))):
         cell += f" (ramp to {g['break_z'] / rp:.1f} r_p)"
     return cell
 
@@ -124,7 +129,7 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
               f"| γ from v_c² = 2γgR | {_pm(gv['gamma'], gv['error'])} | 1.07 ± 0.015 (Janda 2012) | {_deviation(gv['gamma'], gv['error'], 1.07)} |",
               f"| z_c(0)/R, equal across R? | {_pm(zc0['mean'], zc0['error'])} (χ²/dof {zc0['reduced_chi2']:.2f}; values {', '.join(f'{v:.3f}' for v in np.atleast_1d(zc0['values']))}) | collapse with R (Fig. 3b inset, 4) | — |",
               f"| dome z_c/R = a − b (r/R)², all R | a = {_pm(dome['a'], dome['a_error'])}, b = {_pm(dome['b'], dome['b_error'])} (χ²/dof {dome['reduced_chi2']:.2f}, {dome['points']} points) | parabolic dome, no numbers given | — |",
-              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} {pu}/m; spread across R {100 * grad['relative_spread']:.1f}% (χ²/dof {grad['reduced_chi2']:.2f}) | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} {pu}/m{' (per unit area of the plane)' if dim == 2 else ''} | ratio to ρ_b g: {grad['mean'] / grad['rho_b_g']:.2f} |",
+              f"| axial contact-pressure gradient | {_pm(grad['mean'], grad['error'])} {pu}/m; spread across R {100 * _num(grad.get('relative_spread')):.1f}% (χ²/dof {_num(grad.get('reduced_chi2')):.2f}) | nearly independent of R, of order ρ_b g = {grad['rho_b_g']:.4g} {pu}/m{' (per unit area of the plane)' if dim == 2 else ''} | ratio to ρ_b g: {_num(grad.get('mean')) / _num(grad.get('rho_b_g')):.2f} |",
               f"| v_c / √(2γgR) | {', '.join(f'{v:.3f}' for v in ratios)} | 1 | max deviation {100 * max(abs(v - 1) for v in ratios):.1f}% |",
               f"| Beverloo C | {_pm(bev['C'], bev['C_error'])} | ≈0.58 (literature, 3D) | — |",
               f"| Beverloo k | {_pm(bev['k'], bev['k_error'])} (χ²/dof {bev['reduced_chi2']:.2f}) | 1–3 (literature) | — |",
@@ -147,9 +152,9 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
     if "break_z" in runs_sorted[0]["contact_pressure_gradient"]:
         g0 = runs_sorted[0]["contact_pressure_gradient"]
         fixed = [r["contact_pressure_gradient"].get("fixed_window", {}) for r in runs_sorted]
-        fv = [f.get("value", math.nan) for f in fixed]
+        fv = [_num(f.get("value")) for f in fixed]
         fspread = (max(fv) - min(fv)) / abs(float(np.mean(fv))) if all(math.isfinite(v) for v in fv) else math.nan
-        fw = fixed[0].get("z_window", [math.nan, math.nan])
+        fw = [_num(v) for v in fixed[0].get("z_window", [None, None])]
         notes.append(
             f"dp_c/dz is the slope of the ramp-plateau fit p = a + G min(z, z_b) to the contact pressure averaged over "
             f"r ≤ {g0['band_r_max'] / rp:g} r_p, over z = {g0['z_window'][0] / rp:g} r_p to 8 r_p below the free surface: "
@@ -157,9 +162,9 @@ def sweep_section(doc: dict, path: str, figure_dir: str, base_dir: str) -> List[
             "straight line over a fixed window mixes the two regimes. For comparison, the straight line on the r = 0 "
             f"profile over the common window {fw[0] / rp:g}–{fw[1] / rp:g} r_p gives "
             f"{', '.join(f'{v:.4g}' for v in fv)} {pu}/m (spread {100 * fspread:.0f}%).")
-    if grad["relative_spread"] > 0.2:
+    if _num(grad.get("relative_spread")) > 0.2:
         notes.append("The axial contact-pressure gradient varies by more than 20% across R.")
-    elif math.isfinite(grad.get("reduced_chi2", math.nan)) and grad["reduced_chi2"] > 2.0:
+    elif math.isfinite(_num(grad.get("reduced_chi2"))) and grad["reduced_chi2"] > 2.0:
         notes.append(f"The axial contact-pressure gradients agree within {100 * grad['relative_spread']:.0f}% across R, "
                      f"but not within their errors (χ²/dof {grad['reduced_chi2']:.1f}): a weak dependence on R, or "
                      "block errors that are too small for a time series correlated over more than a block, remains.")

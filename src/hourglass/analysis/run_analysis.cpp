@@ -424,7 +424,14 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
           if (grid.z[iz] >= z_lo + 4.0 * rp && grid.z[iz] <= z_hi - 4.0 * rp) cands.push_back(grid.z[iz]);
         }
       try {
-        break_z = ramp_plateau_fit(zs, ps, cands).break_x;
+        // A column too short for a break candidate gets a straight line over the window
+        // (the break beyond the data); the model string says which.
+        if (cands.empty()) {
+          break_z = std::numeric_limits<double>::infinity();
+          grad.set("model", "straight line (column too short for the ramp-plateau fit), band-averaged");
+        } else {
+          break_z = ramp_plateau_fit(zs, ps, cands).break_x;
+        }
         for (const auto& bb : block_band) {
           std::vector<double> pb;
           for (std::size_t iz = 0; iz < nz; ++iz)
@@ -438,7 +445,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     const auto m = mean_with_error(slopes);
     grad.set("value", slopes.empty() ? kNaN : m.mean);
     grad.set("error", slopes.empty() ? kNaN : m.error);
-    grad.set("break_z", break_z);
+    grad.set("break_z", std::isfinite(break_z) ? break_z : kNaN);
     grad.set("block_values", Json(slopes));
     {
       // The plain straight line over the common window, on the r = 0 profile.
