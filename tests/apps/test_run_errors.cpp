@@ -10,21 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "apps_test_util.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using appstest::read_text;
+using appstest::write_text;
 
 std::map<std::string, std::string> tree(const fs::path& dir) {
   std::map<std::string, std::string> out;

@@ -18,17 +18,13 @@
 
 #include "hourglass/io/snapshot_file.hpp"
 
+#include "apps_test_util.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using appstest::read_text;
 std::vector<std::string> small_run_args(const fs::path& out) {
   return {HOURGLASS_BINARY, "run", std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml", "--out", out.string(),
           "--threads", "1", "--set", "particles.count=700", "--set", "silo.radius=0.15625", "--set",

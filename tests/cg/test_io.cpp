@@ -51,6 +51,17 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+// One small grid of each kind over the random_snapshot box of the output tests.
+Settings sample_settings(GridKind kind) {
+  Settings s;
+  s.width = 0.5;
+  if (kind == GridKind::axisymmetric) s.grid = GridSpec::axisymmetric(Axis{0, 4, 9}, Axis{0, 6, 13});
+  if (kind == GridKind::cartesian) s.grid = GridSpec::cartesian(Axis{-3, 3, 7}, Axis{-3, 3, 5}, Axis{0, 6, 4});
+  if (kind == GridKind::planar) s.grid = GridSpec::planar(Plane::xz, Axis{-3, 3, 13}, Axis{0, 6, 7});
+  if (kind == GridKind::points) s.grid = GridSpec::line({0, 0, 0}, {0, 0, 6}, 25);
+  return s;
+}
+
 void expect_same_fields(const FieldSet& a, const FieldSet& b, double tol) {
   ASSERT_EQ(a.fields.size(), b.fields.size());
   for (std::size_t q = 0; q < a.fields.size(); ++q) {
@@ -105,12 +116,7 @@ TEST(Output, RoundTripAndParaViewSidecar) {
   TempDir dir;
   const Snapshot snap = cgtest::random_snapshot(3, 120, {-3, -3, 0}, {3, 3, 6}, 0.4, 1.2, 10);
   for (GridKind kind : {GridKind::axisymmetric, GridKind::cartesian, GridKind::planar, GridKind::points}) {
-    Settings s;
-    s.width = 0.5;
-    if (kind == GridKind::axisymmetric) s.grid = GridSpec::axisymmetric(Axis{0, 4, 9}, Axis{0, 6, 13});
-    if (kind == GridKind::cartesian) s.grid = GridSpec::cartesian(Axis{-3, 3, 7}, Axis{-3, 3, 5}, Axis{0, 6, 4});
-    if (kind == GridKind::planar) s.grid = GridSpec::planar(Plane::xz, Axis{-3, 3, 13}, Axis{0, 6, 7});
-    if (kind == GridKind::points) s.grid = GridSpec::line({0, 0, 0}, {0, 0, 6}, 25);
+    Settings s = sample_settings(kind);
     s.block_size = 1;
     Accumulator acc(s);
     acc.add(snap);
@@ -415,12 +421,7 @@ TEST(BadInputs, EachGivesAClearError) {
 TEST(Output, DISABLED_ParaviewSamples) {
   const Snapshot snap = cgtest::random_snapshot(3, 120, {-3, -3, 0}, {3, 3, 6}, 0.4, 1.2, 10);
   for (GridKind kind : {GridKind::axisymmetric, GridKind::cartesian, GridKind::planar, GridKind::points}) {
-    Settings s;
-    s.width = 0.5;
-    if (kind == GridKind::axisymmetric) s.grid = GridSpec::axisymmetric(Axis{0, 4, 9}, Axis{0, 6, 13});
-    if (kind == GridKind::cartesian) s.grid = GridSpec::cartesian(Axis{-3, 3, 7}, Axis{-3, 3, 5}, Axis{0, 6, 4});
-    if (kind == GridKind::planar) s.grid = GridSpec::planar(Plane::xz, Axis{-3, 3, 13}, Axis{0, 6, 7});
-    if (kind == GridKind::points) s.grid = GridSpec::line({0, 0, 0}, {0, 0, 6}, 25);
+    Settings s = sample_settings(kind);
     write_fields(coarse_grain(s, snap), "/tmp/hourglass_cg_sample_" + to_string(kind) + ".h5");
   }
 }
