@@ -224,12 +224,11 @@ def hg_state(binary, name, threads=2):
     return ck
 
 
-def closed_values(state, steps):
+def closed_values(steps):
     """Keys for `steps` steps at dt = 1e-6 of a closed column from `state`. Every prepared state
     was taken with its outlet open (a settle run ends by opening it), so a run from it is in its
     discharge phase from the first step and runs discharge_time past that: the orifice is shut by
     giving it zero radius, and discharge_time = steps x dt."""
-    del state  # the run's length no longer depends on the state's clock
     return {"OUTLET_RADIUS": 0.0, "T_DISCHARGE": f"{steps * 1e-6:.9g}", "LOG_INTERVAL": 1e-3}
 
 
@@ -244,7 +243,7 @@ def run_hourglass(binary, case, threads, steps, tag):
         # opens at the first log step (0.5 ms = 500 steps closed), then `steps` steps of discharge
         values.update(OPEN_AT_ONCE, T_DISCHARGE=f"{t_run:.9g}", LOG_INTERVAL=5e-4)
     else:
-        values.update(closed_values(values["STATE"], steps))
+        values.update(closed_values(steps))
     d = SCRATCH / "cmp" / tag
     out, wall, rss, twall = hg_run(binary, d, values, threads)
     info = json.loads((d / "out" / "run_info.json").read_text())
@@ -411,7 +410,7 @@ def cmd_scan(a):
                                                         SETTLE_ENERGY=1e-4), a.prepare_threads)
         steps = max(1000, int(a.particle_steps / n) // 1000 * 1000)
         for threads in ([] if a.prepare_only else a.threads):
-            values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(ck, steps))
+            values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(steps))
             out, wall, rss, twall = hg_run(binary, SCRATCH / "cmp" / f"scan_{n}_w{threads}", values, threads)
             rates = HG_RATE.findall(out)
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)

@@ -391,13 +391,13 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     std::vector<double> weight(nr, 0.0);
     for (std::size_t ir = 0; ir < nr; ++ir)
       if (grid.r[ir] <= band + 1e-9 * h) weight[ir] = info.slab ? 1.0 : std::max(grid.r[ir], 0.25 * h);
+    double weight_total = 0;
+    for (double w : weight) weight_total += w;
     auto band_profile = [&](const std::vector<double>& field) {
       std::vector<double> out(nz, 0.0);
-      double total = 0;
-      for (std::size_t ir = 0; ir < nr; ++ir) total += weight[ir];
       for (std::size_t ir = 0; ir < nr; ++ir)
         if (weight[ir] > 0)
-          for (std::size_t iz = 0; iz < nz; ++iz) out[iz] += weight[ir] / total * field[ir * nz + iz];
+          for (std::size_t iz = 0; iz < nz; ++iz) out[iz] += weight[ir] / weight_total * field[ir * nz + iz];
       return out;
     };
     Json grad = Json::object();
