@@ -4,7 +4,11 @@
 // throughput in particles x grid points per second, and its scaling with w and with threads.
 //
 //   bench_cg [--threads 1,2] [--widths 0.5,1,2] [--repeat 3] [--contacts on|off]
-//            [--integral exact|nodes] [--order n]
+//            [--integral exact|nodes] [--order n] [--reference-order n]
+//
+// --reference-order n also coarse-grains the snapshot with an n-point rule and prints the largest
+// difference of every contact-stress component from it, relative to the largest |component|: the
+// quadrature error of the timed order.
 //
 // Times are per snapshot in a stream (after one warm-up snapshot): wall-clock (best of --repeat)
 // and the process CPU time of that best call; on a
@@ -141,7 +145,7 @@ int main(int argc, char** argv) {
   std::vector<double> threads{1, 2}, widths{1.0};
   int repeat = 3;
   bool with_contacts = true, nodes = false;
-  int order = 0;
+  int order = 0, reference_order = 0;
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string opt = argv[k];
     if (opt == "--threads") threads = parse_list(argv[k + 1]);
@@ -150,6 +154,7 @@ int main(int argc, char** argv) {
     else if (opt == "--contacts") with_contacts = std::string(argv[k + 1]) != "off";
     else if (opt == "--integral") nodes = std::string(argv[k + 1]) == "nodes";
     else if (opt == "--order") order = std::atoi(argv[k + 1]);
+    else if (opt == "--reference-order") reference_order = std::atoi(argv[k + 1]);
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured
   const double rp = 1.0 / 64.0;  // the paper's d = 1/32 m
@@ -186,6 +191,25 @@ int main(int argc, char** argv) {
           best = t;
           best_cpu = cpu_seconds() - c0;
         }
+      }
+      if (reference_order > 0 && with_contacts && th == threads.front()) {
+        cg::Settings ref = s;
+        ref.segment_order = reference_order;
+        const cg::FieldSet a = cg::coarse_grain(s, snap), b = cg::coarse_grain(ref, snap);
+        const auto& fa = a.field("contact_stress").mean;
+        const auto& fb = b.field("contact_stress").mean;
+        // Relative to the largest |component|: everywhere, and from r = 8 r_p out (near the axis
+        // branches that pass close to it rotate their azimuth fast: the hardest integrands).
+        const std::size_t nr = s.grid.axes[0].n, ir_far = 16;  // r = 8 r_p at spacing r_p / 2
+        double big = 0.0, diff = 0.0, diff_far = 0.0;
+        for (std::size_t k = 0; k < fa.size(); ++k) {
+          big = std::max(big, std::abs(fb[k]));
+          diff = std::max(diff, std::abs(fa[k] - fb[k]));
+          if ((k / 9) % nr >= ir_far) diff_far = std::max(diff_far, std::abs(fa[k] - fb[k]));
+        }
+        std::printf("contact stress, order %d against order %d: max |difference| / max |component| = %.2e "
+                    "(%.2e from r = 8 r_p out)\n",
+                    s.segment_order, reference_order, diff / big, diff_far / big);
       }
       if (th == threads.front()) t_one = best;
       const double pp = static_cast<double>(snap.size()) * static_cast<double>(s.grid.size());

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 #include <functional>
 #include <numbers>
 
@@ -187,4 +188,44 @@ TEST(Kernel, GaussianRingBranchesAgree) {
     worst = std::max({worst, std::abs(a.m0 - b.m0), std::abs(a.m1 - b.m1), std::abs(a.m2 - b.m2)});
   }
   EXPECT_LT(worst, 1e-9 * g.norm());
+}
+
+// The batched ring moments (the exact contact integral's inner loop) against ring(), one point
+// at a time: table and near-axis points, points out of reach, with and without the caller's
+// Gaussian factor, batch sizes that are not multiples of the vector width.
+TEST(Kernel, RingBatchMatchesRing) {
+  const double w = 0.7, c = 3.0;
+  const GaussianKernel g(w, c, 3);
+  Rng rng(11);
+  for (std::size_t n : {1u, 6u, 13u, 64u, 150u}) {
+    std::vector<double> dm2(n), rr(n), gauss(n), m0(n), m1(n), m2(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      dm2[i] = rng.uniform(0.0, 1.1) * c * c * w * w;                       // some beyond reach
+      rr[i] = w * w * (i % 5 == 0 ? rng.uniform(0.0, c * c) : c * c * std::exp(rng.uniform(0.0, 6.0)));
+      gauss[i] = g.gauss_factor(dm2[i]);
+    }
+    for (bool given : {false, true}) {
+      g.ring_batch(n, dm2.data(), rr.data(), given ? gauss.data() : nullptr, m0.data(), m1.data(), m2.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        const RingMoments m = g.ring(dm2[i], rr[i]);
+        EXPECT_NEAR(m0[i], m.m0, 1e-13 * g.norm()) << "n " << n << " point " << i;
+        EXPECT_NEAR(m1[i], m.m1, 1e-13 * g.norm()) << "n " << n << " point " << i;
+        EXPECT_NEAR(m2[i], m.m2, 1e-13 * g.norm()) << "n " << n << " point " << i;
+        if (dm2[i] >= c * c * w * w) {
+          EXPECT_EQ(m0[i], 0.0);
+        }
+      }
+    }
+  }
+}
+
+// The vectorisable exponential of the batched path, over the range the kernels use and beyond.
+TEST(Kernel, ExpNonpositiveIsExpToRoundOff) {
+  double worst = 0.0;
+  for (int k = 0; k <= 200000; ++k) {
+    const double x = -700.0 * k / 200000.0;
+    worst = std::max(worst, std::abs(exp_nonpositive(x) / std::exp(x) - 1.0));
+  }
+  EXPECT_LT(worst, 1e-14);
+  EXPECT_EQ(exp_nonpositive(0.0), 1.0);
 }

@@ -278,6 +278,57 @@ class Engine {
     return n;
   }
 
+  // The exact contact integral on rings works with the contact's Cartesian tensor T = f (x) b,
+  // which is constant along the branch: the azimuthal average of T seen from the field point's
+  // (r, theta, z) basis only needs, per ring, five sums over the points of the branch, with psi a
+  // point's azimuth and w its quadrature weight (see RingMoments):
+  //   s0 = sum w m0, c1 / s1 = sum w m1 cos / sin psi, c2 / s2 = sum w m2 cos / sin 2 psi,
+  // instead of rotating T into every point's basis (to_cylindrical, ring_tensor).
+  struct RingSums {
+    double s0 = 0.0, c1 = 0.0, s1 = 0.0, c2 = 0.0, s2 = 0.0;
+  };
+  static constexpr int kMaxNodes = 32;  // segment_order's upper bound
+  // Points of a branch (SoA): meridional position and the weights of the five sums.
+  struct BranchNodes {
+    int n = 0;
+    double rho[kMaxNodes], z[kMaxNodes];
+    double w[kMaxNodes], wc1[kMaxNodes], ws1[kMaxNodes], wc2[kMaxNodes], ws2[kMaxNodes];
+    void set(const double* a, const double* d, int count, const double* s, const double* weight) {
+      n = count;
+#pragma omp simd
+      for (int q = 0; q < n; ++q) {
+        const double x = a[0] + s[q] * d[0], y = a[1] + s[q] * d[1];
+        z[q] = a[2] + s[q] * d[2];
+        const double r2 = x * x + y * y;
+        rho[q] = std::sqrt(r2);
+        const double inv = r2 > 0.0 ? 1.0 / rho[q] : 0.0;
+        const double c = r2 > 0.0 ? x * inv : 1.0, sn = y * inv;
+        w[q] = weight[q];
+        wc1[q] = weight[q] * c;
+        ws1[q] = weight[q] * sn;
+        wc2[q] = weight[q] * (c - sn) * (c + sn);
+        ws2[q] = weight[q] * 2.0 * c * sn;
+      }
+    }
+  };
+  // out -= the ring average of T (Cartesian, component ab = t[3a + b]) in the (r, theta, z) basis.
+  // With T's components in the basis at azimuth alpha written as trigonometric polynomials of
+  // degree <= 2 in alpha, the averages of cos(n alpha), sin(n alpha) are the sums above.
+  static void subtract_ring_tensor(const double* t, const RingSums& q, double* out) {
+    const double iso = 0.5 * (t[0] + t[4]), dev = 0.5 * (t[0] - t[4]);
+    const double sym = 0.5 * (t[1] + t[3]), asym = 0.5 * (t[1] - t[3]);
+    const double rot2 = dev * q.c2 + sym * q.s2, shear2 = sym * q.c2 - dev * q.s2;
+    out[0] -= iso * q.s0 + rot2;                // rr
+    out[1] -= asym * q.s0 + shear2;             // r theta
+    out[2] -= t[2] * q.c1 + t[5] * q.s1;        // rz
+    out[3] -= -asym * q.s0 + shear2;            // theta r
+    out[4] -= iso * q.s0 - rot2;                // theta theta
+    out[5] -= -t[2] * q.s1 + t[5] * q.c1;       // theta z
+    out[6] -= t[6] * q.c1 + t[7] * q.s1;        // zr
+    out[7] -= -t[6] * q.s1 + t[7] * q.c1;       // z theta
+    out[8] -= t[8] * q.s0;                      // zz
+  }
+
   void axisymmetric(const Prepared& p, std::vector<double>& raw, int threads) const {
     const Axis& ar = s_.grid.axes[0];
     const Axis& az = s_.grid.axes[1];
@@ -362,7 +413,7 @@ class Engine {
         }
       }
       if (!contacts) continue;
-      std::vector<Node> fixed(rule.x.size());
+
       if (s_.contact_integral == ContactIntegral::nodes) {
         // Approximate: each contact becomes segment_order point sources along its branch.
         for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
@@ -398,34 +449,64 @@ class Engine {
         }
         continue;
       }
+      const int ng = static_cast<int>(rule.x.size());
+      BranchNodes fixed;
+      double node_dr2[kMaxNodes], node_rr[kMaxNodes], node_gauss_r[kMaxNodes];
+      std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
+      Batch batch;
       for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
         const double* a = &p.ca[3 * ci];
         const double* b = &p.cb[3 * ci];
-        const double* t = &p.ct[9 * ci];
         const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        // Samples along the segment, close enough that the reach of a field point (a tube of
-        // radius h about its ring) cannot be entered and left between two of them except at a
-        // grazing incidence, where the kernel's contribution is negligible.
-        const int n_samples = std::max(2, static_cast<int>(std::ceil(4.0 * len / h)));
-        double srho[34], sz[34];
-        const int ns = std::min(n_samples, 32);
-        for (int q = 0; q <= ns; ++q) {
-          const double s = static_cast<double>(q) / ns;
-          srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
-          sz[q] = a[2] + s * d[2];
-        }
-        for (std::size_t q = 0; q < rule.x.size(); ++q) fixed[q] = node_at(a, d, t, rule.x[q], rule.w[q]);
         int r0, r1, z0, z1;
         axis_range(ar, c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
         axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
         z0 = std::max(z0, k_begin);
         z1 = std::min(z1, k_end);
-        for (int kz = z0; kz <= z1; ++kz) {
-          const double zf = az.at(kz);
-          for (int kr = r0; kr <= r1; ++kr) {
-            const double r = ar.at(kr);
-            double acc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        if (z1 < z0 || r1 < r0) continue;
+        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        // Samples along the segment, close enough that the reach of a field point (a tube of
+        // radius h about its ring) cannot be entered and left between two of them except at a
+        // grazing incidence, where the kernel's contribution is negligible.
+        const int ns = std::min(std::max(2, static_cast<int>(std::ceil(4.0 * len / h))), 32);
+        double srho[34], sz[34];
+        for (int q = 0; q <= ns; ++q) {
+          const double s = static_cast<double>(q) / ns;
+          srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
+          sz[q] = a[2] + s * d[2];
+        }
+        // The fixed Gauss nodes serve every ring that has the whole branch within reach; their
+        // Gaussian factor splits into a row's and a column's part.
+        fixed.set(a, d, ng, rule.x.data(), rule.w.data());
+        const auto nrow = static_cast<std::size_t>(z1 - z0 + 1);
+        node_dz2.resize(static_cast<std::size_t>(ng) * nrow);
+        node_gauss_z.resize(static_cast<std::size_t>(ng) * nrow);
+        for (std::size_t k = 0; k < nrow; ++k) {
+          const double zk = az.at(z0 + static_cast<int>(k));
+          for (int g = 0; g < ng; ++g) {
+            const double dz = zk - fixed.z[g];
+            node_dz2[k * static_cast<std::size_t>(ng) + static_cast<std::size_t>(g)] = dz * dz;
+            node_gauss_z[k * static_cast<std::size_t>(ng) + static_cast<std::size_t>(g)] = k_.z_factor(dz * dz);
+          }
+        }
+        const double* t = &p.ct[9 * ci];
+        for (int kr = r0; kr <= r1; ++kr) {
+          const double r = ar.at(kr);
+          bool column_in_reach = false;
+          for (int q = 0; q <= ns; ++q) column_in_reach |= (srho[q] - r) * (srho[q] - r) < h2;
+          if (!column_in_reach) continue;
+          for (int g = 0; g < ng; ++g) {
+            const double dr = fixed.rho[g] - r;
+            node_dr2[g] = dr * dr;
+            node_rr[g] = r * fixed.rho[g];
+            node_gauss_r[g] = k_.gauss_factor(dr * dr);
+          }
+          // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
+          // between the crossings of the reach, each with its own nodes); one batch of ring
+          // moments for each kind.
+          batch.clear();
+          for (int kz = z0; kz <= z1; ++kz) {
+            const double zf = az.at(kz);
             // g < 0: the source point is within reach of the ring (some arc is inside the cut);
             // f < 0: the whole ring is within reach. Where either changes sign along the segment
             // the integrand has a square-root edge; the pieces between such points are smooth.
@@ -440,93 +521,154 @@ class Engine {
             }
             if (n_in == 0) continue;
             if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
-              for (const Node& nd : fixed) {
-                const double dm2 = (nd.rho - r) * (nd.rho - r) + (nd.z - zf) * (nd.z - zf);
-                if (dm2 >= h2) continue;
-                ring_tensor(nd.t, k_.ring(dm2, r * nd.rho), nd.weight, acc);
-              }
-            } else {
-              // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
-              double bp[70];
-              int nb = 0;
-              bp[nb++] = 0.0;
-              for (int q = 0; q < ns; ++q) {
-                const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
-                if ((g[q] < 0.0) != (g[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, g[q], g[q + 1], -1.0);
-                if ((f[q] < 0.0) != (f[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, f[q], f[q + 1], 1.0);
-              }
-              bp[nb++] = 1.0;
-              std::sort(bp, bp + nb);
-              for (int q = 0; q + 1 < nb; ++q) {
-                const double s0 = bp[q], s1 = bp[q + 1];
-                if (!(s1 > s0)) continue;
-                const double sm = 0.5 * (s0 + s1);
-                const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
-                if (rm * rm + zm * zm >= h2) continue;
-                integrate_piece(a, d, t, r, zf, h2, s0, s1, true, rule, acc);
+              batch.inside_rows.push_back(kz);
+              continue;
+            }
+            // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
+            double bp[70];
+            int nb = 0;
+            bp[nb++] = 0.0;
+            for (int q = 0; q < ns; ++q) {
+              const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
+              if ((g[q] < 0.0) != (g[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, g[q], g[q + 1], -1.0);
+              if ((f[q] < 0.0) != (f[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, f[q], f[q + 1], 1.0);
+            }
+            bp[nb++] = 1.0;
+            std::sort(bp, bp + nb);
+            batch.edge_rows.push_back(kz);
+            batch.edge_first.push_back(batch.s.size());
+            for (int q = 0; q + 1 < nb; ++q) {
+              const double s0 = bp[q], s1 = bp[q + 1];
+              if (!(s1 > s0)) continue;
+              const double sm = 0.5 * (s0 + s1);
+              const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
+              if (rm * rm + zm * zm >= h2) continue;
+              // Gauss-Legendre over the piece; where an end is a crossing of the reach the
+              // integrand has a square-root edge, which s = s0 + (s1 - s0)(3u^2 - 2u^3) makes smooth.
+              const double span = s1 - s0;
+              for (int k = 0; k < ng; ++k) {
+                const double u = rule.x[static_cast<std::size_t>(k)];
+                batch.s.push_back(s0 + span * u * u * (3.0 - 2.0 * u));
+                batch.w.push_back(rule.w[static_cast<std::size_t>(k)] * span * 6.0 * u * (1.0 - u));
+                batch.zf.push_back(zf);
               }
             }
-            double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
-                               static_cast<std::size_t>(lay_.sc)];
-            for (int u = 0; u < 9; ++u) out[u] -= acc[u];
+          }
+          auto out_at = [&](int kz) {
+            return &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
+                        static_cast<std::size_t>(lay_.sc)];
+          };
+          // Rings with the whole branch in reach: the fixed nodes.
+          if (!batch.inside_rows.empty()) {
+            const std::size_t n = batch.inside_rows.size() * static_cast<std::size_t>(ng);
+            batch.size_points(n);
+            for (std::size_t j = 0; j < batch.inside_rows.size(); ++j) {
+              const std::size_t row = static_cast<std::size_t>(batch.inside_rows[j] - z0) * static_cast<std::size_t>(ng);
+              double* dm2 = &batch.dm2[j * static_cast<std::size_t>(ng)];
+              double* rr = &batch.rr[j * static_cast<std::size_t>(ng)];
+              double* gs = &batch.gauss[j * static_cast<std::size_t>(ng)];
+              for (int gi = 0; gi < ng; ++gi) {
+                dm2[gi] = node_dr2[gi] + node_dz2[row + static_cast<std::size_t>(gi)];
+                rr[gi] = node_rr[gi];
+                gs[gi] = node_gauss_r[gi] * node_gauss_z[row + static_cast<std::size_t>(gi)];
+              }
+            }
+            k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), batch.gauss.data(), batch.m0.data(), batch.m1.data(),
+                          batch.m2.data());
+            for (std::size_t j = 0; j < batch.inside_rows.size(); ++j) {
+              RingSums acc;
+              const std::size_t o = j * static_cast<std::size_t>(ng);
+              for (int gi = 0; gi < ng; ++gi) {
+                acc.s0 += fixed.w[gi] * batch.m0[o + static_cast<std::size_t>(gi)];
+                acc.c1 += fixed.wc1[gi] * batch.m1[o + static_cast<std::size_t>(gi)];
+                acc.s1 += fixed.ws1[gi] * batch.m1[o + static_cast<std::size_t>(gi)];
+                acc.c2 += fixed.wc2[gi] * batch.m2[o + static_cast<std::size_t>(gi)];
+                acc.s2 += fixed.ws2[gi] * batch.m2[o + static_cast<std::size_t>(gi)];
+              }
+              subtract_ring_tensor(t, acc, out_at(batch.inside_rows[j]));
+            }
+          }
+          // Rings reached by part of the branch: the pieces' own nodes.
+          if (!batch.edge_rows.empty()) {
+            const std::size_t n = batch.s.size();
+            batch.size_points(n);
+            batch.edge_first.push_back(n);
+#pragma omp simd
+            for (std::size_t i = 0; i < n; ++i) {
+              const double si = batch.s[i];
+              const double x = a[0] + si * d[0], y = a[1] + si * d[1], dz = a[2] + si * d[2] - batch.zf[i];
+              const double r2 = x * x + y * y, rho = std::sqrt(r2);
+              const double inv = r2 > 0.0 ? 1.0 / rho : 0.0;
+              const double c = r2 > 0.0 ? x * inv : 1.0, sn = y * inv;
+              batch.dm2[i] = (rho - r) * (rho - r) + dz * dz;
+              batch.rr[i] = r * rho;
+              batch.c1[i] = c;
+              batch.s1[i] = sn;
+            }
+            k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), nullptr, batch.m0.data(), batch.m1.data(),
+                          batch.m2.data());
+            for (std::size_t j = 0; j < batch.edge_rows.size(); ++j) {
+              RingSums acc;
+              for (std::size_t i = batch.edge_first[j]; i < batch.edge_first[j + 1]; ++i) {
+                const double w = batch.w[i], c = batch.c1[i], sn = batch.s1[i];
+                acc.s0 += w * batch.m0[i];
+                acc.c1 += w * c * batch.m1[i];
+                acc.s1 += w * sn * batch.m1[i];
+                acc.c2 += w * (c - sn) * (c + sn) * batch.m2[i];
+                acc.s2 += w * 2.0 * c * sn * batch.m2[i];
+              }
+              subtract_ring_tensor(t, acc, out_at(batch.edge_rows[j]));
+            }
           }
         }
       }
     }
   }
 
+  // Per-thread scratch of one column of rings (exact contact integral): the rows of each kind,
+  // the pieces' nodes, and the points of one ring_batch call.
+  struct Batch {
+    std::vector<int> inside_rows, edge_rows;
+    std::vector<std::size_t> edge_first;  // first piece node of each edge row (+ end)
+    std::vector<double> s, w, zf;         // piece nodes: parameter, weight, ring height
+    std::vector<double> dm2, rr, gauss, m0, m1, m2, c1, s1;
+    void clear() {
+      inside_rows.clear();
+      edge_rows.clear();
+      edge_first.clear();
+      s.clear();
+      w.clear();
+      zf.clear();
+    }
+    void size_points(std::size_t n) {
+      if (dm2.size() >= n) return;
+      for (auto* v : {&dm2, &rr, &gauss, &m0, &m1, &m2, &c1, &s1}) v->resize(n);
+    }
+  };
+
   // Where the distance from the segment point to the nearest (sign = -1) or farthest (sign = +1)
-  // point of the ring (r, zf) equals h, between two samples of opposite sign.
+  // point of the ring (r, zf) equals h, between two samples of opposite sign. Newton from the
+  // secant point, kept inside the bracket (bisection when a step would leave it): two or three
+  // steps reach 1e-12. The integrand has a square-root edge there, so an error e in s costs
+  // ~e^1.5 of the piece's integral.
   static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
                          double g0, double g1, double sign) {
-    auto g = [&](double s) {
-      const double rho = radial(a[0] + s * d[0], a[1] + s * d[1]);
-      const double dz = a[2] + s * d[2] - zf;
-      return (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
-    };
-    // Illinois regula falsi: superlinear and always bracketed.
-    int side = 0;
-    for (int it = 0; it < 100 && s1 - s0 > 1e-11; ++it) {  // the integrand ~ sqrt there: 1e-11 is ample
-      const double s = (s0 * g1 - s1 * g0) / (g1 - g0);
-      const double gs = g(s);
+    const bool rising = g1 > g0;  // g < 0 at s0 and > 0 at s1, or the reverse
+    double s = (s0 * g1 - s1 * g0) / (g1 - g0);
+    for (int it = 0; it < 60; ++it) {
+      const double x = a[0] + s * d[0], y = a[1] + s * d[1];
+      const double rho = std::sqrt(x * x + y * y), dz = a[2] + s * d[2] - zf;
+      const double gs = (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
       if (gs == 0.0) return s;
-      if ((gs < 0.0) == (g0 < 0.0)) {
-        s0 = s;
-        g0 = gs;
-        if (side == -1) g1 *= 0.5;
-        side = -1;
-      } else {
-        s1 = s;
-        g1 = gs;
-        if (side == 1) g0 *= 0.5;
-        side = 1;
-      }
+      if ((gs > 0.0) == rising) s1 = s;
+      else s0 = s;
+      const double slope = rho > 0.0 ? 2.0 * (rho + sign * r) * (x * d[0] + y * d[1]) / rho + 2.0 * dz * d[2] : 0.0;
+      double next = slope != 0.0 ? s - gs / slope : 0.5 * (s0 + s1);
+      if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
+      if (std::abs(next - s) < 1e-7 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-14
+      s = next;
     }
-    return 0.5 * (s0 + s1);
-  }
-
-  // Gauss-Legendre over [s_lo, s_hi]; where an end is a crossing of the kernel's reach the
-  // integrand has a square-root edge, which the substitution s = s_lo + (s_hi - s_lo)(3u^2 - 2u^3)
-  // makes smooth.
-  void integrate_piece(const double* a, const double* d, const double* t, double r, double zf, double h2, double s_lo,
-                       double s_hi, bool edge, const QuadratureRule& rule, double* acc) const {
-    const double span = s_hi - s_lo;
-    if (span <= 0.0) return;
-    for (std::size_t q = 0; q < rule.x.size(); ++q) {
-      const double u = rule.x[q];
-      double s, w;
-      if (edge) {
-        s = s_lo + span * u * u * (3.0 - 2.0 * u);
-        w = rule.w[q] * span * 6.0 * u * (1.0 - u);
-      } else {
-        s = s_lo + span * u;
-        w = rule.w[q] * span;
-      }
-      const Node nd = node_at(a, d, t, s, w);
-      const double dm2 = (nd.rho - r) * (nd.rho - r) + (nd.z - zf) * (nd.z - zf);
-      if (dm2 >= h2) continue;
-      ring_tensor(nd.t, k_.ring(dm2, r * nd.rho), nd.weight, acc);
-    }
+    return s;
   }
 
   // ---- points: gather per field point through a cell list -----------------------------------

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <numbers>
 #include <utility>
@@ -14,7 +15,15 @@ namespace hourglass::cg {
 namespace {
 
 constexpr double pi = std::numbers::pi;
-constexpr int kRingOrder = 16;     // Gauss-Legendre points over the arc (kernels without a series)
+constexpr int kRingOrder = 16;
+
+// Four doubles in one 256-bit register (GCC/Clang vector extension): one ring-table entry.
+using v4 = double __attribute__((vector_size(32)));
+inline v4 load4(const double* p) {
+  v4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}     // Gauss-Legendre points over the arc (kernels without a series)
 
 // erf(b) - erf(a) for a <= b, without the cancellation of two values near +-1.
 double erf_difference(double a, double b) {
@@ -118,7 +127,7 @@ GaussianKernel::RingTable::RingTable(double cutoff) : c(cutoff) {
   de = e_max / ne;
   inv_du = 1.0 / du;
   inv_de = 1.0 / de;
-  t.resize(static_cast<std::size_t>((nu + 1) * (ne + 1) * 3));
+  t.assign(static_cast<std::size_t>((nu + 1) * (ne + 1) * 4), 0.0);
   for (int iu = 0; iu <= nu; ++iu)
     for (int ie = 0; ie <= ne; ++ie) {
       const double u = iu * du, e = ie * de, q = u * u;
@@ -134,7 +143,7 @@ GaussianKernel::RingTable::RingTable(double cutoff) : c(cutoff) {
         v[2] = f * j.m2;
       }
       for (int n = 0; n < 3; ++n)
-        t[(static_cast<std::size_t>(iu) * (ne + 1) + static_cast<std::size_t>(ie)) * 3 + static_cast<std::size_t>(n)] = v[n];
+        t[(static_cast<std::size_t>(iu) * (ne + 1) + static_cast<std::size_t>(ie)) * 4 + static_cast<std::size_t>(n)] = v[n];
     }
 }
 
@@ -193,6 +202,83 @@ RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   m.m1 *= pre;
   m.m2 *= pre;
   return m;
+}
+
+void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* rr, const double* gauss, double* m0,
+                                double* m1, double* m2) const {
+  constexpr int chunk = 64;
+  constexpr int nu = RingTable::nu, ne = RingTable::ne;
+  const double rr_table = c_ * c_ * w_ * w_, w2 = w_ * w_;
+  const double inv_du = table_ ? table_->inv_du : 0.0, inv_de = table_ ? table_->inv_de : 0.0;
+  alignas(64) double wu[4][chunk], we[4][chunk], scale[chunk];
+  alignas(64) std::int64_t offset[chunk];
+  for (std::size_t first = 0; first < n; first += chunk) {
+    const int len = static_cast<int>(std::min<std::size_t>(chunk, n - first));
+    const double* x_dm2 = dm2 + first;
+    const double* x_rr = rr + first;
+    const double* x_gauss = gauss ? gauss + first : nullptr;
+    bool direct = !table_;
+    if (x_gauss) {
+      for (int i = 0; i < len; ++i) scale[i] = x_gauss[i];
+    } else {
+#pragma omp simd
+      for (int i = 0; i < len; ++i) scale[i] = norm_ * exp_nonpositive(-std::min(x_dm2[i], h2_) * inv_2w2_);
+    }
+    if (table_) {
+      int n_direct = 0;
+#pragma omp simd reduction(+ : n_direct)
+      for (int i = 0; i < len; ++i) {
+        const double d2 = std::min(x_dm2[i], h2_);
+        n_direct += (x_rr[i] < rr_table) & (x_dm2[i] < h2_);
+        const double e = w2 / std::max(x_rr[i], rr_table);
+        const double fe = e * inv_de;
+        // (fe, fu >= 0: truncation is floor, and unlike floor it vectorises without -fno-trapping-math)
+        const double fie =
+            std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fe)) - 1.0, 0.0), static_cast<double>(ne - 3));
+        const double fu = std::sqrt((h2_ - d2) * inv_2w2_) * inv_du;
+        const double fiu =
+            std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fu)) - 1.0, 0.0), static_cast<double>(nu - 3));
+        double x = fe - fie, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+        we[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
+        we[1][i] = x * x2 * x3 * 0.5;
+        we[2][i] = -x * x1 * x3 * 0.5;
+        we[3][i] = x * x1 * x2 * (1.0 / 6.0);
+        x = fu - fiu, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+        wu[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
+        wu[1][i] = x * x2 * x3 * 0.5;
+        wu[2][i] = -x * x1 * x3 * 0.5;
+        wu[3][i] = x * x1 * x2 * (1.0 / 6.0);
+        scale[i] *= std::sqrt(e);
+        offset[i] = (static_cast<std::int64_t>(fiu) * (ne + 1) + static_cast<std::int64_t>(fie)) * 4;
+      }
+      direct = n_direct > 0;
+    }
+    for (int i = 0; i < len; ++i) {
+      const std::size_t o = first + static_cast<std::size_t>(i);
+      if (x_dm2[i] >= h2_) {
+        m0[o] = m1[o] = m2[o] = 0.0;
+      } else if (direct && (!table_ || x_rr[i] < rr_table)) {
+        const RingMoments m = ring_direct(x_dm2[i], x_rr[i]);
+        m0[o] = m.m0;
+        m1[o] = m.m1;
+        m2[o] = m.m2;
+      } else {
+        // The 4 x 4 stencil in 256-bit registers (an entry's three moments and its padding),
+        // summed as pairs for short dependency chains: 16 loads, 12 multiply-adds.
+        const double* base = table_->t.data() + offset[i];
+        const double e0 = we[0][i], e1 = we[1][i], e2 = we[2][i], e3 = we[3][i];
+        v4 m = {0.0, 0.0, 0.0, 0.0};
+        for (int a = 0; a < 4; ++a) {
+          const double* row = base + static_cast<std::ptrdiff_t>(a) * (ne + 1) * 4;
+          const v4 rs = (e0 * load4(row) + e1 * load4(row + 4)) + (e2 * load4(row + 8) + e3 * load4(row + 12));
+          m += (wu[a][i] * scale[i]) * rs;
+        }
+        m0[o] = m[0];
+        m1[o] = m[1];
+        m2[o] = m[2];
+      }
+    }
+  }
 }
 
 // ---- Lucy --------------------------------------------------------------------------------------

@@ -9,7 +9,10 @@
 //   segment(q, d, L2)        integral over s in [0, 1] of phi(|q - s d|), q = field point minus the
 //                            segment start, d = segment end minus start, L2 = |d|^2  [m^-D]
 //   ring(dm2, rr)            the exact azimuthal (ring) average of the 3D kernel, see RingMoments
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -21,6 +24,31 @@ namespace hourglass::cg {
 enum class KernelKind { gaussian, lucy };
 
 std::string to_string(KernelKind k);
+
+// exp(x) for x <= 0 to ~1 ulp, in a form the compiler vectorises (glibc's vector exp is only
+// declared under -ffast-math): x = k ln2 + r with |r| <= ln2 / 2 (Cody-Waite split of ln2),
+// exp(r) by its Taylor polynomial of degree 11 (truncation < 1e-14 relative), 2^k written into
+// the exponent bits. Valid for -700 <= x <= 0 (callers clamp: a clamp in here would be turned
+// into a branch and stop the vectorisation).
+inline double exp_nonpositive(double x) {
+  // nearest integer to x / ln2 (x <= 0: truncating x / ln2 - 0.5 rounds it)
+  const double k = static_cast<double>(static_cast<std::int64_t>(x * 1.4426950408889634 - 0.5));
+  const double r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
+  double p = 1.0 / 39916800.0;  // 1/11!
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const auto bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(k) + 1023) << 52;
+  return p * std::bit_cast<double>(bits);
+}
 
 // The ring moments of a 3D kernel about an axis. A particle at distance rho from the axis and a
 // field ring of radius r in the same or another horizontal plane, with meridional distance
@@ -101,6 +129,13 @@ class GaussianKernel {
   // The same, evaluated directly (series far from the axis, quadrature near it); ring() uses a
   // table of this far from the axis (interpolation error ~2e-9 of the peak).
   RingMoments ring_direct(double dm2, double rr) const;
+  // ring() for n points at once: (dm2[i], rr[i]) -> m0[i], m1[i], m2[i], equal to ring() to
+  // round-off. gauss[i], when given, is the point's N exp(-dm2 / 2w^2) (callers that can factor it
+  // into a row's and a column's part), else it is computed here. The index and weight arithmetic
+  // runs in vector registers over chunks of points, then the table reads one point at a time.
+  void ring_batch(std::size_t n, const double* dm2, const double* rr, const double* gauss, double* m0, double* m1,
+                  double* m2) const;
+  double gauss_factor(double dm2) const { return norm_ * exp_nonpositive(-std::min(dm2, h2_) * inv_2w2_); }
 
   // Far from the axis (kappa = r rho / w^2 >= c^2) the ring moments, scaled as
   //   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
@@ -111,7 +146,7 @@ class GaussianKernel {
   struct RingTable {
     static constexpr int nu = 128, ne = 48;
     double c = 3.0, u_max = 0.0, e_max = 0.0, du = 0.0, de = 0.0, inv_du = 0.0, inv_de = 0.0;
-    std::vector<double> t;  // ((iu * (ne + 1) + ie) * 3 + n)
+    std::vector<double> t;  // ((iu * (ne + 1) + ie) * 4 + n), n = 3 is padding
 
     explicit RingTable(double cutoff);
     RingMoments at(double u, double e) const {
@@ -128,17 +163,16 @@ class GaussianKernel {
       iu = iu < 0 ? 0 : (iu > nu - 3 ? nu - 3 : iu);
       double wu[4];
       lagrange4(fu - iu, wu);
-      RingMoments m;
+      // Entries are padded to four doubles so that the three moments of one node fill one
+      // 256-bit register: the 4 x 4 stencil is 16 vector loads and 20 fused multiply-adds.
+      double m[4] = {0, 0, 0, 0};
       for (int a = 0; a < 4; ++a) {
-        const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 3];
-        const double s0 = we[0] * row[0] + we[1] * row[3] + we[2] * row[6] + we[3] * row[9];
-        const double s1 = we[0] * row[1] + we[1] * row[4] + we[2] * row[7] + we[3] * row[10];
-        const double s2 = we[0] * row[2] + we[1] * row[5] + we[2] * row[8] + we[3] * row[11];
-        m.m0 += wu[a] * s0;
-        m.m1 += wu[a] * s1;
-        m.m2 += wu[a] * s2;
+        const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 4];
+        double s[4];
+        for (int n = 0; n < 4; ++n) s[n] = we[0] * row[n] + we[1] * row[4 + n] + we[2] * row[8 + n] + we[3] * row[12 + n];
+        for (int n = 0; n < 4; ++n) m[n] += wu[a] * s[n];
       }
-      return m;
+      return {m[0], m[1], m[2]};
     }
     // Weights of the cubic through nodes 0, 1, 2, 3 at x (in [0, 3]).
     static void lagrange4(double x, double* w) {
@@ -182,6 +216,17 @@ class LucyKernel {
   Column column(double rr, double dr2) const { return {rr, dr2}; }
   double z_factor(double) const { return 1.0; }
   RingMoments ring(const Column& c, double dz2, double) const { return ring(c.dr2 + dz2, c.rr); }
+  // The batched interface of GaussianKernel, here a plain loop over ring() (gauss is ignored).
+  void ring_batch(std::size_t n, const double* dm2, const double* rr, const double*, double* m0, double* m1,
+                  double* m2) const {
+    for (std::size_t i = 0; i < n; ++i) {
+      const RingMoments m = ring(dm2[i], rr[i]);
+      m0[i] = m.m0;
+      m1[i] = m.m1;
+      m2[i] = m.m2;
+    }
+  }
+  double gauss_factor(double) const { return 1.0; }
 
  private:
   double w_, c_, h_, h2_, inv_h_, norm_;
