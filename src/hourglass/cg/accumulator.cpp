@@ -287,30 +287,58 @@ class Engine {
   struct RingSums {
     double s0 = 0.0, c1 = 0.0, s1 = 0.0, c2 = 0.0, s2 = 0.0;
   };
-  static constexpr int kMaxNodes = 32;  // segment_order's upper bound
   // Points of a branch (SoA): meridional position and the weights of the five sums.
   struct BranchNodes {
     int n = 0;
-    double rho[kMaxNodes], z[kMaxNodes];
-    double w[kMaxNodes], wc1[kMaxNodes], ws1[kMaxNodes], wc2[kMaxNodes], ws2[kMaxNodes];
+    std::vector<double> rho, z, w, wc1, ws1, wc2, ws2;
     void set(const double* a, const double* d, int count, const double* s, const double* weight) {
       n = count;
+      if (rho.size() < static_cast<std::size_t>(n))
+        for (auto* v : {&rho, &z, &w, &wc1, &ws1, &wc2, &ws2}) v->resize(static_cast<std::size_t>(n));
+      double *prho = rho.data(), *pz = z.data(), *pw = w.data(), *pc1 = wc1.data(), *ps1 = ws1.data(),
+             *pc2 = wc2.data(), *ps2 = ws2.data();
 #pragma omp simd
       for (int q = 0; q < n; ++q) {
         const double x = a[0] + s[q] * d[0], y = a[1] + s[q] * d[1];
-        z[q] = a[2] + s[q] * d[2];
+        pz[q] = a[2] + s[q] * d[2];
         const double r2 = x * x + y * y;
-        rho[q] = std::sqrt(r2);
-        const double inv = r2 > 0.0 ? 1.0 / rho[q] : 0.0;
+        prho[q] = std::sqrt(r2);
+        const double inv = r2 > 0.0 ? 1.0 / prho[q] : 0.0;
         const double c = r2 > 0.0 ? x * inv : 1.0, sn = y * inv;
-        w[q] = weight[q];
-        wc1[q] = weight[q] * c;
-        ws1[q] = weight[q] * sn;
-        wc2[q] = weight[q] * (c - sn) * (c + sn);
-        ws2[q] = weight[q] * 2.0 * c * sn;
+        pw[q] = weight[q];
+        pc1[q] = weight[q] * c;
+        ps1[q] = weight[q] * sn;
+        pc2[q] = weight[q] * (c - sn) * (c + sn);
+        ps2[q] = weight[q] * 2.0 * c * sn;
       }
     }
   };
+  // Where the integrand along a branch varies faster than on the paper's branch of length 2w
+  // (w = r_p), one Gauss rule over [0, 1] is not enough: panels no longer than 2w (at most 8);
+  // and for a branch that passes the axis closer than its horizontal length, where its points'
+  // azimuth turns fastest, cuts at the closest approach s_c and at s_c +- e 3^k, e the distance
+  // of closest approach over the horizontal length (at least 1e-4). Returns the sorted interior
+  // cuts; the fixed rule is composite over them and every piece is cut at them too.
+  static int branch_cuts(const double* a, const double* d, double len, double width, double* cuts) {
+    int n = 0;
+    const int panels = std::min(8, std::max(1, static_cast<int>(std::ceil(len / (2.0 * width) - 1e-9))));
+    for (int k = 1; k < panels; ++k) cuts[n++] = static_cast<double>(k) / panels;
+    const double lxy2 = d[0] * d[0] + d[1] * d[1];
+    if (lxy2 > 0.0) {
+      const double sc = -(a[0] * d[0] + a[1] * d[1]) / lxy2;
+      const double e = radial(a[0] + sc * d[0], a[1] + sc * d[1]) / std::sqrt(lxy2);
+      if (sc > 0.0 && sc < 1.0 && e < 0.5) {
+        cuts[n++] = sc;
+        for (double t = std::max(e, 1e-4); sc - t > 0.0 || sc + t < 1.0; t *= 3.0) {
+          if (sc - t > 0.0) cuts[n++] = sc - t;
+          if (sc + t < 1.0) cuts[n++] = sc + t;
+        }
+      }
+    }
+    std::sort(cuts, cuts + n);
+    return n;
+  }
+  static constexpr int kMaxCuts = 40;  // 7 panel cuts + 1 + 2 x 9 graded ones
   // out -= the ring average of T (Cartesian, component ab = t[3a + b]) in the (r, theta, z) basis.
   // With T's components in the basis at azimuth alpha written as trigonometric polynomials of
   // degree <= 2 in alpha, the averages of cos(n alpha), sin(n alpha) are the sums above.
@@ -449,9 +477,9 @@ class Engine {
         }
         continue;
       }
-      const int ng = static_cast<int>(rule.x.size());
+      const int order = static_cast<int>(rule.x.size());
       BranchNodes fixed;
-      double node_dr2[kMaxNodes], node_rr[kMaxNodes], node_gauss_r[kMaxNodes];
+      std::vector<double> node_dr2, node_rr, node_gauss_r, fixed_s, fixed_w;
       std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
       Batch batch;
       for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
@@ -475,9 +503,24 @@ class Engine {
           srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
           sz[q] = a[2] + s * d[2];
         }
-        // The fixed Gauss nodes serve every ring that has the whole branch within reach; their
-        // Gaussian factor splits into a row's and a column's part.
-        fixed.set(a, d, ng, rule.x.data(), rule.w.data());
+        // The fixed Gauss nodes (composite over the branch's cuts) serve every ring that has the
+        // whole branch within reach; their Gaussian factor splits into a row's and a column's part.
+        double cuts[kMaxCuts];
+        const int ncut = branch_cuts(a, d, len, k_.width(), cuts);
+        const int ng = (ncut + 1) * order;
+        fixed_s.resize(static_cast<std::size_t>(ng));
+        fixed_w.resize(static_cast<std::size_t>(ng));
+        for (int pnl = 0; pnl <= ncut; ++pnl) {
+          const double p0 = pnl == 0 ? 0.0 : cuts[pnl - 1], p1 = pnl == ncut ? 1.0 : cuts[pnl];
+          for (int k = 0; k < order; ++k) {
+            fixed_s[static_cast<std::size_t>(pnl * order + k)] = p0 + (p1 - p0) * rule.x[static_cast<std::size_t>(k)];
+            fixed_w[static_cast<std::size_t>(pnl * order + k)] = (p1 - p0) * rule.w[static_cast<std::size_t>(k)];
+          }
+        }
+        fixed.set(a, d, ng, fixed_s.data(), fixed_w.data());
+        node_dr2.resize(static_cast<std::size_t>(ng));
+        node_rr.resize(static_cast<std::size_t>(ng));
+        node_gauss_r.resize(static_cast<std::size_t>(ng));
         const auto nrow = static_cast<std::size_t>(z1 - z0 + 1);
         node_dz2.resize(static_cast<std::size_t>(ng) * nrow);
         node_gauss_z.resize(static_cast<std::size_t>(ng) * nrow);
@@ -497,9 +540,9 @@ class Engine {
           if (!column_in_reach) continue;
           for (int g = 0; g < ng; ++g) {
             const double dr = fixed.rho[g] - r;
-            node_dr2[g] = dr * dr;
-            node_rr[g] = r * fixed.rho[g];
-            node_gauss_r[g] = k_.gauss_factor(dr * dr);
+            node_dr2[static_cast<std::size_t>(g)] = dr * dr;
+            node_rr[static_cast<std::size_t>(g)] = r * fixed.rho[static_cast<std::size_t>(g)];
+            node_gauss_r[static_cast<std::size_t>(g)] = k_.gauss_factor(dr * dr);
           }
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
           // between the crossings of the reach, each with its own nodes); one batch of ring
@@ -525,9 +568,10 @@ class Engine {
               continue;
             }
             // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
-            double bp[70];
+            double bp[2 * 32 + kMaxCuts + 2];
             int nb = 0;
             bp[nb++] = 0.0;
+            for (int c = 0; c < ncut; ++c) bp[nb++] = cuts[c];
             for (int q = 0; q < ns; ++q) {
               const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
               if ((g[q] < 0.0) != (g[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, g[q], g[q + 1], -1.0);
@@ -546,7 +590,7 @@ class Engine {
               // Gauss-Legendre over the piece; where an end is a crossing of the reach the
               // integrand has a square-root edge, which s = s0 + (s1 - s0)(3u^2 - 2u^3) makes smooth.
               const double span = s1 - s0;
-              for (int k = 0; k < ng; ++k) {
+              for (int k = 0; k < order; ++k) {
                 const double u = rule.x[static_cast<std::size_t>(k)];
                 batch.s.push_back(s0 + span * u * u * (3.0 - 2.0 * u));
                 batch.w.push_back(rule.w[static_cast<std::size_t>(k)] * span * 6.0 * u * (1.0 - u));
