@@ -211,6 +211,7 @@ int main(int argc, char** argv) {
                     "(%.2e from r = 8 r_p out)\n",
                     s.segment_order, reference_order, diff / big, diff_far / big);
       }
+      if (repeat < 1) continue;  // accuracy only
       if (th == threads.front()) t_one = best;
       const double pp = static_cast<double>(snap.size()) * static_cast<double>(s.grid.size());
       std::printf("%8.2f %8d %10zu %12.3f %12.3f %14.3e %14.2f\n", wf, static_cast<int>(th), s.grid.size(), best, best_cpu,

@@ -363,7 +363,7 @@ class Engine {
     const double h = k_.radius(), h2 = k_.radius2();
     const double r_lo = ar.lo - h, r_hi = ar.hi + h;
     Slabs slabs;
-    slabs.make(az.n, 4 * threads);
+    slabs.make(az.n, threads == 1 ? 1 : 2 * threads);  // a contact on a slab boundary is set up twice
     std::vector<double> rho_p(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
