@@ -529,9 +529,9 @@ class Engine {
           for (int g = 0; g < ng; ++g) {
             const double dz = zk - fixed.z[g];
             node_dz2[k * static_cast<std::size_t>(ng) + static_cast<std::size_t>(g)] = dz * dz;
-            node_gauss_z[k * static_cast<std::size_t>(ng) + static_cast<std::size_t>(g)] = k_.z_factor(dz * dz);
           }
         }
+        k_.gauss_factors(node_dz2.size(), node_dz2.data(), node_gauss_z.data(), 1.0);
         const double* t = &p.ct[9 * ci];
         for (int kr = r0; kr <= r1; ++kr) {
           const double r = ar.at(kr);
@@ -542,8 +542,8 @@ class Engine {
             const double dr = fixed.rho[g] - r;
             node_dr2[static_cast<std::size_t>(g)] = dr * dr;
             node_rr[static_cast<std::size_t>(g)] = r * fixed.rho[static_cast<std::size_t>(g)];
-            node_gauss_r[static_cast<std::size_t>(g)] = k_.gauss_factor(dr * dr);
           }
+          k_.gauss_factors(static_cast<std::size_t>(ng), node_dr2.data(), node_gauss_r.data(), k_.norm());
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
           // between the crossings of the reach, each with its own nodes); one batch of ring
           // moments for each kind.

@@ -204,6 +204,11 @@ RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   return m;
 }
 
+void GaussianKernel::gauss_factors(std::size_t n, const double* d2, double* out, double scale) const {
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) out[i] = scale * exp_nonpositive(-std::min(d2[i], h2_) * inv_2w2_);
+}
+
 void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* rr, const double* gauss, double* m0,
                                 double* m1, double* m2) const {
   constexpr int chunk = 64;

@@ -136,6 +136,8 @@ class GaussianKernel {
   void ring_batch(std::size_t n, const double* dm2, const double* rr, const double* gauss, double* m0, double* m1,
                   double* m2) const;
   double gauss_factor(double dm2) const { return norm_ * exp_nonpositive(-std::min(dm2, h2_) * inv_2w2_); }
+  // out[i] = scale exp(-d2[i] / 2w^2), vectorised; d2 beyond h^2 counts as h^2 (out of reach).
+  void gauss_factors(std::size_t n, const double* d2, double* out, double scale) const;
 
   // Far from the axis (kappa = r rho / w^2 >= c^2) the ring moments, scaled as
   //   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
@@ -227,6 +229,7 @@ class LucyKernel {
     }
   }
   double gauss_factor(double) const { return 1.0; }
+  void gauss_factors(std::size_t n, const double*, double* out, double) const { std::fill(out, out + n, 1.0); }
 
  private:
   double w_, c_, h_, h2_, inv_h_, norm_;
