@@ -192,9 +192,40 @@ RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   const double kappa = rr / (w_ * w_);
   const double pre = norm_ * std::exp(-dm2 * inv_2w2_);
   if (kappa < c_ * c_) {
-    m = ring_by_quadrature(dm2, rr, h2_, [this, dm2](double r2) {
-      return std::exp(-(r2 - dm2) * inv_2w2_);
-    });
+    // ring_by_quadrature's rule, written out so that the 16 nodes run in vector lanes: sin by
+    // its Taylor polynomial (argument <= pi/2, truncation < 1e-17), exp by exp_nonpositive.
+    double t_max = pi;
+    if (rr > 0.0) {
+      const double one_minus_cos = (h2_ - dm2) / (2.0 * rr);
+      if (one_minus_cos < 2.0) t_max = 2.0 * std::asin(std::sqrt(0.5 * one_minus_cos));
+    }
+    const auto& rule = gauss_legendre(kRingOrder);
+    const double* xs = rule.x.data();
+    const double* ws = rule.w.data();
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+#pragma omp simd reduction(+ : s0, s1, s2)
+    for (int k = 0; k < kRingOrder; ++k) {
+      const double x = 0.5 * t_max * xs[k], x2 = x * x;
+      double p = -1.0 / 51090942171709440000.0;  // -1/21!
+      p = p * x2 + 1.0 / 121645100408832000.0;
+      p = p * x2 - 1.0 / 355687428096000.0;
+      p = p * x2 + 1.0 / 1307674368000.0;
+      p = p * x2 - 1.0 / 6227020800.0;
+      p = p * x2 + 1.0 / 39916800.0;
+      p = p * x2 - 1.0 / 362880.0;
+      p = p * x2 + 1.0 / 5040.0;
+      p = p * x2 - 1.0 / 120.0;
+      p = p * x2 + 1.0 / 6.0;
+      const double half_sin = x - x * x2 * p;  // sin(t / 2) = x - x^3/3! + x^5/5! - ...
+      const double omc = 2.0 * half_sin * half_sin;  // 1 - cos t, accurate for small t
+      const double c = 1.0 - omc;
+      const double f = ws[k] * exp_nonpositive(-kappa * omc);
+      s0 += f;
+      s1 += f * c;
+      s2 += f * (2.0 * c * c - 1.0);
+    }
+    const double scale = t_max / pi;
+    m = {s0 * scale, s1 * scale, s2 * scale};
   } else {
     m = gaussian_arc_series((h2_ - dm2) * inv_2w2_, kappa);
   }
