@@ -230,12 +230,13 @@ int run_simulation(const RunOptions& opt) {
   };
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
-  const std::int64_t step0 = sim.engine().step_count();
+  const std::int64_t step0 = sim.engine().step_count(), rebuilds0 = sim.engine().rebuild_count();
   const bool finished = sim.run(hooks, &g_stop);
-  dir.write_checkpoint(sim);
-  dir.write_run_info(sim, threads);
+  // The stepping loop's time, without the final checkpoint (a few hundred MB at 1e6 grains).
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  dir.write_checkpoint(sim);
+  dir.write_run_info(sim, threads);
   const double particle_steps = static_cast<double>(sim.engine().step_count() - step0) * static_cast<double>(n);
   const double rate = particle_steps / std::max(wall, 1e-9);
   std::signal(SIGINT, SIG_DFL);
@@ -250,7 +251,7 @@ int run_simulation(const RunOptions& opt) {
              "thread{}; {:.1f} s CPU: {:.3g} particle-steps/s if every thread had its own core; {} neighbour-list builds); "
              "discharged {:.6g} kg ({} grains); outputs in {}\n",
              sim.engine().time(), sim.engine().step_count() - step0, wall, rate, threads, threads == 1 ? "" : "s", cpu,
-             particle_steps * threads / std::max(cpu, 1e-9), sim.engine().rebuild_count(),
+             particle_steps * threads / std::max(cpu, 1e-9), sim.engine().rebuild_count() - rebuilds0,
              sim.discharged_mass(), sim.discharged_count(), out_dir);
   return 0;
 }
