@@ -363,7 +363,11 @@ class Engine {
     const double h = k_.radius(), h2 = k_.radius2();
     const double r_lo = ar.lo - h, r_hi = ar.hi + h;
     Slabs slabs;
-    slabs.make(az.n, threads == 1 ? 1 : 2 * threads);  // a contact on a slab boundary is set up twice
+    // A contact on a slab boundary is set up once per slab: one slab on one thread; otherwise two
+    // per thread (dynamic scheduling evens out the load) unless that makes slabs shorter than
+    // twice the rows a source reaches, then one.
+    const int reach_rows = static_cast<int>(2.0 * h / std::max(az.spacing(), 1e-300)) + 1;
+    slabs.make(az.n, threads == 1 ? 1 : (az.n >= 4 * threads * reach_rows ? 2 : 1) * threads);
     std::vector<double> rho_p(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
