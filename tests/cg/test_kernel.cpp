@@ -202,8 +202,8 @@ TEST(Kernel, RingBatchMatchesRing) {
     for (std::size_t i = 0; i < n; ++i) {
       dm2[i] = rng.uniform(0.0, 1.1) * c * c * w * w;                       // some beyond reach
       rr[i] = w * w * (i % 5 == 0 ? rng.uniform(0.0, c * c) : c * c * std::exp(rng.uniform(0.0, 6.0)));
-      gauss[i] = g.gauss_factor(dm2[i]);
     }
+    g.gauss_factors(n, dm2.data(), gauss.data(), g.norm());
     for (bool given : {false, true}) {
       g.ring_batch(n, dm2.data(), rr.data(), given ? gauss.data() : nullptr, m0.data(), m1.data(), m2.data());
       for (std::size_t i = 0; i < n; ++i) {

@@ -312,6 +312,19 @@ class Engine {
         ps2[q] = weight[q] * 2.0 * c * sn;
       }
     }
+    // The five sums of points first .. first + count - 1, with m0..m2 their ring moments.
+    RingSums sums(std::size_t first, std::size_t count, const double* m0, const double* m1, const double* m2) const {
+      RingSums acc;
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::size_t q = first + i;
+        acc.s0 += w[q] * m0[i];
+        acc.c1 += wc1[q] * m1[i];
+        acc.s1 += ws1[q] * m1[i];
+        acc.c2 += wc2[q] * m2[i];
+        acc.s2 += ws2[q] * m2[i];
+      }
+      return acc;
+    }
   };
   // Where the integrand along a branch varies faster than on the paper's branch of length 2w
   // (w = r_p), one Gauss rule over [0, 1] is not enough: panels no longer than 2w (at most 8);
@@ -482,7 +495,7 @@ class Engine {
         continue;
       }
       const int order = static_cast<int>(rule.x.size());
-      BranchNodes fixed;
+      BranchNodes fixed, pieces;  // the fixed composite rule; the pieces' nodes of one column
       std::vector<double> node_dr2, node_rr, node_gauss_r, fixed_s, fixed_w;
       std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
       Batch batch;
@@ -624,16 +637,10 @@ class Engine {
             k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), batch.gauss.data(), batch.m0.data(), batch.m1.data(),
                           batch.m2.data());
             for (std::size_t j = 0; j < batch.inside_rows.size(); ++j) {
-              RingSums acc;
               const std::size_t o = j * static_cast<std::size_t>(ng);
-              for (int gi = 0; gi < ng; ++gi) {
-                acc.s0 += fixed.w[gi] * batch.m0[o + static_cast<std::size_t>(gi)];
-                acc.c1 += fixed.wc1[gi] * batch.m1[o + static_cast<std::size_t>(gi)];
-                acc.s1 += fixed.ws1[gi] * batch.m1[o + static_cast<std::size_t>(gi)];
-                acc.c2 += fixed.wc2[gi] * batch.m2[o + static_cast<std::size_t>(gi)];
-                acc.s2 += fixed.ws2[gi] * batch.m2[o + static_cast<std::size_t>(gi)];
-              }
-              subtract_ring_tensor(t, acc, out_at(batch.inside_rows[j]));
+              subtract_ring_tensor(t,
+                                   fixed.sums(0, static_cast<std::size_t>(ng), &batch.m0[o], &batch.m1[o], &batch.m2[o]),
+                                   out_at(batch.inside_rows[j]));
             }
           }
           // Rings reached by part of the branch: the pieces' own nodes.
@@ -641,31 +648,18 @@ class Engine {
             const std::size_t n = batch.s.size();
             batch.size_points(n);
             batch.edge_first.push_back(n);
-#pragma omp simd
+            pieces.set(a, d, static_cast<int>(n), batch.s.data(), batch.w.data());
             for (std::size_t i = 0; i < n; ++i) {
-              const double si = batch.s[i];
-              const double x = a[0] + si * d[0], y = a[1] + si * d[1], dz = a[2] + si * d[2] - batch.zf[i];
-              const double r2 = x * x + y * y, rho = std::sqrt(r2);
-              const double inv = r2 > 0.0 ? 1.0 / rho : 0.0;
-              const double c = r2 > 0.0 ? x * inv : 1.0, sn = y * inv;
-              batch.dm2[i] = (rho - r) * (rho - r) + dz * dz;
-              batch.rr[i] = r * rho;
-              batch.c1[i] = c;
-              batch.s1[i] = sn;
+              const double dr = pieces.rho[i] - r, dz = pieces.z[i] - batch.zf[i];
+              batch.dm2[i] = dr * dr + dz * dz;
+              batch.rr[i] = r * pieces.rho[i];
             }
             k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), nullptr, batch.m0.data(), batch.m1.data(),
                           batch.m2.data());
             for (std::size_t j = 0; j < batch.edge_rows.size(); ++j) {
-              RingSums acc;
-              for (std::size_t i = batch.edge_first[j]; i < batch.edge_first[j + 1]; ++i) {
-                const double w = batch.w[i], c = batch.c1[i], sn = batch.s1[i];
-                acc.s0 += w * batch.m0[i];
-                acc.c1 += w * c * batch.m1[i];
-                acc.s1 += w * sn * batch.m1[i];
-                acc.c2 += w * (c - sn) * (c + sn) * batch.m2[i];
-                acc.s2 += w * 2.0 * c * sn * batch.m2[i];
-              }
-              subtract_ring_tensor(t, acc, out_at(batch.edge_rows[j]));
+              const std::size_t first = batch.edge_first[j], count = batch.edge_first[j + 1] - first;
+              subtract_ring_tensor(t, pieces.sums(first, count, &batch.m0[first], &batch.m1[first], &batch.m2[first]),
+                                   out_at(batch.edge_rows[j]));
             }
           }
         }
@@ -679,7 +673,7 @@ class Engine {
     std::vector<int> inside_rows, edge_rows;
     std::vector<std::size_t> edge_first;  // first piece node of each edge row (+ end)
     std::vector<double> s, w, zf;         // piece nodes: parameter, weight, ring height
-    std::vector<double> dm2, rr, gauss, m0, m1, m2, c1, s1;
+    std::vector<double> dm2, rr, gauss, m0, m1, m2;
     void clear() {
       inside_rows.clear();
       edge_rows.clear();
@@ -690,15 +684,15 @@ class Engine {
     }
     void size_points(std::size_t n) {
       if (dm2.size() >= n) return;
-      for (auto* v : {&dm2, &rr, &gauss, &m0, &m1, &m2, &c1, &s1}) v->resize(n);
+      for (auto* v : {&dm2, &rr, &gauss, &m0, &m1, &m2}) v->resize(n);
     }
   };
 
   // Where the distance from the segment point to the nearest (sign = -1) or farthest (sign = +1)
   // point of the ring (r, zf) equals h, between two samples of opposite sign. Newton from the
-  // secant point, kept inside the bracket (bisection when a step would leave it): two or three
-  // steps reach 1e-12. The integrand has a square-root edge there, so an error e in s costs
-  // ~e^1.5 of the piece's integral.
+  // secant point, kept inside the bracket (bisection when a step would leave it), until a step is
+  // below 1e-7 (the next one is then ~1e-14): about three steps. The integrand has a square-root
+  // edge there, so an error e in s costs ~e^1.5 of the piece's integral.
   static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
                          double g0, double g1, double sign) {
     const bool rising = g1 > g0;  // g < 0 at s0 and > 0 at s1, or the reverse

@@ -15,7 +15,7 @@ namespace hourglass::cg {
 namespace {
 
 constexpr double pi = std::numbers::pi;
-constexpr int kRingOrder = 16;
+constexpr int kRingOrder = 16;     // Gauss-Legendre points over the arc (kernels without a series)
 
 // Four doubles in one 256-bit register (GCC/Clang vector extension): one ring-table entry.
 using v4 = double __attribute__((vector_size(32)));
@@ -23,7 +23,7 @@ inline v4 load4(const double* p) {
   v4 v;
   std::memcpy(&v, p, sizeof v);
   return v;
-}     // Gauss-Legendre points over the arc (kernels without a series)
+}
 
 // erf(b) - erf(a) for a <= b, without the cancellation of two values near +-1.
 double erf_difference(double a, double b) {
@@ -32,16 +32,19 @@ double erf_difference(double a, double b) {
   return std::erf(b) - std::erf(a);
 }
 
+// Half-width t_max of the arc of a ring within reach h of a source: R^2 = dm2 + 2 rr (1 - cos t) < h2.
+double arc_half_width(double dm2, double rr, double h2) {
+  if (rr <= 0.0) return pi;
+  const double one_minus_cos = (h2 - dm2) / (2.0 * rr);  // 1 - cos t_max
+  return one_minus_cos < 2.0 ? 2.0 * std::asin(std::sqrt(0.5 * one_minus_cos)) : pi;
+}
+
 // Azimuthal moments by Gauss-Legendre over |t| < t_max of profile(R^2), R^2 = dm2 + 2 rr (1 - cos t).
 template <class Profile>
 RingMoments ring_by_quadrature(double dm2, double rr, double h2, const Profile& profile) {
   RingMoments m;
   if (dm2 >= h2) return m;
-  double t_max = pi;
-  if (rr > 0.0) {
-    const double one_minus_cos = (h2 - dm2) / (2.0 * rr);  // 1 - cos t_max
-    if (one_minus_cos < 2.0) t_max = 2.0 * std::asin(std::sqrt(0.5 * one_minus_cos));
-  }
+  const double t_max = arc_half_width(dm2, rr, h2);
   const auto& rule = gauss_legendre(kRingOrder);
   for (std::size_t k = 0; k < rule.x.size(); ++k) {
     const double t = t_max * rule.x[k];
@@ -194,11 +197,7 @@ RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   if (kappa < c_ * c_) {
     // ring_by_quadrature's rule, written out so that the 16 nodes run in vector lanes: sin by
     // its Taylor polynomial (argument <= pi/2, truncation < 1e-17), exp by exp_nonpositive.
-    double t_max = pi;
-    if (rr > 0.0) {
-      const double one_minus_cos = (h2_ - dm2) / (2.0 * rr);
-      if (one_minus_cos < 2.0) t_max = 2.0 * std::asin(std::sqrt(0.5 * one_minus_cos));
-    }
+    const double t_max = arc_half_width(dm2, rr, h2_);
     const auto& rule = gauss_legendre(kRingOrder);
     const double* xs = rule.x.data();
     const double* ws = rule.w.data();
@@ -254,12 +253,8 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
     const double* x_rr = rr + first;
     const double* x_gauss = gauss ? gauss + first : nullptr;
     bool direct = !table_;
-    if (x_gauss) {
-      for (int i = 0; i < len; ++i) scale[i] = x_gauss[i];
-    } else {
-#pragma omp simd
-      for (int i = 0; i < len; ++i) scale[i] = norm_ * exp_nonpositive(-std::min(x_dm2[i], h2_) * inv_2w2_);
-    }
+    if (x_gauss) std::copy(x_gauss, x_gauss + len, scale);
+    else gauss_factors(static_cast<std::size_t>(len), x_dm2, scale, norm_);
     if (table_) {
       int n_direct = 0;
 #pragma omp simd reduction(+ : n_direct)
@@ -274,6 +269,7 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         const double fu = std::sqrt((h2_ - d2) * inv_2w2_) * inv_du;
         const double fiu =
             std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fu)) - 1.0, 0.0), static_cast<double>(nu - 3));
+        // RingTable::lagrange4, written straight into the lane arrays
         double x = fe - fie, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
         we[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
         we[1][i] = x * x2 * x3 * 0.5;

@@ -135,7 +135,6 @@ class GaussianKernel {
   // runs in vector registers over chunks of points, then the table reads one point at a time.
   void ring_batch(std::size_t n, const double* dm2, const double* rr, const double* gauss, double* m0, double* m1,
                   double* m2) const;
-  double gauss_factor(double dm2) const { return norm_ * exp_nonpositive(-std::min(dm2, h2_) * inv_2w2_); }
   // out[i] = scale exp(-d2[i] / 2w^2), vectorised; d2 beyond h^2 counts as h^2 (out of reach).
   void gauss_factors(std::size_t n, const double* d2, double* out, double scale) const;
 
@@ -165,8 +164,7 @@ class GaussianKernel {
       iu = iu < 0 ? 0 : (iu > nu - 3 ? nu - 3 : iu);
       double wu[4];
       lagrange4(fu - iu, wu);
-      // Entries are padded to four doubles so that the three moments of one node fill one
-      // 256-bit register: the 4 x 4 stencil is 16 vector loads and 20 fused multiply-adds.
+      // Entries are padded to four doubles (one 256-bit load in ring_batch).
       double m[4] = {0, 0, 0, 0};
       for (int a = 0; a < 4; ++a) {
         const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 4];
@@ -228,7 +226,6 @@ class LucyKernel {
       m2[i] = m.m2;
     }
   }
-  double gauss_factor(double) const { return 1.0; }
   void gauss_factors(std::size_t n, const double*, double* out, double) const { std::fill(out, out + n, 1.0); }
 
  private:
