@@ -4,7 +4,11 @@
 // throughput in particles x grid points per second, and its scaling with w and with threads.
 //
 //   bench_cg [--threads 1,2] [--widths 0.5,1,2] [--repeat 3] [--contacts on|off]
-//            [--integral exact|nodes] [--order n] [--reference-order n]
+//            [--integral exact|nodes] [--order n] [--reference-order n] [--dump FILE] [--compare FILE]
+//
+// --dump FILE writes the contact stress of the first width and thread count (raw doubles);
+// --compare FILE prints its largest difference from such a file, relative to the largest
+// |component|: how far a change to the engine moved the results.
 //
 // --reference-order n also coarse-grains the snapshot with an n-point rule and prints the largest
 // difference of every contact-stress component from it, relative to the largest |component|: the
@@ -146,6 +150,7 @@ int main(int argc, char** argv) {
   int repeat = 3;
   bool with_contacts = true, nodes = false;
   int order = 0, reference_order = 0;
+  std::string dump_path, compare_path;
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string opt = argv[k];
     if (opt == "--threads") threads = parse_list(argv[k + 1]);
@@ -155,6 +160,8 @@ int main(int argc, char** argv) {
     else if (opt == "--integral") nodes = std::string(argv[k + 1]) == "nodes";
     else if (opt == "--order") order = std::atoi(argv[k + 1]);
     else if (opt == "--reference-order") reference_order = std::atoi(argv[k + 1]);
+    else if (opt == "--dump") dump_path = argv[k + 1];
+    else if (opt == "--compare") compare_path = argv[k + 1];
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured
   const double rp = 1.0 / 64.0;  // the paper's d = 1/32 m
@@ -210,6 +217,36 @@ int main(int argc, char** argv) {
         std::printf("contact stress, order %d against order %d: max |difference| / max |component| = %.2e "
                     "(%.2e from r = 8 r_p out)\n",
                     s.segment_order, reference_order, diff / big, diff_far / big);
+      }
+      if ((!dump_path.empty() || !compare_path.empty()) && with_contacts && th == threads.front() &&
+          wf == widths.front()) {
+        const std::vector<double> f = cg::coarse_grain(s, snap).field("contact_stress").mean;
+        if (!dump_path.empty()) {
+          std::FILE* out = std::fopen(dump_path.c_str(), "wb");
+          if (!out || std::fwrite(f.data(), sizeof(double), f.size(), out) != f.size()) {
+            std::fprintf(stderr, "cannot write %s\n", dump_path.c_str());
+            return 1;
+          }
+          std::fclose(out);
+        }
+        if (!compare_path.empty()) {
+          std::vector<double> g(f.size());
+          std::FILE* in = std::fopen(compare_path.c_str(), "rb");
+          if (!in || std::fread(g.data(), sizeof(double), g.size(), in) != g.size()) {
+            std::fprintf(stderr, "cannot read %zu doubles from %s\n", g.size(), compare_path.c_str());
+            return 1;
+          }
+          std::fclose(in);
+          const std::size_t nr = s.grid.axes[0].n, ir_far = 16;  // r = 8 r_p at spacing r_p / 2
+          double big = 0.0, diff = 0.0, diff_far = 0.0;
+          for (std::size_t k = 0; k < f.size(); ++k) {
+            big = std::max(big, std::abs(g[k]));
+            diff = std::max(diff, std::abs(f[k] - g[k]));
+            if ((k / 9) % nr >= ir_far) diff_far = std::max(diff_far, std::abs(f[k] - g[k]));
+          }
+          std::printf("contact stress against %s: max |difference| / max |component| = %.2e (%.2e from r = 8 r_p out)\n",
+                      compare_path.c_str(), diff / big, diff_far / big);
+        }
       }
       if (repeat < 1) continue;  // accuracy only
       if (th == threads.front()) t_one = best;

@@ -238,12 +238,12 @@ void compare_rings(KernelKind kernel, double cutoff, double tol, int n_angles = 
 // Issue 3, acceptance 3: the exact azimuthal average equals the brute-force 3D field averaged over
 // 360 angles to 1e-4 (of the field's maximum), for the scalar density, the vector momentum and the
 // tensors sum m v v phi and sigma^c, in the cylindrical basis. Measured: Lucy 5e-9 (particle
-// fields) and 9e-7 (contact stress); Gaussian cut at 5 w, 3e-8 and 1e-8.
+// fields) and 1.8e-6 (contact stress); Gaussian cut at 5 w, 3e-8 and 2.3e-6.
 TEST(Fields, AzimuthalAverageMatchesBruteForceLucy) { compare_rings(KernelKind::lucy, 3.0, 1e-5); }
 TEST(Fields, AzimuthalAverageMatchesBruteForceGaussianWideCut) { compare_rings(KernelKind::gaussian, 5.0, 1e-5); }
 // The default Gaussian (cut at 3 w) jumps by exp(-4.5) = 1% of its peak at the cut, and a 360-angle
 // mean of a jumping integrand is itself only good to ~2e-4 (measured), so this case is checked
-// against 3600 angles (measured: 6e-6 particle fields, 3e-5 contact stress).
+// against 3600 angles (measured: 1e-5 particle fields, 3.6e-5 contact stress).
 TEST(Fields, AzimuthalAverageMatchesBruteForceGaussian) {
   compare_rings(KernelKind::gaussian, 3.0, 1e-4, 3600, Axis{0.0, 4.0, 5}, Axis{1.5, 4.5, 4});
 }

@@ -414,6 +414,9 @@ class Engine {
     const auto nraw = static_cast<std::size_t>(lay_.nraw);
     const auto nr = static_cast<std::size_t>(ar.n);
     const auto& rule = gauss_legendre(s_.segment_order);
+    std::vector<double> r_at(nr), z_at(static_cast<std::size_t>(az.n));
+    for (int k = 0; k < ar.n; ++k) r_at[static_cast<std::size_t>(k)] = ar.at(k);
+    for (int k = 0; k < az.n; ++k) z_at[static_cast<std::size_t>(k)] = az.at(k);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int sl = 0; sl < slabs.count; ++sl) {
       const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
@@ -494,7 +497,17 @@ class Engine {
         }
         continue;
       }
-      const int order = static_cast<int>(rule.x.size());
+      // Quadrature orders, n = segment_order (measured against n = 16: docs/cg.md, "Accuracy"). The
+      // integrand is hardest near the axis, where a branch's azimuth turns fast: there every rule
+      // has order n. For a kernel whose Gauss rules converge geometrically (Kernel::analytic), a
+      // contact whose branch stays at least h from the axis gets n - 2 on its fixed nodes and
+      // n - 1 on pieces, and anywhere a piece whose kernel factor stays below 1/5 of its peak
+      // (meridional distance >= w sqrt(2 ln 5) from the ring) gets n - 2: its error scales with
+      // its size.
+      const int n_order = s_.segment_order, cut = Kernel::analytic ? 1 : 0;
+      const auto& rule_lower = gauss_legendre(std::max(2, n_order - cut));
+      const auto& rule_lowest = gauss_legendre(std::max(2, n_order - 2 * cut));
+      const double faint_dm2 = Kernel::analytic ? 2.0 * std::log(5.0) * k_.width() * k_.width() : 2.0 * h2;
       BranchNodes fixed, pieces;  // the fixed composite rule; the pieces' nodes of one column
       std::vector<double> node_dr2, node_rr, node_gauss_r, fixed_s, fixed_w;
       std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
@@ -510,10 +523,17 @@ class Engine {
         z1 = std::min(z1, k_end);
         if (z1 < z0 || r1 < r0) continue;
         const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        // rho^2 along the segment: rho2_0 + rho2_1 s + rho2_2 s^2
+        const double rho2_0 = a[0] * a[0] + a[1] * a[1], rho2_1 = 2.0 * (a[0] * d[0] + a[1] * d[1]),
+                     rho2_2 = d[0] * d[0] + d[1] * d[1];
+        const bool far = c_rmin[ci] >= h;
+        const auto& fixed_rule = far ? rule_lowest : rule;
+        const auto& piece_rule = far ? rule_lower : rule;
         // Samples along the segment, close enough that the reach of a field point (a tube of
         // radius h about its ring) cannot be entered and left between two of them except at a
         // grazing incidence, where the kernel's contribution is negligible.
         const int ns = std::min(std::max(2, static_cast<int>(std::ceil(4.0 * len / h))), 32);
+        const double sample_gap = len / ns;
         double srho[34], sz[34];
         for (int q = 0; q <= ns; ++q) {
           const double s = static_cast<double>(q) / ns;
@@ -524,14 +544,15 @@ class Engine {
         // whole branch within reach; their Gaussian factor splits into a row's and a column's part.
         double cuts[kMaxCuts];
         const int ncut = branch_cuts(a, d, len, k_.width(), cuts);
+        const int order = static_cast<int>(fixed_rule.x.size());
         const int ng = (ncut + 1) * order;
         fixed_s.resize(static_cast<std::size_t>(ng));
         fixed_w.resize(static_cast<std::size_t>(ng));
         for (int pnl = 0; pnl <= ncut; ++pnl) {
           const double p0 = pnl == 0 ? 0.0 : cuts[pnl - 1], p1 = pnl == ncut ? 1.0 : cuts[pnl];
           for (int k = 0; k < order; ++k) {
-            fixed_s[static_cast<std::size_t>(pnl * order + k)] = p0 + (p1 - p0) * rule.x[static_cast<std::size_t>(k)];
-            fixed_w[static_cast<std::size_t>(pnl * order + k)] = (p1 - p0) * rule.w[static_cast<std::size_t>(k)];
+            fixed_s[static_cast<std::size_t>(pnl * order + k)] = p0 + (p1 - p0) * fixed_rule.x[static_cast<std::size_t>(k)];
+            fixed_w[static_cast<std::size_t>(pnl * order + k)] = (p1 - p0) * fixed_rule.w[static_cast<std::size_t>(k)];
           }
         }
         fixed.set(a, d, ng, fixed_s.data(), fixed_w.data());
@@ -542,7 +563,7 @@ class Engine {
         node_dz2.resize(static_cast<std::size_t>(ng) * nrow);
         node_gauss_z.resize(static_cast<std::size_t>(ng) * nrow);
         for (std::size_t k = 0; k < nrow; ++k) {
-          const double zk = az.at(z0 + static_cast<int>(k));
+          const double zk = z_at[static_cast<std::size_t>(z0) + k];
           for (int g = 0; g < ng; ++g) {
             const double dz = zk - fixed.z[g];
             node_dz2[k * static_cast<std::size_t>(ng) + static_cast<std::size_t>(g)] = dz * dz;
@@ -550,69 +571,129 @@ class Engine {
         }
         k_.gauss_factors(node_dz2.size(), node_dz2.data(), node_gauss_z.data(), 1.0);
         const double* t = &p.ct[9 * ci];
+        // Every piece of a row has at most this many nodes.
+        const std::size_t row_nodes = static_cast<std::size_t>(2 * ns + ncut + 1) * rule.x.size();
         for (int kr = r0; kr <= r1; ++kr) {
-          const double r = ar.at(kr);
+          const double r = r_at[static_cast<std::size_t>(kr)];
+          double sdr2[34];
           bool column_in_reach = false;
-          for (int q = 0; q <= ns; ++q) column_in_reach |= (srho[q] - r) * (srho[q] - r) < h2;
+          for (int q = 0; q <= ns; ++q) {
+            sdr2[q] = (srho[q] - r) * (srho[q] - r);
+            column_in_reach |= sdr2[q] < h2;
+          }
           if (!column_in_reach) continue;
+          // f (below) can only be negative where a branch point is closer to the axis than h - r.
+          const bool whole_rings = r + c_rmin[ci] < h;
           for (int g = 0; g < ng; ++g) {
             const double dr = fixed.rho[g] - r;
             node_dr2[static_cast<std::size_t>(g)] = dr * dr;
             node_rr[static_cast<std::size_t>(g)] = r * fixed.rho[static_cast<std::size_t>(g)];
           }
           k_.gauss_factors(static_cast<std::size_t>(ng), node_dr2.data(), node_gauss_r.data(), k_.norm());
+          const double r2_h2 = r * r - h2, r2x4 = 4.0 * r * r;
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
           // between the crossings of the reach, each with its own nodes); one batch of ring
           // moments for each kind.
           batch.clear();
+          std::size_t n_piece_nodes = 0;
           for (int kz = z0; kz <= z1; ++kz) {
-            const double zf = az.at(kz);
+            const double zf = z_at[static_cast<std::size_t>(kz)];
             // g < 0: the source point is within reach of the ring (some arc is inside the cut);
             // f < 0: the whole ring is within reach. Where either changes sign along the segment
             // the integrand has a square-root edge; the pieces between such points are smooth.
             double g[34], f[34];
             int n_in = 0, n_full = 0;
+            double dmin2 = h2;
             for (int q = 0; q <= ns; ++q) {
               const double dz2 = (sz[q] - zf) * (sz[q] - zf);
-              g[q] = (srho[q] - r) * (srho[q] - r) + dz2 - h2;
-              f[q] = (srho[q] + r) * (srho[q] + r) + dz2 - h2;
+              g[q] = sdr2[q] + dz2 - h2;
               n_in += g[q] < 0.0;
-              n_full += f[q] < 0.0;
+              dmin2 = std::min(dmin2, g[q] + h2);
             }
             if (n_in == 0) continue;
+            if (whole_rings)
+              for (int q = 0; q <= ns; ++q) {
+                f[q] = (srho[q] + r) * (srho[q] + r) + (sz[q] - zf) * (sz[q] - zf) - h2;
+                n_full += f[q] < 0.0;
+              }
+            else
+              std::fill(f, f + ns + 1, 1.0);
             if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
               batch.inside_rows.push_back(kz);
               continue;
             }
             // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
             double bp[2 * 32 + kMaxCuts + 2];
+            bool bx[2 * 32 + kMaxCuts + 2];  // bp is a crossing of the reach
             int nb = 0;
-            bp[nb++] = 0.0;
-            for (int c = 0; c < ncut; ++c) bp[nb++] = cuts[c];
+            bx[nb] = false, bp[nb++] = 0.0;
+            for (int c = 0; c < ncut; ++c) bx[nb] = false, bp[nb++] = cuts[c];
+            const double ez = a[2] - zf;
+            const ReachQuartic quartic{rho2_0 + ez * ez + r2_h2, rho2_1 + 2.0 * ez * d[2], rho2_2 + d[2] * d[2],
+                                       r2x4 * rho2_0,            r2x4 * rho2_1,            r2x4 * rho2_2};
             for (int q = 0; q < ns; ++q) {
               const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
-              if ((g[q] < 0.0) != (g[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, g[q], g[q + 1], -1.0);
-              if ((f[q] < 0.0) != (f[q + 1] < 0.0)) bp[nb++] = crossing(a, d, r, zf, h2, s0, s1, f[q], f[q + 1], 1.0);
+              const bool g_changes = (g[q] < 0.0) != (g[q + 1] < 0.0), f_changes = (f[q] < 0.0) != (f[q + 1] < 0.0);
+              if (g_changes != f_changes) {
+                // g f changes sign here: its root is the one crossing of the interval.
+                bx[nb] = true, bp[nb++] = bracketed_newton(quartic, s0, s1, g_changes ? g[q] : f[q],
+                                                           g_changes ? g[q + 1] : f[q + 1],
+                                                           (g[q + 1] < 0.0) == (f[q + 1] < 0.0));
+              } else if (g_changes) {
+                // Both change sign (near the axis, rare): g f does not; each on its own.
+                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, -1.0}, s0, s1, g[q], g[q + 1],
+                                                           g[q + 1] >= 0.0);
+                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, 1.0}, s0, s1, f[q], f[q + 1],
+                                                           f[q + 1] >= 0.0);
+              }
             }
-            bp[nb++] = 1.0;
-            std::sort(bp, bp + nb);
+            bx[nb] = false, bp[nb++] = 1.0;
+            // Mostly in order already (cuts, then crossings interval by interval): insertion sort.
+            for (int i = 1; i < nb; ++i)
+              for (int j = i; j > 0 && bp[j] < bp[j - 1]; --j) {
+                std::swap(bp[j], bp[j - 1]);
+                std::swap(bx[j], bx[j - 1]);
+              }
+            // The samples bound the meridional distance from below to within half their spacing.
+            const double dm_lo = std::max(0.0, std::sqrt(dmin2) - 0.5 * sample_gap);
+            const auto& erule = dm_lo * dm_lo >= faint_dm2 ? rule_lowest : piece_rule;
+            const int eorder = static_cast<int>(erule.x.size());
             batch.edge_rows.push_back(kz);
-            batch.edge_first.push_back(batch.s.size());
+            batch.edge_first.push_back(n_piece_nodes);
+            batch.size_pieces(n_piece_nodes + row_nodes);
             for (int q = 0; q + 1 < nb; ++q) {
               const double s0 = bp[q], s1 = bp[q + 1];
               if (!(s1 > s0)) continue;
               const double sm = 0.5 * (s0 + s1);
-              const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
-              if (rm * rm + zm * zm >= h2) continue;
-              // Gauss-Legendre over the piece; where an end is a crossing of the reach the
-              // integrand has a square-root edge, which s = s0 + (s1 - s0)(3u^2 - 2u^3) makes smooth.
-              const double span = s1 - s0;
-              for (int k = 0; k < order; ++k) {
-                const double u = rule.x[static_cast<std::size_t>(k)];
-                batch.s.push_back(s0 + span * u * u * (3.0 - 2.0 * u));
-                batch.w.push_back(rule.w[static_cast<std::size_t>(k)] * span * 6.0 * u * (1.0 - u));
-                batch.zf.push_back(zf);
+              if (whole_rings) {
+                const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
+                if (rm * rm + zm * zm >= h2) continue;
+              } else {
+                // f > 0 here, so g < 0 where g f is.
+                double value = 0.0, slope = 0.0;
+                quartic(sm, value, slope);
+                if (value >= 0.0) continue;
               }
+              // Gauss-Legendre over the piece; where an end is a crossing of the reach the
+              // integrand has a square-root edge, which a map with a vanishing derivative at that
+              // end makes smooth: s - s0 = span u^2 (edge at s0), s1 - s = span (1 - u)^2 (at s1),
+              // s - s0 = span (3u^2 - 2u^3) (both).
+              const double span = s1 - s0;
+              const bool x0 = bx[q], x1 = bx[q + 1];
+              double* ps = &batch.s[n_piece_nodes];
+              double* pw = &batch.w[n_piece_nodes];
+              double* pz = &batch.zf[n_piece_nodes];
+              for (int k = 0; k < eorder; ++k) {
+                const double u = erule.x[static_cast<std::size_t>(k)], wk = erule.w[static_cast<std::size_t>(k)] * span;
+                double sk = s0 + span * u, jk = wk;
+                if (x0 && x1) sk = s0 + span * u * u * (3.0 - 2.0 * u), jk = wk * 6.0 * u * (1.0 - u);
+                else if (x0) sk = s0 + span * u * u, jk = wk * 2.0 * u;
+                else if (x1) sk = s1 - span * (1.0 - u) * (1.0 - u), jk = wk * 2.0 * (1.0 - u);
+                ps[k] = sk;
+                pw[k] = jk;
+                pz[k] = zf;
+              }
+              n_piece_nodes += static_cast<std::size_t>(eorder);
             }
           }
           auto out_at = [&](int kz) {
@@ -645,7 +726,7 @@ class Engine {
           }
           // Rings reached by part of the branch: the pieces' own nodes.
           if (!batch.edge_rows.empty()) {
-            const std::size_t n = batch.s.size();
+            const std::size_t n = n_piece_nodes;
             batch.size_points(n);
             batch.edge_first.push_back(n);
             pieces.set(a, d, static_cast<int>(n), batch.s.data(), batch.w.data());
@@ -678,9 +759,10 @@ class Engine {
       inside_rows.clear();
       edge_rows.clear();
       edge_first.clear();
-      s.clear();
-      w.clear();
-      zf.clear();
+    }
+    void size_pieces(std::size_t n) {
+      if (s.size() >= n) return;
+      for (auto* v : {&s, &w, &zf}) v->resize(2 * n);
     }
     void size_points(std::size_t n) {
       if (dm2.size() >= n) return;
@@ -688,24 +770,46 @@ class Engine {
     }
   };
 
-  // Where the distance from the segment point to the nearest (sign = -1) or farthest (sign = +1)
-  // point of the ring (r, zf) equals h, between two samples of opposite sign. Newton from the
-  // secant point, kept inside the bracket (bisection when a step would leave it), until a step is
-  // below 1e-7 (the next one is then ~1e-14): about three steps. The integrand has a square-root
-  // edge there, so an error e in s costs ~e^1.5 of the piece's integral.
-  static double crossing(const double* a, const double* d, double r, double zf, double h2, double s0, double s1,
-                         double g0, double g1, double sign) {
-    const bool rising = g1 > g0;  // g < 0 at s0 and > 0 at s1, or the reverse
-    double s = (s0 * g1 - s1 * g0) / (g1 - g0);
-    for (int it = 0; it < 60; ++it) {
+  // The reach crossings of a ring (r, zf) along a segment are the roots in s of
+  //   g = (rho - r)^2 + dz^2 - h^2   (the ring's nearest point at distance h) and
+  //   f = (rho + r)^2 + dz^2 - h^2   (its farthest point),
+  // rho and dz the segment point's distance from the axis and height above the ring. With rho^2
+  // and dz^2 quadratic in s, g f = A^2 - 4 r^2 rho^2, A = rho^2 + r^2 + dz^2 - h^2, is a quartic:
+  // Newton on it needs no square root. It changes sign where exactly one of g and f does.
+  struct ReachQuartic {
+    double a0, a1, a2, b0, b1, b2;  // A = a0 + a1 s + a2 s^2,  4 r^2 rho^2 = b0 + b1 s + b2 s^2
+    void operator()(double s, double& value, double& slope) const {
+      const double A = a0 + s * (a1 + s * a2);
+      value = A * A - (b0 + s * (b1 + s * b2));
+      slope = 2.0 * A * (a1 + 2.0 * s * a2) - (b1 + 2.0 * s * b2);
+    }
+  };
+  // g (sign = -1) or f (sign = +1) itself, for an interval where both change sign.
+  struct RingDistance {
+    const double *a, *d;
+    double r, zf, h2, sign;
+    void operator()(double s, double& value, double& slope) const {
       const double x = a[0] + s * d[0], y = a[1] + s * d[1];
       const double rho = std::sqrt(x * x + y * y), dz = a[2] + s * d[2] - zf;
-      const double gs = (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
-      if (gs == 0.0) return s;
-      if ((gs > 0.0) == rising) s1 = s;
+      value = (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
+      slope = rho > 0.0 ? 2.0 * (rho + sign * r) * (x * d[0] + y * d[1]) / rho + 2.0 * dz * d[2] : 0.0;
+    }
+  };
+  // The root in (s0, s1) of a function that changes sign there (v0, v1: the crossing function's
+  // samples at the ends, for the secant start; positive_at_s1: the sign of F at s1). Newton, kept
+  // inside the bracket (bisection when a step would leave it), until a step is below 1e-7 (the
+  // next one is then ~1e-14): about three steps. The integrand has a square-root edge there, so
+  // an error e in s costs ~e^1.5 of the piece's integral.
+  template <class F>
+  static double bracketed_newton(const F& fn, double s0, double s1, double v0, double v1, bool positive_at_s1) {
+    double s = (s0 * v1 - s1 * v0) / (v1 - v0);
+    for (int it = 0; it < 60; ++it) {
+      double value = 0.0, slope = 0.0;
+      fn(s, value, slope);
+      if (value == 0.0) return s;
+      if ((value > 0.0) == positive_at_s1) s1 = s;
       else s0 = s;
-      const double slope = rho > 0.0 ? 2.0 * (rho + sign * r) * (x * d[0] + y * d[1]) / rho + 2.0 * dz * d[2] : 0.0;
-      double next = slope != 0.0 ? s - gs / slope : 0.5 * (s0 + s1);
+      double next = slope != 0.0 ? s - value / slope : 0.5 * (s0 + s1);
       if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
       if (std::abs(next - s) < 1e-7 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-14
       s = next;

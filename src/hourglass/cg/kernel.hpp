@@ -67,6 +67,8 @@ struct RingMoments {
 // the D-ball of radius c w.
 class GaussianKernel {
  public:
+  // An analytic profile: Gauss rules on it converge geometrically with the order.
+  static constexpr bool analytic = true;
   GaussianKernel(double width, double cutoff, int dim);
   double width() const { return w_; }
   double cutoff() const { return c_; }
@@ -194,6 +196,8 @@ class GaussianKernel {
 // (`width` w and `cutoff` c as for the Gaussian, so the same settings select the same reach).
 class LucyKernel {
  public:
+  // Its third derivative jumps at R = 0: Gauss rules converge only algebraically.
+  static constexpr bool analytic = false;
   LucyKernel(double width, double cutoff, int dim);
   double width() const { return w_; }
   double cutoff() const { return c_; }
