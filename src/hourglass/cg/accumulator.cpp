@@ -43,11 +43,19 @@ struct Layout {
 };
 
 // Items in the grid's frame: 3-vectors (axisymmetric: relative to the axis; planar: (u, v, 0)).
+// Contacts whose segment cannot reach the grid are left out. The arrays only grow: once warm, a
+// stream of snapshots neither reallocates nor refills them.
 struct Prepared {
   std::vector<double> pos, vel, mass, volume;  // particles
   std::vector<double> ca, cb, ct;              // contacts: start, end (3 each), tensor f (x) b (9)
+  std::size_t n_contacts = 0;
   std::size_t np() const { return mass.size(); }
-  std::size_t nc() const { return ca.size() / 3; }
+  std::size_t nc() const { return n_contacts; }
+};
+
+// The engine's per-snapshot work arrays, kept between snapshots for the same reason.
+struct Scratch {
+  std::vector<double> rho_p, c_rmin, c_rmax;
 };
 
 // Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
@@ -111,8 +119,10 @@ struct Slabs {
     begin.resize(static_cast<std::size_t>(count) + 1);
     for (int s = 0; s <= count; ++s)
       begin[static_cast<std::size_t>(s)] = static_cast<int>(static_cast<long long>(n_slow) * s / count);
-    particles.assign(static_cast<std::size_t>(count), {});
-    contacts.assign(static_cast<std::size_t>(count), {});
+    particles.resize(static_cast<std::size_t>(count));
+    contacts.resize(static_cast<std::size_t>(count));
+    for (auto& l : particles) l.clear();
+    for (auto& l : contacts) l.clear();
   }
   void put(std::vector<std::vector<std::uint32_t>>& lists, std::size_t item, int k_first, int k_last) {
     if (k_first > k_last) return;
@@ -128,11 +138,11 @@ class Engine {
  public:
   Engine(const Settings& s, const Kernel& k, const Layout& lay) : s_(s), k_(k), lay_(lay) {}
 
-  void run(const Prepared& p, std::vector<double>& raw, int threads) const {
+  void run(const Prepared& p, Scratch& scratch, std::vector<double>& raw, int threads) const {
     switch (s_.grid.kind) {
       case GridKind::cartesian: regular<3>(p, raw, threads); break;
       case GridKind::planar: regular<2>(p, raw, threads); break;
-      case GridKind::axisymmetric: axisymmetric(p, raw, threads); break;
+      case GridKind::axisymmetric: axisymmetric(p, scratch, raw, threads); break;
       default: points(p, raw, threads); break;
     }
   }
@@ -334,7 +344,7 @@ class Engine {
   // cuts; the fixed rule is composite over them and every piece is cut at them too.
   static int branch_cuts(const double* a, const double* d, double len, double width, double* cuts) {
     int n = 0;
-    const int panels = std::min(8, std::max(1, static_cast<int>(std::ceil(len / (2.0 * width) - 1e-9))));
+    const int panels = std::min(8, std::max(1, static_cast<int>(std::ceil(len / (2.0 * width) - 0.1))));
     for (int k = 1; k < panels; ++k) cuts[n++] = static_cast<double>(k) / panels;
     const double lxy2 = d[0] * d[0] + d[1] * d[1];
     if (lxy2 > 0.0) {
@@ -370,7 +380,7 @@ class Engine {
     out[8] -= t[8] * q.s0;                      // zz
   }
 
-  void axisymmetric(const Prepared& p, std::vector<double>& raw, int threads) const {
+  void axisymmetric(const Prepared& p, Scratch& scratch, std::vector<double>& raw, int threads) const {
     const Axis& ar = s_.grid.axes[0];
     const Axis& az = s_.grid.axes[1];
     const double h = k_.radius(), h2 = k_.radius2();
@@ -381,7 +391,8 @@ class Engine {
     // twice the rows a source reaches, then one.
     const int reach_rows = static_cast<int>(2.0 * h / std::max(az.spacing(), 1e-300)) + 1;
     slabs.make(az.n, threads == 1 ? 1 : (az.n >= 4 * threads * reach_rows ? 2 : 1) * threads);
-    std::vector<double> rho_p(p.np());
+    std::vector<double>& rho_p = scratch.rho_p;
+    if (rho_p.size() < p.np()) rho_p.resize(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
       const double rho = radial(x[0], x[1]);
@@ -393,10 +404,13 @@ class Engine {
     }
     const bool contacts = s_.fields.contact_stress;
     // Radial extent of each contact segment: nearest approach to the axis, farthest endpoint.
-    std::vector<double> c_rmin, c_rmax;
-    if (contacts) {
+    std::vector<double>& c_rmin = scratch.c_rmin;
+    std::vector<double>& c_rmax = scratch.c_rmax;
+    if (contacts && c_rmin.size() < p.nc()) {
       c_rmin.resize(p.nc());
       c_rmax.resize(p.nc());
+    }
+    if (contacts) {
       for (std::size_t c = 0; c < p.nc(); ++c) {
         const double* a = &p.ca[3 * c];
         const double* b = &p.cb[3 * c];
@@ -797,9 +811,10 @@ class Engine {
   };
   // The root in (s0, s1) of a function that changes sign there (v0, v1: the crossing function's
   // samples at the ends, for the secant start; positive_at_s1: the sign of F at s1). Newton, kept
-  // inside the bracket (bisection when a step would leave it), until a step is below 1e-7 (the
-  // next one is then ~1e-14): about three steps. The integrand has a square-root edge there, so
-  // an error e in s costs ~e^1.5 of the piece's integral.
+  // inside the bracket (bisection when a step would leave it), until a step is below 1e-4 (the
+  // next one is then good to ~1e-8): mostly two steps. The integrand has a square-root edge there,
+  // so an error e in s costs ~e^1.5 of the piece's integral (measured: 1e-10 of the largest
+  // component against a 1e-7 stop).
   template <class F>
   static double bracketed_newton(const F& fn, double s0, double s1, double v0, double v1, bool positive_at_s1) {
     double s = (s0 * v1 - s1 * v0) / (v1 - v0);
@@ -811,7 +826,7 @@ class Engine {
       else s0 = s;
       double next = slope != 0.0 ? s - value / slope : 0.5 * (s0 + s1);
       if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
-      if (std::abs(next - s) < 1e-7 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-14
+      if (std::abs(next - s) < 1e-4 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-8
       s = next;
     }
     return s;
@@ -1090,9 +1105,40 @@ struct Accumulator::Impl {
   }
 
   Prepared prep;  // reused between snapshots: no reallocation once warm
+  Scratch scratch;
   void prepare(const Snapshot& snap);
   void add(const Snapshot& snap);
 };
+
+// The grid's bounding box in its frame (see prepare), widened by the kernel's reach h; the third
+// coordinate of a planar frame is unbounded.
+void reach_box(const GridSpec& g, double h, double* lo, double* hi) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (int u = 0; u < 3; ++u) lo[u] = -inf, hi[u] = inf;
+  if (g.kind == GridKind::axisymmetric) {
+    const double r = g.axes[0].hi + h;
+    lo[0] = lo[1] = -r;
+    hi[0] = hi[1] = r;
+    lo[2] = g.axes[1].lo - h;
+    hi[2] = g.axes[1].hi + h;
+    return;
+  }
+  if (g.kind == GridKind::cartesian || g.kind == GridKind::planar) {
+    const int n = g.kind == GridKind::cartesian ? 3 : 2;
+    for (int u = 0; u < n; ++u) {
+      lo[u] = g.axes[static_cast<std::size_t>(u)].lo - h;
+      hi[u] = g.axes[static_cast<std::size_t>(u)].hi + h;
+    }
+    return;
+  }
+  if (g.points.empty()) return;
+  const bool planar = g.kernel_dim() == 2;
+  for (int u = 0; u < (planar ? 2 : 3); ++u) lo[u] = inf, hi[u] = -inf;
+  for (const Vec3& q : g.points) {
+    const double x[3] = {q.x, planar ? (g.plane == Plane::xz ? q.z : q.y) : q.y, q.z};
+    for (int u = 0; u < (planar ? 2 : 3); ++u) lo[u] = std::min(lo[u], x[u] - h), hi[u] = std::max(hi[u], x[u] + h);
+  }
+}
 
 void Accumulator::Impl::prepare(const Snapshot& snap) {
   const std::size_t n = snap.size();
@@ -1125,9 +1171,7 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
   p.vel.resize(3 * n);
   p.mass.assign(snap.mass.begin(), snap.mass.end());
   p.volume.resize(n);
-  p.ca.clear();
-  p.cb.clear();
-  p.ct.clear();
+  p.n_contacts = 0;
   for (std::size_t i = 0; i < n; ++i) {
     frame(&snap.position[3 * i], &p.pos[3 * i], true);
     frame(&snap.velocity[3 * i], &p.vel[3 * i], false);
@@ -1168,9 +1212,11 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
       wc.wall.size() != wc.size() || wc.force.size() != 3 * wc.size() || wc.point.size() != 3 * wc.size())
     throw Error(fmt::format("{}: inconsistent contact arrays", where()));
   const std::size_t nc = pc.size() + wc.size();
-  p.ca.resize(3 * nc);
-  p.cb.resize(3 * nc);
-  p.ct.resize(9 * nc);
+  if (p.ca.size() < 3 * nc) {
+    p.ca.resize(3 * nc);
+    p.cb.resize(3 * nc);
+    p.ct.resize(9 * nc);
+  }
   auto lookup = [&](std::int64_t id, const char* what, std::size_t k) {
     std::size_t found = absent;
     if (dense) {
@@ -1183,9 +1229,19 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
                               k, id));
     return found;
   };
-  auto store = [&](std::size_t c, const double* a3, const double* b3, const double* f3, const double* br3) {
-    frame(a3, &p.ca[3 * c], true);
-    frame(b3, &p.cb[3 * c], true);
+  // The box, in the grid's frame, outside which a contact's segment is out of every field point's
+  // reach (most of a tall packing's contacts for an outlet-region grid).
+  double box_lo[3], box_hi[3];
+  reach_box(s.grid, s.cutoff * s.width, box_lo, box_hi);
+  auto store = [&](const double* a3, const double* b3, const double* f3, const double* br3) {
+    double a[3], b[3];
+    frame(a3, a, true);
+    frame(b3, b, true);
+    for (int u = 0; u < 3; ++u)
+      if (std::max(a[u], b[u]) < box_lo[u] || std::min(a[u], b[u]) > box_hi[u]) return;
+    const std::size_t c = p.n_contacts++;
+    std::copy(a, a + 3, &p.ca[3 * c]);
+    std::copy(b, b + 3, &p.cb[3 * c]);
     double f[3], br[3];
     frame(f3, f, false);
     frame(br3, br, false);
@@ -1198,14 +1254,14 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
     const double* a = &snap.position[3 * i];
     const double* br = &pc.branch[3 * k];
     const double b[3] = {a[0] - br[0], a[1] - br[1], a[2] - br[2]};
-    store(k, a, b, &pc.force[3 * k], br);
+    store(a, b, &pc.force[3 * k], br);
   }
   for (std::size_t k = 0; k < wc.size(); ++k) {
     const std::size_t i = lookup(wc.id[k], "wall", k);
     const double* a = &snap.position[3 * i];
     const double* pt = &wc.point[3 * k];
     const double br[3] = {a[0] - pt[0], a[1] - pt[1], a[2] - pt[2]};
-    store(pc.size() + k, a, pt, &wc.force[3 * k], br);
+    store(a, pt, &wc.force[3 * k], br);
   }
 }
 
@@ -1216,10 +1272,10 @@ void Accumulator::Impl::add(const Snapshot& snap) {
   const int threads = s.threads > 0 ? s.threads : omp_get_max_threads();
   if (s.kernel == KernelKind::gaussian) {
     const GaussianKernel k(s.width, s.cutoff, s.grid.kernel_dim());
-    Engine<GaussianKernel>(s, k, lay).run(p, raw, threads);
+    Engine<GaussianKernel>(s, k, lay).run(p, scratch, raw, threads);
   } else {
     const LucyKernel k(s.width, s.cutoff, s.grid.kernel_dim());
-    Engine<LucyKernel>(s, k, lay).run(p, raw, threads);
+    Engine<LucyKernel>(s, k, lay).run(p, scratch, raw, threads);
   }
   const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
   const int vd = lay.vd;
