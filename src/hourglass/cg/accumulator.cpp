@@ -53,10 +53,6 @@ struct Prepared {
   std::size_t nc() const { return n_contacts; }
 };
 
-// The engine's per-snapshot work arrays, kept between snapshots for the same reason.
-struct Scratch {
-  std::vector<double> rho_p, c_rmin, c_rmax;
-};
 
 // Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
 inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int& last) {
@@ -129,6 +125,13 @@ struct Slabs {
     const int s0 = slab_of(k_first), s1 = slab_of(k_last);
     for (int s = s0; s <= s1; ++s) lists[static_cast<std::size_t>(s)].push_back(static_cast<std::uint32_t>(item));
   }
+};
+
+// The engine's per-snapshot work arrays, kept between snapshots for the same reason.
+struct Scratch {
+  std::vector<double> rho_p, c_rmin, c_rmax;
+  Slabs slabs;
+  std::vector<std::vector<double>> slab_stress;  // per slab: contact stress of its buffer rows
 };
 
 // ---- the engine, per grid geometry --------------------------------------------------------------
@@ -385,12 +388,37 @@ class Engine {
     const Axis& az = s_.grid.axes[1];
     const double h = k_.radius(), h2 = k_.radius2();
     const double r_lo = ar.lo - h, r_hi = ar.hi + h;
-    Slabs slabs;
-    // A contact on a slab boundary is set up once per slab: one slab on one thread; otherwise two
-    // per thread (dynamic scheduling evens out the load) unless that makes slabs shorter than
-    // twice the rows a source reaches, then one.
-    const int reach_rows = static_cast<int>(2.0 * h / std::max(az.spacing(), 1e-300)) + 1;
-    slabs.make(az.n, threads == 1 ? 1 : (az.n >= 4 * threads * reach_rows ? 2 : 1) * threads);
+    // Slabs of grid rows: a fixed partition, independent of the thread count, filled in parallel
+    // (dynamic scheduling: slabs of a few rows balance the load even when one core runs slower).
+    // A particle is stamped by every slab it reaches, onto that slab's rows of raw. A contact is
+    // set up once, by the slab that holds its midpoint, onto the slab's own buffer of contact
+    // stress, which covers the slab's rows and the `margin` rows either side that its contacts can
+    // reach; the buffers are added into raw in slab order afterwards. Every field point thus sums
+    // its contributions in the same order on any number of threads.
+    const bool contacts = s_.fields.contact_stress;
+    // Radial extent of each contact segment: nearest approach to the axis, farthest endpoint.
+    std::vector<double>& c_rmin = scratch.c_rmin;
+    std::vector<double>& c_rmax = scratch.c_rmax;
+    if (contacts && c_rmin.size() < p.nc()) {
+      c_rmin.resize(p.nc());
+      c_rmax.resize(p.nc());
+    }
+    double half_dz_max = 0.0;
+    if (contacts)
+      for (std::size_t c = 0; c < p.nc(); ++c) {
+        const double* a = &p.ca[3 * c];
+        const double* b = &p.cb[3 * c];
+        const double dx = b[0] - a[0], dy = b[1] - a[1];
+        const double dd = dx * dx + dy * dy;
+        const double s = dd > 0.0 ? std::clamp(-(a[0] * dx + a[1] * dy) / dd, 0.0, 1.0) : 0.0;
+        c_rmin[c] = radial(a[0] + s * dx, a[1] + s * dy);
+        c_rmax[c] = std::max(radial(a[0], a[1]), radial(b[0], b[1]));
+        half_dz_max = std::max(half_dz_max, 0.5 * std::abs(b[2] - a[2]));
+      }
+    const double dz_row = az.spacing();
+    const int margin = dz_row > 0.0 ? static_cast<int>(std::ceil((h + half_dz_max) / dz_row)) + 1 : 0;
+    Slabs& slabs = scratch.slabs;
+    slabs.make(az.n, (az.n + std::max(4, margin) - 1) / std::max(4, margin));
     std::vector<double>& rho_p = scratch.rho_p;
     if (rho_p.size() < p.np()) rho_p.resize(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
@@ -402,29 +430,26 @@ class Engine {
       axis_range(az, x[2] - h, x[2] + h, f, l);
       slabs.put(slabs.particles, i, f, l);
     }
-    const bool contacts = s_.fields.contact_stress;
-    // Radial extent of each contact segment: nearest approach to the axis, farthest endpoint.
-    std::vector<double>& c_rmin = scratch.c_rmin;
-    std::vector<double>& c_rmax = scratch.c_rmax;
-    if (contacts && c_rmin.size() < p.nc()) {
-      c_rmin.resize(p.nc());
-      c_rmax.resize(p.nc());
-    }
-    if (contacts) {
+    if (contacts)
       for (std::size_t c = 0; c < p.nc(); ++c) {
+        if (c_rmin[c] >= r_hi || c_rmax[c] <= r_lo) continue;
         const double* a = &p.ca[3 * c];
         const double* b = &p.cb[3 * c];
-        const double dx = b[0] - a[0], dy = b[1] - a[1];
-        const double dd = dx * dx + dy * dy;
-        const double s = dd > 0.0 ? std::clamp(-(a[0] * dx + a[1] * dy) / dd, 0.0, 1.0) : 0.0;
-        c_rmin[c] = radial(a[0] + s * dx, a[1] + s * dy);
-        c_rmax[c] = std::max(radial(a[0], a[1]), radial(b[0], b[1]));
-        if (c_rmin[c] >= r_hi || c_rmax[c] <= r_lo) continue;
         int f = 0, l = 0;
         axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
-        slabs.put(slabs.contacts, c, f, l);
+        if (f > l) continue;
+        const double mid = dz_row > 0.0 ? (0.5 * (a[2] + b[2]) - az.lo) / dz_row : 0.0;
+        const int k_mid = static_cast<int>(std::clamp(std::round(mid), 0.0, static_cast<double>(az.n - 1)));
+        slabs.put(slabs.contacts, c, k_mid, k_mid);
       }
+    // Rows [first, last] of each slab's contact-stress buffer.
+    const auto n_slabs = static_cast<std::size_t>(slabs.count);
+    std::vector<int> buf_first(n_slabs), buf_last(n_slabs);
+    for (std::size_t sl = 0; sl < n_slabs; ++sl) {
+      buf_first[sl] = std::max(0, slabs.begin[sl] - margin);
+      buf_last[sl] = std::min(az.n - 1, slabs.begin[sl + 1] - 1 + margin);
     }
+    if (scratch.slab_stress.size() < n_slabs) scratch.slab_stress.resize(n_slabs);
     const auto nraw = static_cast<std::size_t>(lay_.nraw);
     const auto nr = static_cast<std::size_t>(ar.n);
     const auto& rule = gauss_legendre(s_.segment_order);
@@ -475,6 +500,13 @@ class Engine {
         }
       }
       if (!contacts) continue;
+      // This slab's contact stress, rows buf_first .. buf_last (every row its contacts reach).
+      const int b_first = buf_first[static_cast<std::size_t>(sl)];
+      std::vector<double>& stress = scratch.slab_stress[static_cast<std::size_t>(sl)];
+      stress.assign(static_cast<std::size_t>(buf_last[static_cast<std::size_t>(sl)] - b_first + 1) * nr * 9, 0.0);
+      auto stress_at = [&](int kr, int kz) {
+        return &stress[(static_cast<std::size_t>(kz - b_first) * nr + static_cast<std::size_t>(kr)) * 9];
+      };
 
       if (s_.contact_integral == ContactIntegral::nodes) {
         // Approximate: each contact becomes segment_order point sources along its branch.
@@ -487,8 +519,6 @@ class Engine {
             int r0, r1, z0, z1;
             axis_range(ar, nd.rho - h, nd.rho + h, r0, r1);
             axis_range(az, nd.z - h, nd.z + h, z0, z1);
-            z0 = std::max(z0, k_begin);
-            z1 = std::min(z1, k_end);
             if (z1 < z0) continue;
             for (int kz = z0; kz <= z1; ++kz) {
               const double dz = az.at(kz) - nd.z;
@@ -502,9 +532,7 @@ class Engine {
               for (int kz = z0; kz <= z1; ++kz) {
                 const double dz2 = dz2v[static_cast<std::size_t>(kz - z0)];
                 if (dr * dr + dz2 >= h2) continue;
-                double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
-                                   static_cast<std::size_t>(lay_.sc)];
-                ring_tensor(nd.t, k_.ring(col, dz2, zfv[static_cast<std::size_t>(kz - z0)]), -nd.weight, out);
+                ring_tensor(nd.t, k_.ring(col, dz2, zfv[static_cast<std::size_t>(kz - z0)]), -nd.weight, stress_at(kr, kz));
               }
             }
           }
@@ -533,8 +561,6 @@ class Engine {
         int r0, r1, z0, z1;
         axis_range(ar, c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
         axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
-        z0 = std::max(z0, k_begin);
-        z1 = std::min(z1, k_end);
         if (z1 < z0 || r1 < r0) continue;
         const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         // rho^2 along the segment: rho2_0 + rho2_1 s + rho2_2 s^2
@@ -710,10 +736,7 @@ class Engine {
               n_piece_nodes += static_cast<std::size_t>(eorder);
             }
           }
-          auto out_at = [&](int kz) {
-            return &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw +
-                        static_cast<std::size_t>(lay_.sc)];
-          };
+          auto out_at = [&](int kz) { return stress_at(kr, kz); };
           // Rings with the whole branch in reach: the fixed nodes.
           if (!batch.inside_rows.empty()) {
             const std::size_t n = batch.inside_rows.size() * static_cast<std::size_t>(ng);
@@ -759,6 +782,16 @@ class Engine {
           }
         }
       }
+    }
+    if (!contacts) return;
+    for (std::size_t sl = 0; sl < n_slabs; ++sl) {
+      const std::vector<double>& stress = scratch.slab_stress[sl];
+      for (int kz = buf_first[sl]; kz <= buf_last[sl]; ++kz)
+        for (std::size_t kr = 0; kr < nr; ++kr) {
+          const double* from = &stress[(static_cast<std::size_t>(kz - buf_first[sl]) * nr + kr) * 9];
+          double* to = &raw[(kr + nr * static_cast<std::size_t>(kz)) * nraw + static_cast<std::size_t>(lay_.sc)];
+          for (int c = 0; c < 9; ++c) to[c] += from[c];
+        }
     }
   }
 
