@@ -299,12 +299,12 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         // summed as pairs for short dependency chains: 16 loads, 12 multiply-adds.
         const double* base = table_->t.data() + offset[i];
         const double e0 = we[0][i], e1 = we[1][i], e2 = we[2][i], e3 = we[3][i];
-        v4 m = {0.0, 0.0, 0.0, 0.0};
+        v4 rs[4];
         for (int a = 0; a < 4; ++a) {
           const double* row = base + static_cast<std::ptrdiff_t>(a) * (ne + 1) * 4;
-          const v4 rs = (e0 * load4(row) + e1 * load4(row + 4)) + (e2 * load4(row + 8) + e3 * load4(row + 12));
-          m += (wu[a][i] * scale[i]) * rs;
+          rs[a] = (e0 * load4(row) + e1 * load4(row + 4)) + (e2 * load4(row + 8) + e3 * load4(row + 12));
         }
+        const v4 m = scale[i] * ((wu[0][i] * rs[0] + wu[1][i] * rs[1]) + (wu[2][i] * rs[2] + wu[3][i] * rs[3]));
         m0[o] = m[0];
         m1[o] = m[1];
         m2[o] = m[2];
