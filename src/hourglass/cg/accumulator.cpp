@@ -460,6 +460,7 @@ class Engine {
     for (int sl = 0; sl < slabs.count; ++sl) {
       const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
       std::vector<double> dz2v(static_cast<std::size_t>(az.n)), zfv(static_cast<std::size_t>(az.n));
+      ParticleBatch pb;
       for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
         const double* x = &p.pos[3 * i];
         const double* v = &p.vel[3 * i];
@@ -476,27 +477,31 @@ class Engine {
         z0 = std::max(z0, k_begin);
         z1 = std::min(z1, k_end);
         if (z1 < z0) continue;
-        for (int kz = z0; kz <= z1; ++kz) {
-          const double dz = az.at(kz) - x[2];
-          dz2v[static_cast<std::size_t>(kz - z0)] = dz * dz;
-          zfv[static_cast<std::size_t>(kz - z0)] = k_.z_factor(dz * dz);
-        }
+        // The rings within reach of the particle, as one batch of ring moments.
+        std::size_t n = 0;
         for (int kr = r0; kr <= r1; ++kr) {
-          const double r = ar.at(kr), dr = r - rho;
-          if (dr * dr >= h2) continue;
-          const auto col = k_.column(r * rho, dr * dr);
+          const double r = r_at[static_cast<std::size_t>(kr)], dr2 = (r - rho) * (r - rho);
+          if (dr2 >= h2) continue;
+          pb.size_points(n + static_cast<std::size_t>(z1 - z0 + 1));
           for (int kz = z0; kz <= z1; ++kz) {
-            const double dz2 = dz2v[static_cast<std::size_t>(kz - z0)];
-            if (dr * dr + dz2 >= h2) continue;
-            const RingMoments j = k_.ring(col, dz2, zfv[static_cast<std::size_t>(kz - z0)]);
-            double* out = &raw[(static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz)) * nraw];
-            out[lay_.rho] += m * j.m0;
-            out[lay_.vol] += vol * j.m0;
-            out[lay_.mom + 0] += m * vc[0] * j.m1;
-            out[lay_.mom + 1] += m * vc[1] * j.m1;
-            out[lay_.mom + 2] += m * vc[2] * j.m0;
-            ring_tensor(mvv, j, 1.0, out + lay_.mvv);
+            const double dz = z_at[static_cast<std::size_t>(kz)] - x[2];
+            if (dr2 + dz * dz >= h2) continue;
+            pb.dm2[n] = dr2 + dz * dz;
+            pb.rr[n] = r * rho;
+            pb.at[n] = static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz);
+            ++n;
           }
+        }
+        k_.ring_batch(n, pb.dm2.data(), pb.rr.data(), nullptr, pb.m0.data(), pb.m1.data(), pb.m2.data());
+        for (std::size_t k = 0; k < n; ++k) {
+          const RingMoments j{pb.m0[k], pb.m1[k], pb.m2[k]};
+          double* out = &raw[pb.at[k] * nraw];
+          out[lay_.rho] += m * j.m0;
+          out[lay_.vol] += vol * j.m0;
+          out[lay_.mom + 0] += m * vc[0] * j.m1;
+          out[lay_.mom + 1] += m * vc[1] * j.m1;
+          out[lay_.mom + 2] += m * vc[2] * j.m0;
+          ring_tensor(mvv, j, 1.0, out + lay_.mvv);
         }
       }
       if (!contacts) continue;
@@ -615,13 +620,24 @@ class Engine {
         const std::size_t row_nodes = static_cast<std::size_t>(2 * ns + ncut + 1) * rule.x.size();
         for (int kr = r0; kr <= r1; ++kr) {
           const double r = r_at[static_cast<std::size_t>(kr)];
+          // The rows within reach of some sample: a ring at height zf has sample q within reach
+          // iff |zf - z_q| < sqrt(h^2 - (rho_q - r)^2); rows outside their hull have none.
           double sdr2[34];
-          bool column_in_reach = false;
+          double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
           for (int q = 0; q <= ns; ++q) {
             sdr2[q] = (srho[q] - r) * (srho[q] - r);
-            column_in_reach |= sdr2[q] < h2;
+            if (sdr2[q] < h2) {
+              const double half = std::sqrt(h2 - sdr2[q]);
+              z_lo = std::min(z_lo, sz[q] - half);
+              z_hi = std::max(z_hi, sz[q] + half);
+            }
           }
-          if (!column_in_reach) continue;
+          if (!(z_lo < z_hi)) continue;
+          int row_lo = z0, row_hi = z1;
+          if (dz_row > 0.0) {
+            row_lo = std::max(z0, static_cast<int>(std::floor((z_lo - az.lo) / dz_row)));
+            row_hi = std::min(z1, static_cast<int>(std::ceil((z_hi - az.lo) / dz_row)));
+          }
           // f (below) can only be negative where a branch point is closer to the axis than h - r.
           const bool whole_rings = r + c_rmin[ci] < h;
           for (int g = 0; g < ng; ++g) {
@@ -636,7 +652,7 @@ class Engine {
           // moments for each kind.
           batch.clear();
           std::size_t n_piece_nodes = 0;
-          for (int kz = z0; kz <= z1; ++kz) {
+          for (int kz = row_lo; kz <= row_hi; ++kz) {
             const double zf = z_at[static_cast<std::size_t>(kz)];
             // g < 0: the source point is within reach of the ring (some arc is inside the cut);
             // f < 0: the whole ring is within reach. Where either changes sign along the segment
@@ -795,6 +811,17 @@ class Engine {
     }
   }
 
+  // Per-thread scratch of one particle's rings: the points of one ring_batch call and the grid
+  // point each belongs to.
+  struct ParticleBatch {
+    std::vector<double> dm2, rr, m0, m1, m2;
+    std::vector<std::size_t> at;
+    void size_points(std::size_t n) {
+      if (dm2.size() >= n) return;
+      for (auto* v : {&dm2, &rr, &m0, &m1, &m2}) v->resize(2 * n);
+      at.resize(2 * n);
+    }
+  };
   // Per-thread scratch of one column of rings (exact contact integral): the rows of each kind,
   // the pieces' nodes, and the points of one ring_batch call.
   struct Batch {
