@@ -704,12 +704,14 @@ class Engine {
               }
             }
             bx[nb] = false, bp[nb++] = 1.0;
-            // Mostly in order already (cuts, then crossings interval by interval): insertion sort.
-            for (int i = 1; i < nb; ++i)
-              for (int j = i; j > 0 && bp[j] < bp[j - 1]; --j) {
-                std::swap(bp[j], bp[j - 1]);
-                std::swap(bx[j], bx[j - 1]);
-              }
+            // In order already unless there are cuts or two crossings in one interval (only where
+            // whole rings are in reach); otherwise mostly in order: insertion sort.
+            if (ncut > 0 || whole_rings)
+              for (int i = 1; i < nb; ++i)
+                for (int j = i; j > 0 && bp[j] < bp[j - 1]; --j) {
+                  std::swap(bp[j], bp[j - 1]);
+                  std::swap(bx[j], bx[j - 1]);
+                }
             // The samples bound the meridional distance from below to within half their spacing.
             const double dm_lo = std::max(0.0, std::sqrt(dmin2) - 0.5 * sample_gap);
             const auto& erule = dm_lo * dm_lo >= faint_dm2 ? rule_lowest : piece_rule;
