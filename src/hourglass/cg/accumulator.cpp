@@ -873,10 +873,10 @@ class Engine {
   };
   // The root in (s0, s1) of a function that changes sign there (v0, v1: the crossing function's
   // samples at the ends, for the secant start; positive_at_s1: the sign of F at s1). Newton, kept
-  // inside the bracket (bisection when a step would leave it), until a step is below 1e-3 (the
-  // next one is then good to ~1e-6): mostly two steps. The integrand has a square-root edge there,
-  // so an error e in s costs ~e^1.5 of the piece's integral (measured: 2e-8 of the largest
-  // component against a 1e-7 stop, 2000 times below the quadrature error).
+  // inside the bracket (bisection when a step would leave it), until a step is below 1e-2 (the
+  // next one is then good to ~1e-4): mostly two steps. The integrand has a square-root edge there,
+  // so an error e in s costs ~e^1.5 of the piece's integral (measured on the benchmark packing:
+  // 2.6e-6 of the largest component against a 1e-7 stop, 20 times below the quadrature error).
   template <class F>
   static double bracketed_newton(const F& fn, double s0, double s1, double v0, double v1, bool positive_at_s1) {
     double s = (s0 * v1 - s1 * v0) / (v1 - v0);
@@ -888,7 +888,7 @@ class Engine {
       else s0 = s;
       double next = slope != 0.0 ? s - value / slope : 0.5 * (s0 + s1);
       if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
-      if (std::abs(next - s) < 1e-3 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-6
+      if (std::abs(next - s) < 1e-2 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-4
       s = next;
     }
     return s;
