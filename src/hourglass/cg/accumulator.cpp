@@ -53,7 +53,6 @@ struct Prepared {
   std::size_t nc() const { return n_contacts; }
 };
 
-
 // Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
 inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int& last) {
   if (ax.n == 1) {
@@ -340,7 +339,8 @@ class Engine {
     }
   };
   // Where the integrand along a branch varies faster than on the paper's branch of length 2w
-  // (w = r_p), one Gauss rule over [0, 1] is not enough: panels no longer than 2w (at most 8);
+  // (w = r_p), one Gauss rule over [0, 1] is not enough: panels no longer than 2.2w (at most 8;
+  // the 10 % keeps a contact's branch of 2.00-2.02 r_p in one panel);
   // and for a branch that passes the axis closer than its horizontal length, where its points'
   // azimuth turns fastest, cuts at the closest approach s_c and at s_c +- e 3^k, e the distance
   // of closest approach over the horizontal length (at least 1e-4). Returns the sorted interior
@@ -459,8 +459,8 @@ class Engine {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int sl = 0; sl < slabs.count; ++sl) {
       const int k_begin = slabs.begin[static_cast<std::size_t>(sl)], k_end = slabs.begin[static_cast<std::size_t>(sl) + 1] - 1;
-      std::vector<double> dz2v(static_cast<std::size_t>(az.n)), zfv(static_cast<std::size_t>(az.n));
-      ParticleBatch pb;
+      Batch pb;  // one particle's rings
+      std::vector<std::size_t> ring_at;  // their grid points
       for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
         const double* x = &p.pos[3 * i];
         const double* v = &p.vel[3 * i];
@@ -483,19 +483,20 @@ class Engine {
           const double r = r_at[static_cast<std::size_t>(kr)], dr2 = (r - rho) * (r - rho);
           if (dr2 >= h2) continue;
           pb.size_points(n + static_cast<std::size_t>(z1 - z0 + 1));
+          if (ring_at.size() < pb.dm2.size()) ring_at.resize(pb.dm2.size());
           for (int kz = z0; kz <= z1; ++kz) {
             const double dz = z_at[static_cast<std::size_t>(kz)] - x[2];
             if (dr2 + dz * dz >= h2) continue;
             pb.dm2[n] = dr2 + dz * dz;
             pb.rr[n] = r * rho;
-            pb.at[n] = static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz);
+            ring_at[n] = static_cast<std::size_t>(kr) + nr * static_cast<std::size_t>(kz);
             ++n;
           }
         }
         k_.ring_batch(n, pb.dm2.data(), pb.rr.data(), nullptr, pb.m0.data(), pb.m1.data(), pb.m2.data());
         for (std::size_t k = 0; k < n; ++k) {
           const RingMoments j{pb.m0[k], pb.m1[k], pb.m2[k]};
-          double* out = &raw[pb.at[k] * nraw];
+          double* out = &raw[ring_at[k] * nraw];
           out[lay_.rho] += m * j.m0;
           out[lay_.vol] += vol * j.m0;
           out[lay_.mom + 0] += m * vc[0] * j.m1;
@@ -515,6 +516,7 @@ class Engine {
 
       if (s_.contact_integral == ContactIntegral::nodes) {
         // Approximate: each contact becomes segment_order point sources along its branch.
+        std::vector<double> dz2v(static_cast<std::size_t>(az.n)), zfv(static_cast<std::size_t>(az.n));
         for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
           const double* a = &p.ca[3 * ci];
           const double* b = &p.cb[3 * ci];
@@ -813,19 +815,9 @@ class Engine {
     }
   }
 
-  // Per-thread scratch of one particle's rings: the points of one ring_batch call and the grid
-  // point each belongs to.
-  struct ParticleBatch {
-    std::vector<double> dm2, rr, m0, m1, m2;
-    std::vector<std::size_t> at;
-    void size_points(std::size_t n) {
-      if (dm2.size() >= n) return;
-      for (auto* v : {&dm2, &rr, &m0, &m1, &m2}) v->resize(2 * n);
-      at.resize(2 * n);
-    }
-  };
   // Per-thread scratch of one column of rings (exact contact integral): the rows of each kind,
-  // the pieces' nodes, and the points of one ring_batch call.
+  // the pieces' nodes, and the points of one ring_batch call (also used alone, for a particle's
+  // rings).
   struct Batch {
     std::vector<int> inside_rows, edge_rows;
     std::vector<std::size_t> edge_first;  // first piece node of each edge row (+ end)
@@ -842,7 +834,7 @@ class Engine {
     }
     void size_points(std::size_t n) {
       if (dm2.size() >= n) return;
-      for (auto* v : {&dm2, &rr, &gauss, &m0, &m1, &m2}) v->resize(n);
+      for (auto* v : {&dm2, &rr, &gauss, &m0, &m1, &m2}) v->resize(2 * n);
     }
   };
 
