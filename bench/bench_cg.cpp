@@ -141,9 +141,25 @@ Snapshot make_packing(std::size_t n_target, double rp, double silo_radius, std::
   return s;
 }
 
+// The largest difference of a contact-stress field (9 components per point, axisymmetric grid
+// with nr columns) from a reference, relative to the reference's largest |component|: everywhere,
+// and from r = 8 r_p out (near the axis branches that pass close to it rotate their azimuth fast:
+// the hardest integrands).
+struct StressDifference {
+  double all = 0.0, far = 0.0;
+};
+StressDifference stress_difference(const std::vector<double>& got, const std::vector<double>& want, std::size_t nr) {
+  constexpr std::size_t ir_far = 16;  // r = 8 r_p at spacing r_p / 2
+  double big = 0.0, diff = 0.0, diff_far = 0.0;
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    big = std::max(big, std::abs(want[k]));
+    diff = std::max(diff, std::abs(got[k] - want[k]));
+    if ((k / 9) % nr >= ir_far) diff_far = std::max(diff_far, std::abs(got[k] - want[k]));
+  }
+  return {diff / big, diff_far / big};
+}
+
 }  // namespace
-
-
 
 int main(int argc, char** argv) {
   std::vector<double> threads{1, 2}, widths{1.0};
@@ -203,20 +219,11 @@ int main(int argc, char** argv) {
         cg::Settings ref = s;
         ref.segment_order = reference_order;
         const cg::FieldSet a = cg::coarse_grain(s, snap), b = cg::coarse_grain(ref, snap);
-        const auto& fa = a.field("contact_stress").mean;
-        const auto& fb = b.field("contact_stress").mean;
-        // Relative to the largest |component|: everywhere, and from r = 8 r_p out (near the axis
-        // branches that pass close to it rotate their azimuth fast: the hardest integrands).
-        const std::size_t nr = s.grid.axes[0].n, ir_far = 16;  // r = 8 r_p at spacing r_p / 2
-        double big = 0.0, diff = 0.0, diff_far = 0.0;
-        for (std::size_t k = 0; k < fa.size(); ++k) {
-          big = std::max(big, std::abs(fb[k]));
-          diff = std::max(diff, std::abs(fa[k] - fb[k]));
-          if ((k / 9) % nr >= ir_far) diff_far = std::max(diff_far, std::abs(fa[k] - fb[k]));
-        }
+        const StressDifference q =
+            stress_difference(a.field("contact_stress").mean, b.field("contact_stress").mean, s.grid.axes[0].n);
         std::printf("contact stress, order %d against order %d: max |difference| / max |component| = %.2e "
                     "(%.2e from r = 8 r_p out)\n",
-                    s.segment_order, reference_order, diff / big, diff_far / big);
+                    s.segment_order, reference_order, q.all, q.far);
       }
       if ((!dump_path.empty() || !compare_path.empty()) && with_contacts && th == threads.front() &&
           wf == widths.front()) {
@@ -237,15 +244,9 @@ int main(int argc, char** argv) {
             return 1;
           }
           std::fclose(in);
-          const std::size_t nr = s.grid.axes[0].n, ir_far = 16;  // r = 8 r_p at spacing r_p / 2
-          double big = 0.0, diff = 0.0, diff_far = 0.0;
-          for (std::size_t k = 0; k < f.size(); ++k) {
-            big = std::max(big, std::abs(g[k]));
-            diff = std::max(diff, std::abs(f[k] - g[k]));
-            if ((k / 9) % nr >= ir_far) diff_far = std::max(diff_far, std::abs(f[k] - g[k]));
-          }
+          const StressDifference q = stress_difference(f, g, s.grid.axes[0].n);
           std::printf("contact stress against %s: max |difference| / max |component| = %.2e (%.2e from r = 8 r_p out)\n",
-                      compare_path.c_str(), diff / big, diff_far / big);
+                      compare_path.c_str(), q.all, q.far);
         }
       }
       if (repeat < 1) continue;  // accuracy only
