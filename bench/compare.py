@@ -393,30 +393,44 @@ def cmd_flowrate(a):
         (HERE / "peer_results" / f"flowrate_compare_R{R}.json").write_text(json.dumps(row, indent=1) + "\n")
 
 
+def scan_geometry(n, geometry, settle):
+    """(silo radius, gas height, settle min, settle max, state name) of the scan's N-grain column.
+    wide: the radius grows as sqrt(N), every column as high as the 20k one (~0.7 m);
+    tall: the paper's silo width (radius 32 r_p = 0.5 m) for every N, the gas (and the column)
+    growing in height as N, as the 60k benchmark case does (gas 1.6 m high at 20k, 4.6 m at 60k)."""
+    if geometry == "wide":
+        return 0.5 * math.sqrt(n / 20000.0), 1.6, settle, 1.0, f"scan_soft_{n}"
+    height = 0.1 + 1.5 * n / 20000.0
+    fall = math.sqrt(2.0 * height / 9.81)  # free fall of the top of the gas
+    lo = max(settle, fall + 0.4)
+    return 0.5, height, lo, lo + 1.0, f"scan_tall_{n}"
+
+
 def cmd_scan(a):
-    """hourglass throughput against N: closed silos whose radius grows as sqrt(N) so every column
-    is as high as the 20k one (~0.7 m), each settled from the peer's gas with the SOFT contact law
-    at dt = 5e-5 s, then timed at dt = 1e-6 s with the outlet closed."""
+    """hourglass throughput against N: closed silos of either geometry (scan_geometry), each settled
+    from the peer's gas with the SOFT contact law at dt = 5e-5 s, then timed at dt = 1e-6 s with the
+    outlet closed."""
     binary = hourglass_binary(a.hourglass)
     rows = []
     for n in a.sizes:
-        radius = 0.5 * math.sqrt(n / 20000.0)
-        geo = {"COUNT": n, "SILO_RADIUS": f"{radius:.6g}", "HEIGHT": 1.6, **SOFT}
-        name = f"scan_soft_{n}"
+        radius, height, settle_min, settle_max, name = scan_geometry(n, a.geometry, a.settle)
+        geo = {"COUNT": n, "SILO_RADIUS": f"{radius:.6g}", "HEIGHT": f"{height:.6g}", **SOFT}
         ck = SCRATCH / "hg" / name / "out" / "checkpoint.h5"
         if not ck.exists():
-            print(f"preparing {name} (silo radius {radius:.3f} m) ...", flush=True)
-            hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, DT="5.0e-5", SETTLE_MIN=a.settle, SETTLE_MAX=1.0,
-                                                        SETTLE_ENERGY=1e-4), a.prepare_threads)
+            print(f"preparing {name} (silo radius {radius:.3f} m, gas {height:.2f} m high) ...", flush=True)
+            hg_run(binary, SCRATCH / "hg" / name, dict(BASE, **geo, DT="5.0e-5", SETTLE_MIN=settle_min,
+                                                        SETTLE_MAX=settle_max, SETTLE_ENERGY=1e-4), a.prepare_threads)
         steps = max(1000, int(a.particle_steps / n) // 1000 * 1000)
         for threads in ([] if a.prepare_only else a.threads):
             values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(steps))
-            out, wall, rss, twall = hg_run(binary, SCRATCH / "cmp" / f"scan_{n}_w{threads}", values, threads)
+            run_dir = SCRATCH / "cmp" / f"{name}_w{threads}"
+            out, wall, rss, twall = hg_run(binary, run_dir, values, threads)
             rates = HG_RATE.findall(out)
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)
-            rows.append({"n": n, "threads": threads, "steps": steps, "silo_radius_m": radius, "pss": pss,
+            rows.append({"n": n, "threads": threads, "steps": steps, "geometry": a.geometry,
+                         "silo_radius_m": radius, "gas_height_m": height, "pss": pss,
                          "timing": "reported" if rates else "wall", "bytes_per_grain": sum(rss) / n,
-                         "cpu_share": cpu_share(SCRATCH / "cmp" / f"scan_{n}_w{threads}" / "hg", threads)})
+                         "cpu_share": cpu_share(run_dir / "hg", threads)})
             print(f"N={n:7d} threads={threads} steps={steps:6d}: {pss:.3e} p-s/s "
                   f"({rows[-1]['timing']}), {rows[-1]['bytes_per_grain']:.0f} B/grain, cpu {rows[-1]['cpu_share']:.2f}",
                   flush=True)
@@ -474,6 +488,8 @@ def main():
     s = sub.add_parser("scan")
     s.add_argument("--sizes", type=int, nargs="+", default=[5000, 10000, 20000, 60000, 100000, 200000])
     s.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    s.add_argument("--geometry", choices=["wide", "tall"], default="wide",
+                   help="wide: radius grows as sqrt(N), height fixed; tall: the paper's width, height grows")
     s.add_argument("--particle-steps", type=float, default=2e8, help="work per run: N x steps")
     s.add_argument("--settle", type=float, default=0.6, help="settling time of the prepared states [s]")
     s.add_argument("--prepare-threads", type=int, default=2, help="threads of the settling runs")

@@ -14,8 +14,10 @@ constexpr std::uint32_t kMaxTouch = 64;
 constexpr std::uint32_t kBlock = 256;
 
 // Evaluates a block of touching pairs into per-contact outputs; no writes to shared particle data
-// other than each contact's own spring, so the lanes are independent.
-void evaluate_pair_block(std::uint32_t nb, const std::uint32_t* __restrict bi, const std::uint32_t* __restrict bj,
+// other than each contact's own spring, so the lanes are independent. Flattened: the loop runs in
+// SIMD lanes only if the contact law is inlined into it, which GCC's size heuristics do not
+// guarantee once the caller has several instantiations.
+[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, const std::uint32_t* __restrict bi, const std::uint32_t* __restrict bj,
                          const std::uint32_t* __restrict bk, const double* __restrict X, const double* __restrict Y,
                          const double* __restrict Z, const double* __restrict VX, const double* __restrict VY,
                          const double* __restrict VZ, const double* __restrict WX, const double* __restrict WY,
