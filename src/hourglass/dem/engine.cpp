@@ -4,6 +4,10 @@
 #include <cmath>
 
 #include <omp.h>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define HOURGLASS_DEM_AVX512 1
+#endif
 
 namespace hourglass::dem {
 
@@ -13,36 +17,95 @@ constexpr std::uint32_t kMaxTouch = 64;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 256;
 
-// Evaluates a block of touching pairs into per-contact outputs; no writes to shared particle data
-// other than each contact's own spring, so the lanes are independent. Flattened: the loop runs in
-// SIMD lanes only if the contact law is inlined into it, which GCC's size heuristics do not
-// guarantee once the caller has several instantiations.
-[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, const std::uint32_t* __restrict bi, const std::uint32_t* __restrict bj,
-                         const std::uint32_t* __restrict bk, const double* __restrict X, const double* __restrict Y,
-                         const double* __restrict Z, const double* __restrict VX, const double* __restrict VY,
-                         const double* __restrict VZ, const double* __restrict WX, const double* __restrict WY,
-                         const double* __restrict WZ, const double* __restrict RAD, const double* __restrict M,
-                         double* __restrict S, const ContactParams pp, const double dt, double* __restrict ofx,
-                         double* __restrict ofy, double* __restrict ofz, double* __restrict otix,
-                         double* __restrict otiy, double* __restrict otiz, double* __restrict otjx,
-                         double* __restrict otjy, double* __restrict otjz) {
+// A block of touching pairs (i < j in list order, so i never decreases along the block) and the
+// per-contact arrays the SIMD kernel reads and writes with unit stride.
+struct PairBlock {
+  // Fields of grain i staged per contact: x y z vx vy vz wx wy wz radius mass.
+  static constexpr int kFields = 11;
+  alignas(64) std::uint32_t i[kBlock + 8], j[kBlock + 8], k[kBlock + 8];  // 8 spare for the vector tail
+  alignas(64) double own[kFields][kBlock];
+  alignas(64) double spring[3][kBlock];  // the contacts' springs after the step
+  alignas(64) double f[3][kBlock], ti[3][kBlock], tj[3][kBlock];
+};
+
+// Stages grain i's fields for contacts [0, nb). The i of 8 consecutive contacts mostly lie within
+// 16 consecutive grains (a grain has ~2 contacts in the half list), so two contiguous loads and one
+// in-register permute replace each 8-lane gather, which costs ~14 cycles here (measured: the
+// kernel's gathers were ~3/4 of its time).
+void stage_owner_fields(std::uint32_t nb, PairBlock& blk, const double* const* field, std::size_t n) {
+  for (std::uint32_t q = nb; q < nb + 8; ++q) blk.i[q] = nb > 0 ? blk.i[nb - 1] : 0;
+  for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
+    const std::uint32_t i0 = blk.i[q0];
+#if HOURGLASS_DEM_AVX512
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(blk.i + q0));
+    if (blk.i[q0 + 7] - i0 < 16 && i0 + 16 <= n) {
+      const __m512i rel = _mm512_maskz_cvtepu32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+      for (int f = 0; f < PairBlock::kFields; ++f) {
+        const __m512d lo = _mm512_loadu_pd(field[f] + i0), hi = _mm512_loadu_pd(field[f] + i0 + 8);
+        _mm512_store_pd(blk.own[f] + q0, _mm512_permutex2var_pd(lo, rel, hi));
+      }
+    } else {
+      for (int f = 0; f < PairBlock::kFields; ++f)
+        _mm512_store_pd(blk.own[f] + q0, _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff, vi, field[f], 8));
+    }
+#else
+    (void)i0;
+    (void)n;
+    for (int f = 0; f < PairBlock::kFields; ++f)
+      for (std::uint32_t q = q0; q < std::min(nb, q0 + 8); ++q) blk.own[f][q] = field[f][blk.i[q]];
+#endif
+  }
+}
+
+// Evaluates a block of touching pairs into per-contact outputs, then writes the springs back with
+// scalar stores (an 8-lane scatter is slower still than a gather). No writes to shared particle
+// data in the SIMD loop, so the lanes are independent. Flattened: the loop runs in SIMD lanes only
+// if the contact law is inlined into it, which GCC's size heuristics do not guarantee once the
+// caller has several instantiations.
+[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk, const double* const* field,
+                                          std::size_t n, double* __restrict S, const ContactParams pp,
+                                          const double dt) {
+  stage_owner_fields(nb, blk, field, n);
+  const double* __restrict X = field[0]; const double* __restrict Y = field[1];
+  const double* __restrict Z = field[2]; const double* __restrict VX = field[3];
+  const double* __restrict VY = field[4]; const double* __restrict VZ = field[5];
+  const double* __restrict WX = field[6]; const double* __restrict WY = field[7];
+  const double* __restrict WZ = field[8]; const double* __restrict RAD = field[9];
+  const double* __restrict M = field[10];
+  const std::uint32_t* __restrict bj = blk.j;
+  const std::uint32_t* __restrict bk = blk.k;
+  const double* __restrict xi = blk.own[0]; const double* __restrict yi = blk.own[1];
+  const double* __restrict zi = blk.own[2]; const double* __restrict vxi = blk.own[3];
+  const double* __restrict vyi = blk.own[4]; const double* __restrict vzi = blk.own[5];
+  const double* __restrict wxi = blk.own[6]; const double* __restrict wyi = blk.own[7];
+  const double* __restrict wzi = blk.own[8]; const double* __restrict ri = blk.own[9];
+  const double* __restrict mi = blk.own[10];
+  double* __restrict sp0 = blk.spring[0]; double* __restrict sp1 = blk.spring[1];
+  double* __restrict sp2 = blk.spring[2];
+  double* __restrict ofx = blk.f[0]; double* __restrict ofy = blk.f[1]; double* __restrict ofz = blk.f[2];
+  double* __restrict otix = blk.ti[0]; double* __restrict otiy = blk.ti[1]; double* __restrict otiz = blk.ti[2];
+  double* __restrict otjx = blk.tj[0]; double* __restrict otjy = blk.tj[1]; double* __restrict otjz = blk.tj[2];
 #pragma omp simd
   for (std::uint32_t q = 0; q < nb; ++q) {
-    const int i = static_cast<int>(bi[q]), j = static_cast<int>(bj[q]);
+    const int j = static_cast<int>(bj[q]);
     const int k3 = 3 * static_cast<int>(bk[q]);
-    const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
+    const double dx = xi[q] - X[j], dy = yi[q] - Y[j], dz = zi[q] - Z[j];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = 1.0 / dist;
-    const double mi = M[i], mj = M[j];
-    const double rs = RAD[i] + RAD[j];
+    const double mj = M[j];
+    const double rs = ri[q] + RAD[j];
     double s0 = S[k3], s1 = S[k3 + 1], s2 = S[k3 + 2];
-    const ContactOutput c = evaluate_contact(pp, mi * mj / (mi + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist, RAD[i],
-                                             RAD[j], VX[i], VY[i], VZ[i], WX[i], WY[i], WZ[i], VX[j], VY[j], VZ[j], WX[j],
-                                             WY[j], WZ[j], s0, s1, s2);
-    S[k3] = s0; S[k3 + 1] = s1; S[k3 + 2] = s2;
+    const ContactOutput c = evaluate_contact(pp, mi[q] * mj / (mi[q] + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist,
+                                             ri[q], RAD[j], vxi[q], vyi[q], vzi[q], wxi[q], wyi[q], wzi[q], VX[j], VY[j],
+                                             VZ[j], WX[j], WY[j], WZ[j], s0, s1, s2);
+    sp0[q] = s0; sp1[q] = s1; sp2[q] = s2;
     ofx[q] = c.fx; ofy[q] = c.fy; ofz[q] = c.fz;
     otix[q] = c.tix; otiy[q] = c.tiy; otiz[q] = c.tiz;
     otjx[q] = c.tjx; otjy[q] = c.tjy; otjz[q] = c.tjz;
+  }
+  for (std::uint32_t q = 0; q < nb; ++q) {
+    double* sk = S + 3 * static_cast<std::size_t>(bk[q]);
+    sk[0] = sp0[q]; sk[1] = sp1[q]; sk[2] = sp2[q];
   }
 }
 
@@ -157,12 +220,17 @@ void Engine::compute_forces_and_kick() {
     // Pair contacts in blocks: pass 1 finds the touching candidates of successive grains
     // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
     // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
-    alignas(64) std::uint32_t blk_i[kBlock], blk_j[kBlock], blk_k[kBlock];
-    alignas(64) double o_fx[kBlock], o_fy[kBlock], o_fz[kBlock], o_ti[3][kBlock], o_tj[3][kBlock];
+    PairBlock blk;  // ~50 kB of the thread's stack
+    std::uint32_t* __restrict blk_i = blk.i;
+    std::uint32_t* __restrict blk_j = blk.j;
+    std::uint32_t* __restrict blk_k = blk.k;
+    const double* field[PairBlock::kFields] = {X, Y, Z, VX, VY, VZ, WX, WY, WZ, RAD, M};
     std::uint32_t nb = 0;
     auto flush = [&]() {
-      evaluate_pair_block(nb, blk_i, blk_j, blk_k, X, Y, Z, VX, VY, VZ, WX, WY, WZ, RAD, M, S, pp, dt, o_fx, o_fy, o_fz,
-                          o_ti[0], o_ti[1], o_ti[2], o_tj[0], o_tj[1], o_tj[2]);
+      evaluate_pair_block(nb, blk, field, p.size(), S, pp, dt);
+      const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
+      const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
+      const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
       for (std::uint32_t q = 0; q < nb; ++q) {
         double* bi = B + 6 * static_cast<std::size_t>(blk_i[q]);
         double* bj = B + 6 * static_cast<std::size_t>(blk_j[q]);
