@@ -250,27 +250,26 @@ void Engine::compute_forces_and_kick() {
       }
       nb = 0;
     };
-    for (std::uint32_t i = part_begin_[t]; i < part_begin_[t + 1]; ++i) {
-      const double xi = X[i], yi = Y[i], zi = Z[i], ri = RAD[i];
-      const std::uint32_t k_end = off[i + 1];
-      for (std::uint32_t k0 = off[i]; k0 < k_end;) {
-        const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
-        if (nb + (k1 - k0) > kBlock) flush();
-        for (std::uint32_t k = k0; k < k1; ++k) {
-          const std::uint32_t j = nbr[k];
-          const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-          const double rsum = ri + RAD[j];
-          const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
-          const double keep = hit ? 1.0 : 0.0;
-          S[3 * static_cast<std::size_t>(k)] *= keep;
-          S[3 * static_cast<std::size_t>(k) + 1] *= keep;
-          S[3 * static_cast<std::size_t>(k) + 2] *= keep;
-          blk_i[nb] = i;
-          blk_j[nb] = j;
-          blk_k[nb] = k;
-          nb += hit ? 1u : 0u;
-        }
-        k0 = k1;
+    // The touch test runs over the thread's list entries in fixed chunks, whatever grain owns them:
+    // a loop per grain (~4 candidates) mispredicts its exit once per grain.
+    const std::uint32_t* __restrict owner = owner_.data();
+    const std::uint32_t k_begin = off[part_begin_[t]], k_end = off[part_begin_[t + 1]];
+    for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += kMaxTouch) {
+      const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
+      if (nb + (k1 - k0) > kBlock) flush();
+      for (std::uint32_t k = k0; k < k1; ++k) {
+        const std::uint32_t i = owner[k], j = nbr[k];
+        const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
+        const double rsum = RAD[i] + RAD[j];
+        const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
+        const double keep = hit ? 1.0 : 0.0;
+        S[3 * static_cast<std::size_t>(k)] *= keep;
+        S[3 * static_cast<std::size_t>(k) + 1] *= keep;
+        S[3 * static_cast<std::size_t>(k) + 2] *= keep;
+        blk_i[nb] = i;
+        blk_j[nb] = j;
+        blk_k[nb] = k;
+        nb += hit ? 1u : 0u;
       }
     }
     flush();
@@ -459,6 +458,7 @@ void Engine::rebuild() {
     std::sort(partners_.begin() + offsets_[i], partners_.end());
     offsets_[i + 1] = static_cast<std::uint32_t>(partners_.size());
   }
+  set_owners();
   pair_shear_.assign(3 * partners_.size(), 0.0);
   if (!carried_pairs_.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -508,6 +508,12 @@ void Engine::rebuild() {
   rebuild_pending_ = false;
   ++rebuilds_;
   partition();
+}
+
+void Engine::set_owners() {
+  owner_.resize(partners_.size());
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i)
+    std::fill(owner_.begin() + offsets_[i], owner_.begin() + offsets_[i + 1], static_cast<std::uint32_t>(i));
 }
 
 void Engine::partition() {
@@ -697,6 +703,7 @@ void Engine::import_state(EngineState s) {
     offsets_ = std::move(s.offsets); partners_ = std::move(s.partners); pair_shear_ = std::move(s.pair_shear);
     wall_particle_ = std::move(s.wall_particle); wall_index_ = std::move(s.wall_index);
     wall_shear_ = std::move(s.wall_shear);
+    set_owners();
     ready_ = true;
     rebuild_pending_ = s.rebuild_pending;
     max_disp2_ = 0.0;

@@ -102,6 +102,7 @@ class Engine {
   void capture_history();
   void rebuild();
   void partition();
+  void set_owners();
   template <bool Record>
   void compute_forces_and_kick();
   void drift_and_kick();
@@ -122,6 +123,7 @@ class Engine {
   // Half neighbour list (CSR) and its tangential springs, 3 per entry.
   std::vector<std::uint32_t> offsets_, partners_;
   std::vector<double> pair_shear_;
+  std::vector<std::uint32_t> owner_;  // per list entry: the grain whose row holds it (set_owners)
   std::vector<std::uint32_t> wall_particle_;
   std::vector<std::int32_t> wall_index_;
   std::vector<double> wall_shear_;
