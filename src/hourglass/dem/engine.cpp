@@ -15,7 +15,7 @@ namespace {
 // Candidates examined per block of the pair loop.
 constexpr std::uint32_t kMaxTouch = 64;
 // Touching pairs evaluated together in SIMD lanes.
-constexpr std::uint32_t kBlock = 256;
+constexpr std::uint32_t kBlock = 512;
 
 // A block of touching pairs (i < j in list order, so i never decreases along the block) and the
 // per-contact arrays the SIMD kernel reads and writes with unit stride.
@@ -220,7 +220,7 @@ void Engine::compute_forces_and_kick() {
     // Pair contacts in blocks: pass 1 finds the touching candidates of successive grains
     // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
     // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
-    PairBlock blk;  // ~50 kB of the thread's stack
+    PairBlock blk;  // ~100 kB of the thread's stack
     std::uint32_t* __restrict blk_i = blk.i;
     std::uint32_t* __restrict blk_j = blk.j;
     std::uint32_t* __restrict blk_k = blk.k;
