@@ -1,0 +1,131 @@
+// The engine's blocked force loop (touch test over list chunks, SIMD pair kernel with staged fields,
+// per-thread buffers) against a direct sum of the contact law over every touching pair.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "hourglass/core/rng.hpp"
+#include "hourglass/dem/contact_law.hpp"
+#include "hourglass/dem/engine.hpp"
+
+namespace hd = hourglass::dem;
+
+namespace {
+
+constexpr double kRadius = 1.0 / 64.0;
+
+// A dense jittered lattice (every neighbour pair overlapping by ~1e-6 m) beside a sparse one (no
+// contacts), so that the list holds runs of contacts and runs of grains without any: blocks of
+// many contacts, grains i of 8 consecutive contacts both within 16 indices and farther apart.
+hd::Engine make_packing(std::uint64_t seed) {
+  hd::EngineSettings s;
+  s.dt = 1e-6;
+  s.gravity[2] = 0.0;
+  s.skin = 0.1 * kRadius;
+  s.particle = hd::ContactParams{1e8, 2e8 / 7.0, 1e3, 1e3 / 3.0, 0.5};
+  s.wall = s.particle;
+  for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -0.5; s.domain_hi[k] = 0.5; }
+  hd::Engine e(s);
+  hourglass::Rng rng(seed);
+  const double mass = 7520.0 * 4.0 / 3.0 * M_PI * kRadius * kRadius * kRadius;
+  std::int64_t id = 0;
+  auto add = [&](double x, double y, double z) {
+    e.particles.add(id++, x, y, z, kRadius, mass * rng.uniform(0.9, 1.1));
+    e.particles.vx.back() = rng.uniform(-0.05, 0.05);
+    e.particles.vy.back() = rng.uniform(-0.05, 0.05);
+    e.particles.vz.back() = rng.uniform(-0.05, 0.05);
+    e.particles.wx.back() = rng.uniform(-5.0, 5.0);
+    e.particles.wy.back() = rng.uniform(-5.0, 5.0);
+    e.particles.wz.back() = rng.uniform(-5.0, 5.0);
+  };
+  const double pitch = 2.0 * kRadius - 1e-6;
+  for (int a = 0; a < 9; ++a)
+    for (int b = 0; b < 9; ++b)
+      for (int c = 0; c < 9; ++c)
+        add(-0.3 + a * pitch + rng.uniform(-1e-7, 1e-7), -0.15 + b * pitch + rng.uniform(-1e-7, 1e-7),
+            -0.15 + c * pitch + rng.uniform(-1e-7, 1e-7));
+  const double sparse = 3.0 * kRadius;
+  for (int a = 0; a < 9; ++a)
+    for (int b = 0; b < 9; ++b)
+      for (int c = 0; c < 3; ++c) add(0.05 + a * sparse, -0.15 + b * sparse, -0.15 + c * sparse);
+  e.particles_changed();
+  return e;
+}
+
+}  // namespace
+
+TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
+  for (int threads : {1, 2}) {
+    hd::Engine e = make_packing(5);
+    e.set_threads(threads);
+    e.run(40);  // springs stretched, some contacts opened and closed
+    const hd::EngineState before = e.export_state();
+    const std::int64_t builds = e.rebuild_count();
+    e.run(1);
+    ASSERT_EQ(e.rebuild_count(), builds) << "the step rebuilt the list: indices moved";
+
+    // The same step by hand: first half kick and drift, then the contact law over every pair.
+    const hd::ParticleStore& p0 = before.particles;
+    const std::size_t n = p0.size();
+    const double dt = e.settings.dt, h = 0.5 * dt;
+    std::vector<double> x(n), y(n), z(n), vx(n), vy(n), vz(n), wx(n), wy(n), wz(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      vx[i] = p0.vx[i] + h * (p0.fx[i] * p0.inv_mass[i]);
+      vy[i] = p0.vy[i] + h * (p0.fy[i] * p0.inv_mass[i]);
+      vz[i] = p0.vz[i] + h * (p0.fz[i] * p0.inv_mass[i]);
+      wx[i] = p0.wx[i] + h * p0.tx[i] * p0.inv_inertia[i];
+      wy[i] = p0.wy[i] + h * p0.ty[i] * p0.inv_inertia[i];
+      wz[i] = p0.wz[i] + h * p0.tz[i] * p0.inv_inertia[i];
+      x[i] = p0.x[i] + dt * vx[i];
+      y[i] = p0.y[i] + dt * vy[i];
+      z[i] = p0.z[i] + dt * vz[i];
+    }
+    std::map<std::pair<std::uint32_t, std::uint32_t>, const double*> spring;
+    for (std::uint32_t i = 0; i + 1 < before.offsets.size(); ++i)
+      for (std::uint32_t k = before.offsets[i]; k < before.offsets[i + 1]; ++k)
+        spring[{i, before.partners[k]}] = &before.pair_shear[3 * static_cast<std::size_t>(k)];
+    std::vector<double> f(6 * n, 0.0);
+    std::size_t touching = 0, with_history = 0;
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t j = i + 1; j < n; ++j) {
+        const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+        const double rs = p0.radius[i] + p0.radius[j];
+        if (dx * dx + dy * dy + dz * dz >= rs * rs) continue;
+        const auto it = spring.find({i, j});
+        ASSERT_NE(it, spring.end()) << "touching pair " << i << "," << j << " missing from the list";
+        double s[3] = {it->second[0], it->second[1], it->second[2]};
+        with_history += (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) ? 1 : 0;
+        const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double mi = p0.mass[i], mj = p0.mass[j];
+        const hd::ContactOutput c = hd::evaluate_contact(
+            e.settings.particle, mi * mj / (mi + mj), dt, dx / dist, dy / dist, dz / dist, rs - dist, p0.radius[i],
+            p0.radius[j], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], vx[j], vy[j], vz[j], wx[j], wy[j], wz[j], s[0],
+            s[1], s[2]);
+        const double fi[6] = {c.fx, c.fy, c.fz, c.tix, c.tiy, c.tiz};
+        const double fj[6] = {-c.fx, -c.fy, -c.fz, c.tjx, c.tjy, c.tjz};
+        for (int q = 0; q < 6; ++q) {
+          f[6 * i + q] += fi[q];
+          f[6 * j + q] += fj[q];
+        }
+        ++touching;
+      }
+    ASSERT_GT(touching, 1500u);  // several blocks of the kernel
+    ASSERT_GT(with_history, touching / 2);
+    double scale_f = 0.0, scale_t = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (int q = 0; q < 3; ++q) {
+        scale_f = std::max(scale_f, std::abs(f[6 * i + q]));
+        scale_t = std::max(scale_t, std::abs(f[6 * i + 3 + q]));
+      }
+    const hd::ParticleStore& p = e.particles;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double got[6] = {p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i]};
+      for (int q = 0; q < 6; ++q)
+        ASSERT_NEAR(got[q], f[6 * i + q], 1e-12 * (q < 3 ? scale_f : scale_t))
+            << "grain " << i << " component " << q << " on " << threads << " threads";
+    }
+  }
+}
