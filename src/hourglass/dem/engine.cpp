@@ -12,7 +12,7 @@
 namespace hourglass::dem {
 
 namespace {
-// Candidates examined per block of the pair loop.
+// List entries per chunk of the touch test (the block is flushed between chunks, never inside one).
 constexpr std::uint32_t kMaxTouch = 64;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
@@ -217,7 +217,7 @@ void Engine::compute_forces_and_kick() {
     double* __restrict B = buffers_[static_cast<std::size_t>(t)].data();
     const std::uint32_t lo = touch_lo_[t], hi = touch_hi_[t];
     std::fill(B + 6 * static_cast<std::size_t>(lo), B + 6 * static_cast<std::size_t>(hi), 0.0);
-    // Pair contacts in blocks: pass 1 finds the touching candidates of successive grains
+    // Pair contacts in blocks: pass 1 finds the touching candidates among the thread's list entries
     // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
     // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
     PairBlock blk;  // ~100 kB of the thread's stack
