@@ -14,6 +14,8 @@ namespace hourglass::dem {
 namespace {
 // List entries per chunk of the touch test (the block is flushed between chunks, never inside one).
 constexpr std::uint32_t kMaxTouch = 64;
+// Work of a touching candidate beyond the touch test, in units of one candidate (partition()).
+constexpr double kTouchWeight = 6.0;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
 
@@ -520,15 +522,25 @@ void Engine::partition() {
   const std::size_t n = particles.size();
   const int T = threads_;
   part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  // Balance by work: pair candidates plus wall candidates plus one per particle.
-  std::vector<std::uint32_t> wall_count(n + 1, 0);
-  for (std::uint32_t i : wall_particle_) ++wall_count[i];
+  // Balance by work: one per particle, one per pair candidate, two per wall candidate and
+  // kTouchWeight more per candidate touching now (the kernel and the scatter). By candidates alone,
+  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts.
+  const ParticleStore& p = particles;
+  std::vector<double> work(n, 1.0);
+  for (std::uint32_t i : wall_particle_) work[i] += 2.0;
+  for (std::size_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double rs = p.radius[i] + p.radius[j];
+      work[i] += 1.0 + (dx * dx + dy * dy + dz * dz < rs * rs ? kTouchWeight : 0.0);
+    }
   double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i) total += 1.0 + (offsets_[i + 1] - offsets_[i]) + 2.0 * wall_count[i];
+  for (std::size_t i = 0; i < n; ++i) total += work[i];
   double acc = 0.0;
   int t = 1;
   for (std::size_t i = 0; i < n && t < T; ++i) {
-    acc += 1.0 + (offsets_[i + 1] - offsets_[i]) + 2.0 * wall_count[i];
+    acc += work[i];
     while (t < T && acc >= total * t / T) part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
   }
   for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
