@@ -512,6 +512,13 @@ void Engine::rebuild() {
   partition();
 }
 
+bool Engine::pair_touches(std::uint32_t i, std::uint32_t j) const {
+  const ParticleStore& p = particles;
+  const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+  const double rs = p.radius[i] + p.radius[j];
+  return dx * dx + dy * dy + dz * dz < rs * rs;
+}
+
 void Engine::set_owners() {
   owner_.resize(partners_.size());
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i)
@@ -524,24 +531,22 @@ void Engine::partition() {
   part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
   // Balance by work: one per particle, one per pair candidate, two per wall candidate and
   // kTouchWeight more per candidate touching now (the kernel and the scatter). By candidates alone,
-  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts.
-  const ParticleStore& p = particles;
-  std::vector<double> work(n, 1.0);
-  for (std::uint32_t i : wall_particle_) work[i] += 2.0;
-  for (std::size_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-      const std::uint32_t j = partners_[k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      const double rs = p.radius[i] + p.radius[j];
-      work[i] += 1.0 + (dx * dx + dy * dy + dz * dz < rs * rs ? kTouchWeight : 0.0);
-    }
-  double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i) total += work[i];
-  double acc = 0.0;
+  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One
+  // thread takes everything: no weights needed.
   int t = 1;
-  for (std::size_t i = 0; i < n && t < T; ++i) {
-    acc += work[i];
-    while (t < T && acc >= total * t / T) part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
+  if (T > 1) {
+    std::vector<double> work(n, 1.0);
+    for (std::uint32_t i : wall_particle_) work[i] += 2.0;
+    for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
+        work[i] += 1.0 + (pair_touches(i, partners_[k]) ? kTouchWeight : 0.0);
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) total += work[i];
+    double acc = 0.0;
+    for (std::size_t i = 0; i < n && t < T; ++i) {
+      acc += work[i];
+      while (t < T && acc >= total * t / T) part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
+    }
   }
   for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
   part_begin_[static_cast<std::size_t>(T)] = static_cast<std::uint32_t>(n);
@@ -651,9 +656,7 @@ void Engine::contacts_per_particle(std::vector<std::uint32_t>& out) const {
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const std::uint32_t j = partners_[k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      const double rs = p.radius[i] + p.radius[j];
-      if (dx * dx + dy * dy + dz * dz < rs * rs) { ++out[i]; ++out[j]; }
+      if (pair_touches(static_cast<std::uint32_t>(i), j)) { ++out[i]; ++out[j]; }
     }
   }
   for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
@@ -669,15 +672,10 @@ std::size_t Engine::contact_count() const {
   std::vector<std::uint32_t> per;
   contacts_per_particle(per);
   // Pairs count twice, walls once: recount directly.
-  const ParticleStore& p = particles;
   std::size_t pairs = 0, wallc = 0;
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i)
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-      const std::uint32_t j = partners_[k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      const double rs = p.radius[i] + p.radius[j];
-      if (dx * dx + dy * dy + dz * dz < rs * rs) ++pairs;
-    }
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
+      if (pair_touches(static_cast<std::uint32_t>(i), partners_[k])) ++pairs;
   std::size_t total = 0;
   for (auto c : per) total += c;
   wallc = total - 2 * pairs;

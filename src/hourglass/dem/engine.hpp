@@ -103,6 +103,8 @@ class Engine {
   void rebuild();
   void partition();
   void set_owners();
+  // The spheres of grains i and j overlap now (the touch test, outside the force loop).
+  bool pair_touches(std::uint32_t i, std::uint32_t j) const;
   template <bool Record>
   void compute_forces_and_kick();
   void drift_and_kick();
