@@ -51,17 +51,17 @@ TEST(ContactLaw, HeadOnPairCollisionMatchesAnalyticRestitutionAndContactTime) {
   const double v = 0.5;
   e.particles.add(0, -kRadius - 1e-5, 0, 0, kRadius, kMass);
   e.particles.add(1, kRadius + 1e-5, 0, 0, kRadius, kMass);
-  e.particles.vx[0] = v;
-  e.particles.vx[1] = -v;
+  e.particles.vx(0) = v;
+  e.particles.vx(1) = -v;
   std::int64_t steps_in_contact = 0;
   for (int s = 0; s < 4000; ++s) {
     e.run(1);
     const auto& p = e.particles;
-    const double dist = std::fabs(p.x[1] - p.x[0]);
+    const double dist = std::fabs(p.x(1) - p.x(0));
     if (dist < 2.0 * kRadius) ++steps_in_contact;
   }
   const auto& p = e.particles;
-  const double restitution = (p.vx[1] - p.vx[0]) / (2.0 * v);
+  const double restitution = (p.vx(1) - p.vx(0)) / (2.0 * v);
   const auto expected = hd::linear_dashpot_collision(1e8, 1e3, 0.5 * kMass);
   std::cout << "pair collision: restitution " << restitution << " (analytic " << expected.restitution
             << "), contact time " << static_cast<double>(steps_in_contact) * dt << " s (analytic "
@@ -72,7 +72,7 @@ TEST(ContactLaw, HeadOnPairCollisionMatchesAnalyticRestitutionAndContactTime) {
   EXPECT_NEAR(restitution, 0.962, 0.962 * 0.01);
   EXPECT_NEAR(static_cast<double>(steps_in_contact) * dt, 7.70e-5, 7.70e-7);
   // Momentum is exchanged symmetrically.
-  EXPECT_NEAR(p.vx[0] + p.vx[1], 0.0, 1e-12);
+  EXPECT_NEAR(p.vx(0) + p.vx(1), 0.0, 1e-12);
 }
 
 TEST(ContactLaw, SphereOnWallMatchesAnalyticRestitutionAndContactTime) {
@@ -80,13 +80,13 @@ TEST(ContactLaw, SphereOnWallMatchesAnalyticRestitutionAndContactTime) {
   hd::Engine e(paper_settings(dt));
   e.walls.push_back(floor_plane());
   e.particles.add(0, 0, 0, kRadius + 1e-5, kRadius, kMass);
-  e.particles.vz[0] = -0.5;
+  e.particles.vz(0) = -0.5;
   std::int64_t steps_in_contact = 0;
   for (int s = 0; s < 4000; ++s) {
     e.run(1);
-    if (e.particles.z[0] < kRadius) ++steps_in_contact;
+    if (e.particles.z(0) < kRadius) ++steps_in_contact;
   }
-  const double restitution = e.particles.vz[0] / 0.5;
+  const double restitution = e.particles.vz(0) / 0.5;
   std::cout << "wall collision: restitution " << restitution << ", contact time "
             << static_cast<double>(steps_in_contact) * dt << " s\n";
   EXPECT_NEAR(restitution, 0.947, 0.947 * 0.01);
@@ -111,13 +111,13 @@ SlopeRun run_on_floor(double theta, double v0, double duration, double mu) {
   e.walls.push_back(floor_plane());
   const double sink = kMass * g * std::cos(theta) / 1e8;  // static overlap
   e.particles.add(0, 0, 0, kRadius - sink, kRadius, kMass);
-  e.particles.vx[0] = v0;
+  e.particles.vx(0) = v0;
   SlopeRun out;
   const int chunks = static_cast<int>(std::lround(duration / 1e-4));
   for (int c = 0; c < chunks; ++c) {
     e.run(100);
     out.t.push_back(e.time());
-    out.vx.push_back(e.particles.vx[0]);
+    out.vx.push_back(e.particles.vx(0));
   }
   return out;
 }
@@ -178,15 +178,15 @@ void add_gas(hd::Engine& e, int n, double half_box, std::uint64_t seed, double s
     const double x = rng.uniform(-lim, lim), y = rng.uniform(-lim, lim), z = rng.uniform(-lim, lim);
     bool free = true;
     for (std::size_t q = 0; q < e.particles.size() && free; ++q) {
-      const double dx = x - e.particles.x[q], dy = y - e.particles.y[q], dz = z - e.particles.z[q];
+      const double dx = x - e.particles.x(q), dy = y - e.particles.y(q), dz = z - e.particles.z(q);
       free = dx * dx + dy * dy + dz * dz > 4.0 * kRadius * kRadius;
     }
     if (!free) continue;
     e.particles.add(placed, x, y, z, kRadius, kMass);
-    e.particles.vx.back() = rng.uniform(-speed, speed);
-    e.particles.vy.back() = rng.uniform(-speed, speed);
-    e.particles.vz.back() = rng.uniform(-speed, speed);
-    e.particles.wx.back() = rng.uniform(-speed, speed) / kRadius;
+    e.particles.vx(e.particles.size() - 1) = rng.uniform(-speed, speed);
+    e.particles.vy(e.particles.size() - 1) = rng.uniform(-speed, speed);
+    e.particles.vz(e.particles.size() - 1) = rng.uniform(-speed, speed);
+    e.particles.wx(e.particles.size() - 1) = rng.uniform(-speed, speed) / kRadius;
     ++placed;
   }
   e.particles_changed();
@@ -230,12 +230,12 @@ TEST(Conservation, LinearAndAngularMomentumWithoutWalls) {
     for (int k = 0; k < 6; ++k) out[k] = 0.0;
     scale = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const double m = p.mass[i], I = 1.0 / p.inv_inertia[i];
-      out[0] += m * p.vx[i]; out[1] += m * p.vy[i]; out[2] += m * p.vz[i];
-      out[3] += m * (p.y[i] * p.vz[i] - p.z[i] * p.vy[i]) + I * p.wx[i];
-      out[4] += m * (p.z[i] * p.vx[i] - p.x[i] * p.vz[i]) + I * p.wy[i];
-      out[5] += m * (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) + I * p.wz[i];
-      scale += m * std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+      const double m = p.mass(i), I = 1.0 / p.inv_inertia(i);
+      out[0] += m * p.vx(i); out[1] += m * p.vy(i); out[2] += m * p.vz(i);
+      out[3] += m * (p.y(i) * p.vz(i) - p.z(i) * p.vy(i)) + I * p.wx(i);
+      out[4] += m * (p.z(i) * p.vx(i) - p.x(i) * p.vz(i)) + I * p.wy(i);
+      out[5] += m * (p.x(i) * p.vy(i) - p.y(i) * p.vx(i)) + I * p.wz(i);
+      scale += m * std::sqrt(p.vx(i) * p.vx(i) + p.vy(i) * p.vy(i) + p.vz(i) * p.vz(i));
     }
   };
   double before[6], after[6], scale;
@@ -274,9 +274,9 @@ TEST(Orifice, GrainOnTheRimBouncesOffTheEdgeAndCentreGrainFallsThrough) {
     e.particles.add(0, 0, 0, z0, kRadius, kMass);
     e.run(100000);  // 0.1 s
     const double t = e.time();
-    EXPECT_NEAR(e.particles.vz[0], -9.81 * t, 1e-9);
-    EXPECT_NEAR(e.particles.z[0], z0 - 0.5 * 9.81 * t * t, 1e-6);
-    EXPECT_EQ(e.particles.vx[0], 0.0);
+    EXPECT_NEAR(e.particles.vz(0), -9.81 * t, 1e-9);
+    EXPECT_NEAR(e.particles.z(0), z0 - 0.5 * 9.81 * t * t, 1e-6);
+    EXPECT_EQ(e.particles.vx(0), 0.0);
   }
   {
     // Rim drop: the centre above the hole, 0.3 r inside the edge; the grain lands on the circular
@@ -300,13 +300,13 @@ TEST(Orifice, GrainOnTheRimBouncesOffTheEdgeAndCentreGrainFallsThrough) {
         EXPECT_LT(snap.wall_contacts.force[0], 0.0);
         EXPECT_GT(snap.wall_contacts.force[2], 0.0);
       }
-      if (contact_on_rim) max_vz_after = std::max(max_vz_after, e.particles.vz[0]);
+      if (contact_on_rim) max_vz_after = std::max(max_vz_after, e.particles.vz(0));
       e.run(99);
-      min_z = std::min(min_z, e.particles.z[0]);
+      min_z = std::min(min_z, e.particles.z(0));
     }
     EXPECT_TRUE(contact_on_rim);
     EXPECT_GT(max_vz_after, 0.1);         // it bounced
-    EXPECT_LT(e.particles.vx[0], 0.0);    // deflected toward the axis
+    EXPECT_LT(e.particles.vx(0), 0.0);    // deflected toward the axis
     (void)min_z;
   }
 }

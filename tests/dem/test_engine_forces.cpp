@@ -34,12 +34,12 @@ hd::Engine make_packing(std::uint64_t seed) {
   std::int64_t id = 0;
   auto add = [&](double x, double y, double z) {
     e.particles.add(id++, x, y, z, kRadius, mass * rng.uniform(0.9, 1.1));
-    e.particles.vx.back() = rng.uniform(-0.05, 0.05);
-    e.particles.vy.back() = rng.uniform(-0.05, 0.05);
-    e.particles.vz.back() = rng.uniform(-0.05, 0.05);
-    e.particles.wx.back() = rng.uniform(-5.0, 5.0);
-    e.particles.wy.back() = rng.uniform(-5.0, 5.0);
-    e.particles.wz.back() = rng.uniform(-5.0, 5.0);
+    e.particles.vx(e.particles.size() - 1) = rng.uniform(-0.05, 0.05);
+    e.particles.vy(e.particles.size() - 1) = rng.uniform(-0.05, 0.05);
+    e.particles.vz(e.particles.size() - 1) = rng.uniform(-0.05, 0.05);
+    e.particles.wx(e.particles.size() - 1) = rng.uniform(-5.0, 5.0);
+    e.particles.wy(e.particles.size() - 1) = rng.uniform(-5.0, 5.0);
+    e.particles.wz(e.particles.size() - 1) = rng.uniform(-5.0, 5.0);
   };
   const double pitch = 2.0 * kRadius - 1e-6;
   for (int a = 0; a < 9; ++a)
@@ -73,15 +73,15 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
     const double dt = e.settings.dt, h = 0.5 * dt;
     std::vector<double> x(n), y(n), z(n), vx(n), vy(n), vz(n), wx(n), wy(n), wz(n);
     for (std::size_t i = 0; i < n; ++i) {
-      vx[i] = p0.vx[i] + h * (p0.fx[i] * p0.inv_mass[i]);
-      vy[i] = p0.vy[i] + h * (p0.fy[i] * p0.inv_mass[i]);
-      vz[i] = p0.vz[i] + h * (p0.fz[i] * p0.inv_mass[i]);
-      wx[i] = p0.wx[i] + h * p0.tx[i] * p0.inv_inertia[i];
-      wy[i] = p0.wy[i] + h * p0.ty[i] * p0.inv_inertia[i];
-      wz[i] = p0.wz[i] + h * p0.tz[i] * p0.inv_inertia[i];
-      x[i] = p0.x[i] + dt * vx[i];
-      y[i] = p0.y[i] + dt * vy[i];
-      z[i] = p0.z[i] + dt * vz[i];
+      vx[i] = p0.vx(i) + h * (p0.fx(i) * p0.inv_mass(i));
+      vy[i] = p0.vy(i) + h * (p0.fy(i) * p0.inv_mass(i));
+      vz[i] = p0.vz(i) + h * (p0.fz(i) * p0.inv_mass(i));
+      wx[i] = p0.wx(i) + h * p0.tx(i) * p0.inv_inertia(i);
+      wy[i] = p0.wy(i) + h * p0.ty(i) * p0.inv_inertia(i);
+      wz[i] = p0.wz(i) + h * p0.tz(i) * p0.inv_inertia(i);
+      x[i] = p0.x(i) + dt * vx[i];
+      y[i] = p0.y(i) + dt * vy[i];
+      z[i] = p0.z(i) + dt * vz[i];
     }
     std::map<std::pair<std::uint32_t, std::uint32_t>, const double*> spring;
     for (std::uint32_t i = 0; i + 1 < before.offsets.size(); ++i)
@@ -92,17 +92,17 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
     for (std::uint32_t i = 0; i < n; ++i)
       for (std::uint32_t j = i + 1; j < n; ++j) {
         const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-        const double rs = p0.radius[i] + p0.radius[j];
+        const double rs = p0.radius(i) + p0.radius(j);
         if (dx * dx + dy * dy + dz * dz >= rs * rs) continue;
         const auto it = spring.find({i, j});
         ASSERT_NE(it, spring.end()) << "touching pair " << i << "," << j << " missing from the list";
         double s[3] = {it->second[0], it->second[1], it->second[2]};
         with_history += (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) ? 1 : 0;
         const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const double mi = p0.mass[i], mj = p0.mass[j];
+        const double mi = p0.mass(i), mj = p0.mass(j);
         const hd::ContactOutput c = hd::evaluate_contact(
-            e.settings.particle, mi * mj / (mi + mj), dt, dx / dist, dy / dist, dz / dist, rs - dist, p0.radius[i],
-            p0.radius[j], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], vx[j], vy[j], vz[j], wx[j], wy[j], wz[j], s[0],
+            e.settings.particle, mi * mj / (mi + mj), dt, dx / dist, dy / dist, dz / dist, rs - dist, p0.radius(i),
+            p0.radius(j), vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], vx[j], vy[j], vz[j], wx[j], wy[j], wz[j], s[0],
             s[1], s[2]);
         const double fi[6] = {c.fx, c.fy, c.fz, c.tix, c.tiy, c.tiz};
         const double fj[6] = {-c.fx, -c.fy, -c.fz, c.tjx, c.tjy, c.tjz};
@@ -122,7 +122,7 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
       }
     const hd::ParticleStore& p = e.particles;
     for (std::size_t i = 0; i < n; ++i) {
-      const double got[6] = {p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i]};
+      const double got[6] = {p.fx(i), p.fy(i), p.fz(i), p.tx(i), p.ty(i), p.tz(i)};
       for (int q = 0; q < 6; ++q)
         ASSERT_NEAR(got[q], f[6 * i + q], 1e-12 * (q < 3 ? scale_f : scale_t))
             << "grain " << i << " component " << q << " on " << threads << " threads";

@@ -267,8 +267,8 @@ TEST(SlabSilo, GrainsStayBetweenThePlatesAndLeaveThroughTheSlit) {
   const double r = config.radius;
   for (std::size_t i = 0; i < p.n_owned; ++i) {
     // Elastic overlap with a plate is allowed (well under 2% of r); leaving the slab is not.
-    ASSERT_LE(std::fabs(p.y[i]), 0.5 * config.gap - r + 0.02 * r) << "grain " << p.id[i] << " left the slab";
-    ASSERT_LE(std::fabs(p.x[i]), config.half_width);
+    ASSERT_LE(std::fabs(p.y(i)), 0.5 * config.gap - r + 0.02 * r) << "grain " << p.id[i] << " left the slab";
+    ASSERT_LE(std::fabs(p.x(i)), config.half_width);
   }
   EXPECT_EQ(p.n_owned, 600u);  // re-insertion keeps N
   EXPECT_GT(sim.discharged_count(), 20);
@@ -287,5 +287,5 @@ TEST(TinySilo, FiniteDischargeWithoutReinsertionRemovesAndCountsGrains) {
   EXPECT_EQ(n_left + sim.discharged_count(), config.count);
   EXPECT_NEAR(sim.discharged_mass(), static_cast<double>(sim.discharged_count()) * config.particle_mass(), 1e-9);
   for (std::size_t i = 0; i < sim.engine().particles.n_owned; ++i)
-    EXPECT_GT(sim.engine().particles.z[i], -config.reinsert_margin);
+    EXPECT_GT(sim.engine().particles.z(i), -config.reinsert_margin);
 }

@@ -22,41 +22,66 @@ constexpr std::uint32_t kBlock = 512;
 // A block of touching pairs (i < j in list order, so i never decreases along the block) and the
 // per-contact arrays the SIMD kernel reads and writes with unit stride.
 struct PairBlock {
-  // Fields of grain i staged per contact: x y z vx vy vz wx wy wz radius mass.
+  // Fields of each side staged per contact: x y z radius vx vy vz mass (GrainMotion) wx wy wz.
   static constexpr int kFields = 11;
   alignas(64) std::uint32_t i[kBlock + 8], j[kBlock + 8], k[kBlock + 8];  // 8 spare for the vector tail
-  alignas(64) double own[kFields][kBlock];
+  alignas(64) double own[kFields][kBlock], other[kFields][kBlock];
   alignas(64) double spring[3][kBlock];  // the contacts' springs after the step
   alignas(64) double f[3][kBlock], ti[3][kBlock], tj[3][kBlock];
 };
 
-// Stages grain i's fields for contacts [0, nb). The i of 8 consecutive contacts mostly lie within
-// 16 consecutive grains (a grain has ~2 contacts in the half list), so two contiguous loads and one
-// in-register permute replace each 8-lane gather, which costs ~14 cycles here (measured: the
-// kernel's gathers were ~3/4 of its time).
-void stage_owner_fields(std::uint32_t nb, PairBlock& blk, const double* const* field, std::size_t n) {
-  for (std::uint32_t q = nb; q < nb + 8; ++q) blk.i[q] = nb > 0 ? blk.i[nb - 1] : 0;
-  for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
-    const std::uint32_t i0 = blk.i[q0];
+// Stages the fields of grains idx[0..nb) (idx padded to a multiple of 8 with valid indices) into
+// out[field][q]. Each grain's motion is one cache line and its spin half of one: 8 grains are 8 +
+// 8 contiguous loads and a transpose in registers (24 + 7 shuffles), where 11 8-lane gathers cost
+// ~14 cycles each here.
+void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion* motion, const GrainSpin* spin,
+                  double (*out)[kBlock]) {
 #if HOURGLASS_DEM_AVX512
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(blk.i + q0));
-    if (blk.i[q0 + 7] - i0 < 16 && i0 + 16 <= n) {
-      const __m512i rel = _mm512_maskz_cvtepu32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
-      for (int f = 0; f < PairBlock::kFields; ++f) {
-        const __m512d lo = _mm512_loadu_pd(field[f] + i0), hi = _mm512_loadu_pd(field[f] + i0 + 8);
-        _mm512_store_pd(blk.own[f] + q0, _mm512_permutex2var_pd(lo, rel, hi));
-      }
-    } else {
-      for (int f = 0; f < PairBlock::kFields; ++f)
-        _mm512_store_pd(blk.own[f] + q0, _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff, vi, field[f], 8));
+  // Interleave pairs of 128-bit halves: lanes {0,1} of a, {0,1} of b, {4,5} of a, {4,5} of b.
+  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+  const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
+    const std::uint32_t* g = idx + q0;
+    __m512d r[8];
+    for (int u = 0; u < 8; ++u) r[u] = _mm512_load_pd(&motion[g[u]].x);
+    // r[u] = record u; after the three stages c[f] = field f of the 8 records.
+    __m512d t[8], m[8];
+    for (int u = 0; u < 4; ++u) {
+      t[2 * u] = _mm512_maskz_unpacklo_pd(0xff, r[2 * u], r[2 * u + 1]);      // fields 0 2 4 6 of records 2u, 2u+1
+      t[2 * u + 1] = _mm512_maskz_unpackhi_pd(0xff, r[2 * u], r[2 * u + 1]);  // fields 1 3 5 7
     }
-#else
-    (void)i0;
-    (void)n;
-    for (int f = 0; f < PairBlock::kFields; ++f)
-      for (std::uint32_t q = q0; q < std::min(nb, q0 + 8); ++q) blk.own[f][q] = field[f][blk.i[q]];
-#endif
+    for (int h = 0; h < 2; ++h) {  // records 0-3, then 4-7
+      const __m512d* a = t + 4 * h;
+      m[4 * h + 0] = _mm512_permutex2var_pd(a[0], even, a[2]);  // field 0 | field 4 of 4 records
+      m[4 * h + 1] = _mm512_permutex2var_pd(a[1], even, a[3]);  // field 1 | 5
+      m[4 * h + 2] = _mm512_permutex2var_pd(a[0], odd, a[2]);   // field 2 | 6
+      m[4 * h + 3] = _mm512_permutex2var_pd(a[1], odd, a[3]);   // field 3 | 7
+    }
+    for (int f = 0; f < 4; ++f) {
+      _mm512_store_pd(out[f] + q0, _mm512_permutex2var_pd(m[f], low, m[4 + f]));
+      _mm512_store_pd(out[f + 4] + q0, _mm512_permutex2var_pd(m[f], high, m[4 + f]));
+    }
+    __m512d s[4];  // spin records u | u+4
+    for (int u = 0; u < 4; ++u)
+      s[u] = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(_mm256_load_pd(&spin[g[u]].wx)),
+                                      _mm256_load_pd(&spin[g[u + 4]].wx), 1);
+    // wx wz of records 0 1 | 4 5, wy and 1/I of the same, then of records 2 3 | 6 7.
+    const __m512d xz01 = _mm512_maskz_unpacklo_pd(0xff, s[0], s[1]), yi01 = _mm512_maskz_unpackhi_pd(0xff, s[0], s[1]);
+    const __m512d xz23 = _mm512_maskz_unpacklo_pd(0xff, s[2], s[3]), yi23 = _mm512_maskz_unpackhi_pd(0xff, s[2], s[3]);
+    _mm512_store_pd(out[8] + q0, _mm512_permutex2var_pd(xz01, even, xz23));
+    _mm512_store_pd(out[9] + q0, _mm512_permutex2var_pd(yi01, even, yi23));
+    _mm512_store_pd(out[10] + q0, _mm512_permutex2var_pd(xz01, odd, xz23));
   }
+#else
+  for (std::uint32_t q = 0; q < nb; ++q) {
+    const GrainMotion& g = motion[idx[q]];
+    const GrainSpin& w = spin[idx[q]];
+    const double v[PairBlock::kFields] = {g.x, g.y, g.z, g.radius, g.vx, g.vy, g.vz, g.mass, w.wx, w.wy, w.wz};
+    for (int f = 0; f < PairBlock::kFields; ++f) out[f][q] = v[f];
+  }
+#endif
 }
 
 // Evaluates a block of touching pairs into per-contact outputs, then writes the springs back with
@@ -64,24 +89,28 @@ void stage_owner_fields(std::uint32_t nb, PairBlock& blk, const double* const* f
 // data in the SIMD loop, so the lanes are independent. Flattened: the loop runs in SIMD lanes only
 // if the contact law is inlined into it, which GCC's size heuristics do not guarantee once the
 // caller has several instantiations.
-[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk, const double* const* field,
-                                          std::size_t n, double* __restrict S, const ContactParams pp,
+[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk, const GrainMotion* motion,
+                                          const GrainSpin* spin, double* __restrict S, const ContactParams pp,
                                           const double dt) {
-  stage_owner_fields(nb, blk, field, n);
-  const double* __restrict X = field[0]; const double* __restrict Y = field[1];
-  const double* __restrict Z = field[2]; const double* __restrict VX = field[3];
-  const double* __restrict VY = field[4]; const double* __restrict VZ = field[5];
-  const double* __restrict WX = field[6]; const double* __restrict WY = field[7];
-  const double* __restrict WZ = field[8]; const double* __restrict RAD = field[9];
-  const double* __restrict M = field[10];
-  const std::uint32_t* __restrict bj = blk.j;
+  for (std::uint32_t q = nb; q < nb + 8; ++q) {
+    blk.i[q] = nb > 0 ? blk.i[nb - 1] : 0;
+    blk.j[q] = nb > 0 ? blk.j[nb - 1] : 0;
+  }
+  stage_fields(nb, blk.i, motion, spin, blk.own);
+  stage_fields(nb, blk.j, motion, spin, blk.other);
   const std::uint32_t* __restrict bk = blk.k;
   const double* __restrict xi = blk.own[0]; const double* __restrict yi = blk.own[1];
-  const double* __restrict zi = blk.own[2]; const double* __restrict vxi = blk.own[3];
-  const double* __restrict vyi = blk.own[4]; const double* __restrict vzi = blk.own[5];
-  const double* __restrict wxi = blk.own[6]; const double* __restrict wyi = blk.own[7];
-  const double* __restrict wzi = blk.own[8]; const double* __restrict ri = blk.own[9];
-  const double* __restrict mi = blk.own[10];
+  const double* __restrict zi = blk.own[2]; const double* __restrict ri = blk.own[3];
+  const double* __restrict vxi = blk.own[4]; const double* __restrict vyi = blk.own[5];
+  const double* __restrict vzi = blk.own[6]; const double* __restrict mi = blk.own[7];
+  const double* __restrict wxi = blk.own[8]; const double* __restrict wyi = blk.own[9];
+  const double* __restrict wzi = blk.own[10];
+  const double* __restrict xj = blk.other[0]; const double* __restrict yj = blk.other[1];
+  const double* __restrict zj = blk.other[2]; const double* __restrict rj = blk.other[3];
+  const double* __restrict vxj = blk.other[4]; const double* __restrict vyj = blk.other[5];
+  const double* __restrict vzj = blk.other[6]; const double* __restrict mj = blk.other[7];
+  const double* __restrict wxj = blk.other[8]; const double* __restrict wyj = blk.other[9];
+  const double* __restrict wzj = blk.other[10];
   double* __restrict sp0 = blk.spring[0]; double* __restrict sp1 = blk.spring[1];
   double* __restrict sp2 = blk.spring[2];
   double* __restrict ofx = blk.f[0]; double* __restrict ofy = blk.f[1]; double* __restrict ofz = blk.f[2];
@@ -89,17 +118,15 @@ void stage_owner_fields(std::uint32_t nb, PairBlock& blk, const double* const* f
   double* __restrict otjx = blk.tj[0]; double* __restrict otjy = blk.tj[1]; double* __restrict otjz = blk.tj[2];
 #pragma omp simd
   for (std::uint32_t q = 0; q < nb; ++q) {
-    const int j = static_cast<int>(bj[q]);
     const int k3 = 3 * static_cast<int>(bk[q]);
-    const double dx = xi[q] - X[j], dy = yi[q] - Y[j], dz = zi[q] - Z[j];
+    const double dx = xi[q] - xj[q], dy = yi[q] - yj[q], dz = zi[q] - zj[q];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = 1.0 / dist;
-    const double mj = M[j];
-    const double rs = ri[q] + RAD[j];
+    const double rs = ri[q] + rj[q];
     double s0 = S[k3], s1 = S[k3 + 1], s2 = S[k3 + 2];
-    const ContactOutput c = evaluate_contact(pp, mi[q] * mj / (mi[q] + mj), dt, dx * inv, dy * inv, dz * inv, rs - dist,
-                                             ri[q], RAD[j], vxi[q], vyi[q], vzi[q], wxi[q], wyi[q], wzi[q], VX[j], VY[j],
-                                             VZ[j], WX[j], WY[j], WZ[j], s0, s1, s2);
+    const ContactOutput c = evaluate_contact(pp, mi[q] * mj[q] / (mi[q] + mj[q]), dt, dx * inv, dy * inv, dz * inv,
+                                             rs - dist, ri[q], rj[q], vxi[q], vyi[q], vzi[q], wxi[q], wyi[q], wzi[q],
+                                             vxj[q], vyj[q], vzj[q], wxj[q], wyj[q], wzj[q], s0, s1, s2);
     sp0[q] = s0; sp1[q] = s1; sp2[q] = s2;
     ofx[q] = c.fx; ofy[q] = c.fy; ofz[q] = c.fz;
     otix[q] = c.tix; otiy[q] = c.tiy; otiz[q] = c.tiz;
@@ -162,29 +189,27 @@ void Engine::drift_and_kick() {
   const std::size_t n = particles.n_owned;
   const double dt = settings.dt, h = 0.5 * dt;
   const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
-  ParticleStore& p = particles;
-  double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
-  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
-  double* __restrict wx = p.wx.data(); double* __restrict wy = p.wy.data(); double* __restrict wz = p.wz.data();
-  const double* __restrict fx = p.fx.data(); const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data(); const double* __restrict tx = p.tx.data();
-  const double* __restrict ty = p.ty.data(); const double* __restrict tz = p.tz.data();
-  const double* __restrict im = p.inv_mass.data(); const double* __restrict ii = p.inv_inertia.data();
+  GrainMotion* __restrict gm = particles.motion.data();
+  GrainSpin* __restrict gs = particles.spin.data();
+  const GrainLoad* __restrict gl = particles.load.data();
   const double* __restrict rx = ref_x_.data(); const double* __restrict ry = ref_y_.data();
   const double* __restrict rz = ref_z_.data();
   double worst = 0.0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : worst) if (threads_ > 1)
   for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += h * (fx[i] * im[i] + gx);
-    vy[i] += h * (fy[i] * im[i] + gy);
-    vz[i] += h * (fz[i] * im[i] + gz);
-    wx[i] += h * tx[i] * ii[i];
-    wy[i] += h * ty[i] * ii[i];
-    wz[i] += h * tz[i] * ii[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    GrainMotion& m = gm[i];
+    GrainSpin& w = gs[i];
+    const GrainLoad& l = gl[i];
+    m.vx += h * (l.fx * l.inv_mass + gx);
+    m.vy += h * (l.fy * l.inv_mass + gy);
+    m.vz += h * (l.fz * l.inv_mass + gz);
+    w.wx += h * l.tx * w.inv_inertia;
+    w.wy += h * l.ty * w.inv_inertia;
+    w.wz += h * l.tz * w.inv_inertia;
+    m.x += dt * m.vx;
+    m.y += dt * m.vy;
+    m.z += dt * m.vz;
+    const double dx = m.x - rx[i], dy = m.y - ry[i], dz = m.z - rz[i];
     worst = std::max(worst, dx * dx + dy * dy + dz * dz);
   }
   max_disp2_ = worst;
@@ -192,18 +217,14 @@ void Engine::drift_and_kick() {
 
 template <bool Record>
 void Engine::compute_forces_and_kick() {
-  const std::size_t n = particles.size();
   const int T = static_cast<int>(part_begin_.size()) - 1;
   ParticleStore& p = particles;
   const double dt = settings.dt, h = 0.5 * dt;
   const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
   const ContactParams pp = settings.particle, pw = settings.wall;
-  const double* __restrict X = p.x.data(); const double* __restrict Y = p.y.data();
-  const double* __restrict Z = p.z.data(); const double* __restrict VX = p.vx.data();
-  const double* __restrict VY = p.vy.data(); const double* __restrict VZ = p.vz.data();
-  const double* __restrict WX = p.wx.data(); const double* __restrict WY = p.wy.data();
-  const double* __restrict WZ = p.wz.data(); const double* __restrict RAD = p.radius.data();
-  const double* __restrict M = p.mass.data();
+  GrainMotion* __restrict gm = p.motion.data();
+  GrainSpin* __restrict gs = p.spin.data();
+  GrainLoad* __restrict gl = p.load.data();
   const std::uint32_t* __restrict off = offsets_.data();
   const std::uint32_t* __restrict nbr = partners_.data();
   double* __restrict S = pair_shear_.data();
@@ -222,14 +243,13 @@ void Engine::compute_forces_and_kick() {
     // Pair contacts in blocks: pass 1 finds the touching candidates among the thread's list entries
     // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
     // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
-    PairBlock blk;  // ~100 kB of the thread's stack
+    PairBlock blk;  // ~150 kB of the thread's stack
     std::uint32_t* __restrict blk_i = blk.i;
     std::uint32_t* __restrict blk_j = blk.j;
     std::uint32_t* __restrict blk_k = blk.k;
-    const double* field[PairBlock::kFields] = {X, Y, Z, VX, VY, VZ, WX, WY, WZ, RAD, M};
     std::uint32_t nb = 0;
     auto flush = [&]() {
-      evaluate_pair_block(nb, blk, field, p.size(), S, pp, dt);
+      evaluate_pair_block(nb, blk, gm, gs, S, pp, dt);
       const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
       const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
       const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
@@ -244,10 +264,10 @@ void Engine::compute_forces_and_kick() {
       if constexpr (Record) {
         PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
         for (std::uint32_t q = 0; q < nb; ++q) {
-          const std::uint32_t i = blk_i[q], j = blk_j[q];
-          rp.i.push_back(p.id[i]); rp.j.push_back(p.id[j]);
+          const GrainMotion &a = gm[blk_i[q]], &b = gm[blk_j[q]];
+          rp.i.push_back(p.id[blk_i[q]]); rp.j.push_back(p.id[blk_j[q]]);
           rp.force.insert(rp.force.end(), {o_fx[q], o_fy[q], o_fz[q]});
-          rp.branch.insert(rp.branch.end(), {X[i] - X[j], Y[i] - Y[j], Z[i] - Z[j]});
+          rp.branch.insert(rp.branch.end(), {a.x - b.x, a.y - b.y, a.z - b.z});
         }
       }
       nb = 0;
@@ -261,8 +281,9 @@ void Engine::compute_forces_and_kick() {
       if (nb + (k1 - k0) > kBlock) flush();
       for (std::uint32_t k = k0; k < k1; ++k) {
         const std::uint32_t i = owner[k], j = nbr[k];
-        const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
-        const double rsum = RAD[i] + RAD[j];
+        const GrainMotion &a = gm[i], &b = gm[j];
+        const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+        const double rsum = a.radius + b.radius;
         const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
         const double keep = hit ? 1.0 : 0.0;
         S[3 * static_cast<std::size_t>(k)] *= keep;
@@ -278,13 +299,15 @@ void Engine::compute_forces_and_kick() {
     for (std::uint32_t c = wall_begin_[t]; c < wall_begin_[t + 1]; ++c) {
       const std::uint32_t i = wall_particle_[c];
       const Wall& w = walls[static_cast<std::size_t>(wall_index_[c])];
+      const GrainMotion& m = gm[i];
+      const GrainSpin& sp = gs[i];
       double* s = WS + 3 * static_cast<std::size_t>(c);
       double qx, qy, qz;
-      const double ri = RAD[i];
-      bool touching = w.closest_point(X[i], Y[i], Z[i], qx, qy, qz);
+      const double ri = m.radius;
+      bool touching = w.closest_point(m.x, m.y, m.z, qx, qy, qz);
       double dx = 0, dy = 0, dz = 0, r2 = 0;
       if (touching) {
-        dx = X[i] - qx; dy = Y[i] - qy; dz = Z[i] - qz;
+        dx = m.x - qx; dy = m.y - qy; dz = m.z - qz;
         r2 = dx * dx + dy * dy + dz * dz;
         touching = r2 < ri * ri && r2 > 0.0;
       }
@@ -294,8 +317,8 @@ void Engine::compute_forces_and_kick() {
       }
       const double dist = std::sqrt(r2);
       const double inv = 1.0 / dist;
-      const ContactOutput co = evaluate_contact(pw, M[i], dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, VX[i],
-                                                VY[i], VZ[i], WX[i], WY[i], WZ[i], 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
+      const ContactOutput co = evaluate_contact(pw, m.mass, dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, m.vx,
+                                                m.vy, m.vz, sp.wx, sp.wy, sp.wz, 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
       double* bi = B + 6 * static_cast<std::size_t>(i);
       bi[0] += co.fx; bi[1] += co.fy; bi[2] += co.fz;
       bi[3] += co.tix; bi[4] += co.tiy; bi[5] += co.tiz;
@@ -308,11 +331,6 @@ void Engine::compute_forces_and_kick() {
     }
 #pragma omp barrier
     // Sum the buffers in thread order and apply the second half kick.
-    double* __restrict FX = p.fx.data(); double* __restrict FY = p.fy.data(); double* __restrict FZ = p.fz.data();
-    double* __restrict TX = p.tx.data(); double* __restrict TY = p.ty.data(); double* __restrict TZ = p.tz.data();
-    double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
-    double* __restrict wx = p.wx.data(); double* __restrict wy = p.wy.data(); double* __restrict wz = p.wz.data();
-    const double* __restrict im = p.inv_mass.data(); const double* __restrict ii = p.inv_inertia.data();
     const std::uint32_t own_end = static_cast<std::uint32_t>(p.n_owned);
     const std::uint32_t b0 = part_begin_[t], b1 = std::min(part_begin_[t + 1], own_end);
     for (std::uint32_t i = b0; i < b1; ++i) {
@@ -322,16 +340,18 @@ void Engine::compute_forces_and_kick() {
         const double* bu = buffers_[static_cast<std::size_t>(u)].data() + 6 * static_cast<std::size_t>(i);
         for (int q = 0; q < 6; ++q) f[q] += bu[q];
       }
-      FX[i] = f[0]; FY[i] = f[1]; FZ[i] = f[2]; TX[i] = f[3]; TY[i] = f[4]; TZ[i] = f[5];
-      vx[i] += h * (f[0] * im[i] + gx);
-      vy[i] += h * (f[1] * im[i] + gy);
-      vz[i] += h * (f[2] * im[i] + gz);
-      wx[i] += h * f[3] * ii[i];
-      wy[i] += h * f[4] * ii[i];
-      wz[i] += h * f[5] * ii[i];
+      GrainLoad& l = gl[i];
+      GrainMotion& m = gm[i];
+      GrainSpin& w = gs[i];
+      l.fx = f[0]; l.fy = f[1]; l.fz = f[2]; l.tx = f[3]; l.ty = f[4]; l.tz = f[5];
+      m.vx += h * (f[0] * l.inv_mass + gx);
+      m.vy += h * (f[1] * l.inv_mass + gy);
+      m.vz += h * (f[2] * l.inv_mass + gz);
+      w.wx += h * f[3] * w.inv_inertia;
+      w.wy += h * f[4] * w.inv_inertia;
+      w.wz += h * f[5] * w.inv_inertia;
     }
   }
-  (void)n;
 }
 
 void Engine::capture_history() {
@@ -395,7 +415,7 @@ void Engine::rebuild() {
   ParticleStore& p = particles;
   const std::size_t n = p.size();
   double rmax = 0.0;
-  for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
+  for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius(i));
   const double cell = std::max(2.0 * rmax + settings.skin, 1e-12);
   int dims[3];
   for (int k = 0; k < 3; ++k) {
@@ -412,7 +432,7 @@ void Engine::rebuild() {
   };
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int cx = cell_coord(p.x[i], 0), cy = cell_coord(p.y[i], 1), cz = cell_coord(p.z[i], 2);
+    const int cx = cell_coord(p.x(i), 0), cy = cell_coord(p.y(i), 1), cz = cell_coord(p.z(i), 2);
     cell_of_[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * dims[1] + cy) * dims[0] + cx);
   }
   // Counting sort by cell: particles of a cell become contiguous, neighbours close in memory.
@@ -424,7 +444,7 @@ void Engine::rebuild() {
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  p.permute(order_, scratch_, id_scratch_);
+  p.permute(order_, permute_scratch_);
   // Cell of each (reordered) particle.
   for (std::size_t c = 0; c < ncell; ++c)
     for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) cell_of_[k] = static_cast<std::uint32_t>(c);
@@ -436,7 +456,7 @@ void Engine::rebuild() {
     const int cx = static_cast<int>(c % dims[0]);
     const int cy = static_cast<int>((c / dims[0]) % dims[1]);
     const int cz = static_cast<int>(c / (static_cast<std::size_t>(dims[0]) * dims[1]));
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    const double xi = p.x(i), yi = p.y(i), zi = p.z(i), ri = p.radius(i);
     for (int dz = -1; dz <= 1; ++dz) {
       const int zz = cz + dz;
       if (zz < 0 || zz >= dims[2]) continue;
@@ -449,8 +469,8 @@ void Engine::rebuild() {
           const std::size_t cc = (static_cast<std::size_t>(zz) * dims[1] + yy) * dims[0] + xx;
           for (std::uint32_t j = std::max<std::uint32_t>(cell_start_[cc], static_cast<std::uint32_t>(i + 1));
                j < cell_start_[cc + 1]; ++j) {
-            const double ex = xi - p.x[j], ey = yi - p.y[j], ez = zi - p.z[j];
-            const double cut = ri + p.radius[j] + settings.skin;
+            const double ex = xi - p.x(j), ey = yi - p.y(j), ez = zi - p.z(j);
+            const double cut = ri + p.radius(j) + settings.skin;
             if (ex * ex + ey * ey + ez * ez < cut * cut) partners_.push_back(j);
           }
         }
@@ -481,9 +501,9 @@ void Engine::rebuild() {
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t w = 0; w < walls.size(); ++w) {
       double qx, qy, qz;
-      if (!walls[w].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
-      const double ex = p.x[i] - qx, ey = p.y[i] - qy, ez = p.z[i] - qz;
-      const double cut = p.radius[i] + settings.skin;
+      if (!walls[w].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
+      const double ex = p.x(i) - qx, ey = p.y(i) - qy, ez = p.z(i) - qz;
+      const double cut = p.radius(i) + settings.skin;
       if (ex * ex + ey * ey + ez * ez < cut * cut) {
         wall_particle_.push_back(static_cast<std::uint32_t>(i));
         wall_index_.push_back(static_cast<std::int32_t>(w));
@@ -503,9 +523,8 @@ void Engine::rebuild() {
   carried_pairs_.clear();
   carried_walls_.clear();
   history_captured_ = false;
-  ref_x_ = p.x;
-  ref_y_ = p.y;
-  ref_z_ = p.z;
+  ref_x_.resize(n); ref_y_.resize(n); ref_z_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) { ref_x_[i] = p.x(i); ref_y_[i] = p.y(i); ref_z_[i] = p.z(i); }
   max_disp2_ = 0.0;
   rebuild_pending_ = false;
   ++rebuilds_;
@@ -514,8 +533,8 @@ void Engine::rebuild() {
 
 bool Engine::pair_touches(std::uint32_t i, std::uint32_t j) const {
   const ParticleStore& p = particles;
-  const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-  const double rs = p.radius[i] + p.radius[j];
+  const double dx = p.x(i) - p.x(j), dy = p.y(i) - p.y(j), dz = p.z(i) - p.z(j);
+  const double rs = p.radius(i) + p.radius(j);
   return dx * dx + dy * dy + dz * dz < rs * rs;
 }
 
@@ -582,13 +601,14 @@ Snapshot Engine::snapshot(bool with_contacts) const {
   s.velocity.resize(3 * n);
   s.angular_velocity.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    s.position[3 * i] = p.x[i]; s.position[3 * i + 1] = p.y[i]; s.position[3 * i + 2] = p.z[i];
-    s.velocity[3 * i] = p.vx[i]; s.velocity[3 * i + 1] = p.vy[i]; s.velocity[3 * i + 2] = p.vz[i];
-    s.angular_velocity[3 * i] = p.wx[i]; s.angular_velocity[3 * i + 1] = p.wy[i];
-    s.angular_velocity[3 * i + 2] = p.wz[i];
+    s.position[3 * i] = p.x(i); s.position[3 * i + 1] = p.y(i); s.position[3 * i + 2] = p.z(i);
+    s.velocity[3 * i] = p.vx(i); s.velocity[3 * i + 1] = p.vy(i); s.velocity[3 * i + 2] = p.vz(i);
+    s.angular_velocity[3 * i] = p.wx(i); s.angular_velocity[3 * i + 1] = p.wy(i);
+    s.angular_velocity[3 * i + 2] = p.wz(i);
   }
-  s.radius.assign(p.radius.begin(), p.radius.begin() + static_cast<std::ptrdiff_t>(n));
-  s.mass.assign(p.mass.begin(), p.mass.begin() + static_cast<std::ptrdiff_t>(n));
+  s.radius.resize(n);
+  s.mass.resize(n);
+  for (std::size_t i = 0; i < n; ++i) { s.radius[i] = p.radius(i); s.mass[i] = p.mass(i); }
   if (with_contacts && recorded_valid_) {
     s.has_contacts = true;
     for (const auto& rp : rec_pairs_) {
@@ -611,7 +631,7 @@ double Engine::translational_energy() const {
   double e = 0.0;
   const ParticleStore& p = particles;
   for (std::size_t i = 0; i < p.n_owned; ++i)
-    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+    e += 0.5 * p.mass(i) * (p.vx(i) * p.vx(i) + p.vy(i) * p.vy(i) + p.vz(i) * p.vz(i));
   return e;
 }
 
@@ -619,7 +639,7 @@ double Engine::rotational_energy() const {
   double e = 0.0;
   const ParticleStore& p = particles;
   for (std::size_t i = 0; i < p.n_owned; ++i)
-    e += 0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+    e += 0.5 / p.inv_inertia(i) * (p.wx(i) * p.wx(i) + p.wy(i) * p.wy(i) + p.wz(i) * p.wz(i));
   return e;
 }
 
@@ -629,9 +649,9 @@ double Engine::elastic_energy() const {
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const std::uint32_t j = partners_[k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double dx = p.x(i) - p.x(j), dy = p.y(i) - p.y(j), dz = p.z(i) - p.z(j);
       const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double ov = p.radius[i] + p.radius[j] - d;
+      const double ov = p.radius(i) + p.radius(j) - d;
       if (ov <= 0.0) continue;
       const double* s = &pair_shear_[3 * static_cast<std::size_t>(k)];
       e += 0.5 * settings.particle.kn * ov * ov + 0.5 * settings.particle.kt * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
@@ -640,9 +660,9 @@ double Engine::elastic_energy() const {
   for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
     const std::uint32_t i = wall_particle_[c];
     double qx, qy, qz;
-    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
-    const double d = std::sqrt((p.x[i] - qx) * (p.x[i] - qx) + (p.y[i] - qy) * (p.y[i] - qy) + (p.z[i] - qz) * (p.z[i] - qz));
-    const double ov = p.radius[i] - d;
+    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
+    const double d = std::sqrt((p.x(i) - qx) * (p.x(i) - qx) + (p.y(i) - qy) * (p.y(i) - qy) + (p.z(i) - qz) * (p.z(i) - qz));
+    const double ov = p.radius(i) - d;
     if (ov <= 0.0) continue;
     const double* s = &wall_shear_[3 * c];
     e += 0.5 * settings.wall.kn * ov * ov + 0.5 * settings.wall.kt * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
@@ -662,9 +682,9 @@ void Engine::contacts_per_particle(std::vector<std::uint32_t>& out) const {
   for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
     const std::uint32_t i = wall_particle_[c];
     double qx, qy, qz;
-    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x[i], p.y[i], p.z[i], qx, qy, qz)) continue;
-    const double d2 = (p.x[i] - qx) * (p.x[i] - qx) + (p.y[i] - qy) * (p.y[i] - qy) + (p.z[i] - qz) * (p.z[i] - qz);
-    if (d2 < p.radius[i] * p.radius[i]) ++out[i];
+    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
+    const double d2 = (p.x(i) - qx) * (p.x(i) - qx) + (p.y(i) - qy) * (p.y(i) - qy) + (p.z(i) - qz) * (p.z(i) - qz);
+    if (d2 < p.radius(i) * p.radius(i)) ++out[i];
   }
 }
 
@@ -718,7 +738,7 @@ void Engine::import_state(EngineState s) {
     rebuild_pending_ = s.rebuild_pending;
     max_disp2_ = 0.0;
     for (std::size_t i = 0; i < particles.n_owned; ++i) {
-      const double dx = particles.x[i] - ref_x_[i], dy = particles.y[i] - ref_y_[i], dz = particles.z[i] - ref_z_[i];
+      const double dx = particles.x(i) - ref_x_[i], dy = particles.y(i) - ref_y_[i], dz = particles.z(i) - ref_z_[i];
       max_disp2_ = std::max(max_disp2_, dx * dx + dy * dy + dz * dz);
     }
     partition();

@@ -139,8 +139,7 @@ class Engine {
 
   // Cell grid scratch.
   std::vector<std::uint32_t> cell_of_, cell_start_, order_, fill_;
-  std::vector<double> scratch_;
-  std::vector<std::int64_t> id_scratch_;
+  ParticleStore permute_scratch_;
 
   // Thread partition: particle ranges, wall-candidate ranges, touched index windows.
   std::vector<std::uint32_t> part_begin_, wall_begin_, touch_lo_, touch_hi_;

@@ -1,76 +1,178 @@
 #pragma once
-// The particle store: structure of arrays, one entry per sphere. Indices [0, n_owned) are the
-// particles this process integrates; [n_owned, size()) is reserved for ghost copies (halo of a
-// neighbouring domain), which take part in contacts but are not integrated. Ids are stable labels
-// that survive reordering; indices change at every neighbour-list rebuild (spatial sort).
+// The particle store: one entry per sphere, its fields grouped into three records by the pass that
+// reads them together. Indices [0, n_owned) are the particles this process integrates;
+// [n_owned, size()) is reserved for ghost copies (halo of a neighbouring domain), which take part in
+// contacts but are not integrated. Ids are stable labels that survive reordering; indices change at
+// every neighbour-list rebuild (spatial sort).
+//
+// Why records and not one array per field: every pass of a step reads most fields of a grain, and
+// the pair kernel reads 11 fields of each partner j at a scattered index. With one array per field
+// that is 11 cache lines per partner and ~20 concurrent streams per pass, which run from memory
+// once the arrays outgrow the last-level cache (~20k grains here). As records it is one and a half
+// lines per partner, loaded whole and transposed in registers, and 3-4 streams per pass.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace hourglass::dem {
 
+// What the pair kernel and the touch test read of a grain: one cache line.
+struct alignas(64) GrainMotion {
+  double x, y, z;     // position [m]
+  double radius;      // [m]
+  double vx, vy, vz;  // velocity [m/s]
+  double mass;        // [kg]
+};
+
+struct alignas(32) GrainSpin {
+  double wx, wy, wz;   // angular velocity [rad/s]
+  double inv_inertia;  // 1 / (2/5 m r^2) [1/(kg m^2)]
+};
+
+// What the kicks read besides motion and spin.
+struct alignas(64) GrainLoad {
+  double fx, fy, fz;  // contact force of the last force evaluation [N]
+  double inv_mass;    // [1/kg]
+  double tx, ty, tz;  // contact torque of the last force evaluation [N m]
+  double unused;
+};
+
 struct ParticleStore {
   std::size_t n_owned = 0;
   std::size_t n_ghost = 0;
 
   std::vector<std::int64_t> id;
-  std::vector<double> x, y, z;     // position [m]
-  std::vector<double> vx, vy, vz;  // velocity [m/s]
-  std::vector<double> wx, wy, wz;  // angular velocity [rad/s]
-  std::vector<double> fx, fy, fz;  // contact force of the last force evaluation [N]
-  std::vector<double> tx, ty, tz;  // contact torque of the last force evaluation [N m]
-  std::vector<double> radius;      // [m]
-  std::vector<double> mass;        // [kg]
-  std::vector<double> inv_mass;    // [1/kg]
-  std::vector<double> inv_inertia; // 1 / (2/5 m r^2) [1/(kg m^2)]
+  std::vector<GrainMotion> motion;
+  std::vector<GrainSpin> spin;
+  std::vector<GrainLoad> load;
 
   std::size_t size() const { return id.size(); }
 
-  // Appends an owned particle (valid only while there are no ghosts).
+  // Field access by name, for code off the hot path.
+  double& x(std::size_t i) { return motion[i].x; }
+  double& y(std::size_t i) { return motion[i].y; }
+  double& z(std::size_t i) { return motion[i].z; }
+  double& vx(std::size_t i) { return motion[i].vx; }
+  double& vy(std::size_t i) { return motion[i].vy; }
+  double& vz(std::size_t i) { return motion[i].vz; }
+  double& wx(std::size_t i) { return spin[i].wx; }
+  double& wy(std::size_t i) { return spin[i].wy; }
+  double& wz(std::size_t i) { return spin[i].wz; }
+  double& fx(std::size_t i) { return load[i].fx; }
+  double& fy(std::size_t i) { return load[i].fy; }
+  double& fz(std::size_t i) { return load[i].fz; }
+  double& tx(std::size_t i) { return load[i].tx; }
+  double& ty(std::size_t i) { return load[i].ty; }
+  double& tz(std::size_t i) { return load[i].tz; }
+  double x(std::size_t i) const { return motion[i].x; }
+  double y(std::size_t i) const { return motion[i].y; }
+  double z(std::size_t i) const { return motion[i].z; }
+  double vx(std::size_t i) const { return motion[i].vx; }
+  double vy(std::size_t i) const { return motion[i].vy; }
+  double vz(std::size_t i) const { return motion[i].vz; }
+  double wx(std::size_t i) const { return spin[i].wx; }
+  double wy(std::size_t i) const { return spin[i].wy; }
+  double wz(std::size_t i) const { return spin[i].wz; }
+  double fx(std::size_t i) const { return load[i].fx; }
+  double fy(std::size_t i) const { return load[i].fy; }
+  double fz(std::size_t i) const { return load[i].fz; }
+  double tx(std::size_t i) const { return load[i].tx; }
+  double ty(std::size_t i) const { return load[i].ty; }
+  double tz(std::size_t i) const { return load[i].tz; }
+  double radius(std::size_t i) const { return motion[i].radius; }
+  double mass(std::size_t i) const { return motion[i].mass; }
+  double inv_mass(std::size_t i) const { return load[i].inv_mass; }
+  double inv_inertia(std::size_t i) const { return spin[i].inv_inertia; }
+
+  // Appends an owned particle at rest (valid only while there are no ghosts).
   void add(std::int64_t pid, double px, double py, double pz, double r, double m) {
     id.push_back(pid);
-    x.push_back(px); y.push_back(py); z.push_back(pz);
-    for (auto* a : {&vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz}) a->push_back(0.0);
-    radius.push_back(r);
-    mass.push_back(m);
-    inv_mass.push_back(1.0 / m);
-    inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+    motion.push_back(GrainMotion{px, py, pz, r, 0.0, 0.0, 0.0, m});
+    spin.push_back(GrainSpin{0.0, 0.0, 0.0, 1.0 / (0.4 * m * r * r)});
+    load.push_back(GrainLoad{0.0, 0.0, 0.0, 1.0 / m, 0.0, 0.0, 0.0, 0.0});
     n_owned = id.size();
   }
 
-  std::vector<std::vector<double>*> double_arrays() {
-    return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz,
-            &tx, &ty, &tz, &radius, &mass, &inv_mass, &inv_inertia};
+  // The stored fields one by one, in the order of kFieldNames (checkpoints keep one dataset per
+  // field, so that files do not depend on the in-memory layout).
+  static constexpr int kFieldCount = 19;
+  static constexpr const char* kFieldNames[kFieldCount] = {
+      "x",  "y",  "z",  "vx", "vy", "vz", "wx",     "wy",   "wz",       "fx",
+      "fy", "fz", "tx", "ty", "tz", "radius", "mass", "inv_mass", "inv_inertia"};
+  double& field(int f, std::size_t i) {
+    switch (f) {
+      case 0: return motion[i].x;
+      case 1: return motion[i].y;
+      case 2: return motion[i].z;
+      case 3: return motion[i].vx;
+      case 4: return motion[i].vy;
+      case 5: return motion[i].vz;
+      case 6: return spin[i].wx;
+      case 7: return spin[i].wy;
+      case 8: return spin[i].wz;
+      case 9: return load[i].fx;
+      case 10: return load[i].fy;
+      case 11: return load[i].fz;
+      case 12: return load[i].tx;
+      case 13: return load[i].ty;
+      case 14: return load[i].tz;
+      case 15: return motion[i].radius;
+      case 16: return motion[i].mass;
+      case 17: return load[i].inv_mass;
+      default: return spin[i].inv_inertia;
+    }
+  }
+  std::vector<double> column(int f) const {
+    std::vector<double> out(size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = const_cast<ParticleStore*>(this)->field(f, i);
+    return out;
+  }
+  // Resizes the store to `values.size()` grains if it is empty; otherwise the sizes must match.
+  void set_column(int f, const std::vector<double>& values) {
+    if (motion.size() != values.size()) {
+      motion.resize(values.size());
+      spin.resize(values.size());
+      load.resize(values.size());
+    }
+    for (std::size_t i = 0; i < values.size(); ++i) field(f, i) = values[i];
   }
 
-  // new[k] = old[order[k]] for every array; `scratch` is reused storage.
-  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
-               std::vector<std::int64_t>& id_scratch) {
+  // new[k] = old[order[k]] for every record; `scratch` is reused storage.
+  void permute(const std::vector<std::uint32_t>& order, ParticleStore& scratch) {
     const std::size_t n = order.size();
-    scratch.resize(n);
-    for (auto* a : double_arrays()) {
-      for (std::size_t k = 0; k < n; ++k) scratch[k] = (*a)[order[k]];
-      a->swap(scratch);
-      scratch.resize(n);
+    scratch.id.resize(n);
+    scratch.motion.resize(n);
+    scratch.spin.resize(n);
+    scratch.load.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t o = order[k];
+      scratch.id[k] = id[o];
+      scratch.motion[k] = motion[o];
+      scratch.spin[k] = spin[o];
+      scratch.load[k] = load[o];
     }
-    id_scratch.resize(n);
-    for (std::size_t k = 0; k < n; ++k) id_scratch[k] = id[order[k]];
-    id.swap(id_scratch);
+    id.swap(scratch.id);
+    motion.swap(scratch.motion);
+    spin.swap(scratch.spin);
+    load.swap(scratch.load);
   }
 
   // Keeps the particles with keep[k] != 0, in order.
   void compact(const std::vector<char>& keep) {
     std::size_t out = 0;
     const std::size_t n = size();
-    auto arrays = double_arrays();
     for (std::size_t k = 0; k < n; ++k) {
       if (!keep[k]) continue;
-      for (auto* a : arrays) (*a)[out] = (*a)[k];
       id[out] = id[k];
+      motion[out] = motion[k];
+      spin[out] = spin[k];
+      load[out] = load[k];
       ++out;
     }
-    for (auto* a : arrays) a->resize(out);
     id.resize(out);
+    motion.resize(out);
+    spin.resize(out);
+    load.resize(out);
     n_owned = out;
     n_ghost = 0;
   }

@@ -181,7 +181,7 @@ double SiloSimulation::column_height() const {
   const auto& p = engine_.particles;
   std::vector<double> z;
   for (std::size_t i = 0; i < p.n_owned; ++i)
-    if (per[i] > 0 && p.z[i] > 0.0) z.push_back(p.z[i]);
+    if (per[i] > 0 && p.z(i) > 0.0) z.push_back(p.z(i));
   if (z.empty()) return 0.0;
   const double r = config_.radius;
   const double layer = 0.6 * config_.layer_area() * 2.0 * r / (4.0 / 3.0 * M_PI * r * r * r);
@@ -203,15 +203,15 @@ double SiloSimulation::bulk_packing_fraction() const {
     if (R <= 0.0) return 0.0;
     region = M_PI * R * R * (z1 - z0);
     for (std::size_t i = 0; i < p.n_owned; ++i)
-      if (p.z[i] > z0 && p.z[i] < z1 && p.x[i] * p.x[i] + p.y[i] * p.y[i] < R * R)
-        volume += 4.0 / 3.0 * M_PI * p.radius[i] * p.radius[i] * p.radius[i];
+      if (p.z(i) > z0 && p.z(i) < z1 && p.x(i) * p.x(i) + p.y(i) * p.y(i) < R * R)
+        volume += 4.0 / 3.0 * M_PI * p.radius(i) * p.radius(i) * p.radius(i);
   } else {
     const double X = config_.half_width - 2.0 * d;
     if (X <= 0.0) return 0.0;
     region = 2.0 * X * config_.gap * (z1 - z0);
     for (std::size_t i = 0; i < p.n_owned; ++i)
-      if (p.z[i] > z0 && p.z[i] < z1 && std::fabs(p.x[i]) < X)
-        volume += 4.0 / 3.0 * M_PI * p.radius[i] * p.radius[i] * p.radius[i];
+      if (p.z(i) > z0 && p.z(i) < z1 && std::fabs(p.x(i)) < X)
+        volume += 4.0 / 3.0 * M_PI * p.radius(i) * p.radius(i) * p.radius(i);
   }
   return volume / region;
 }
@@ -232,13 +232,13 @@ void SiloSimulation::reinsert_or_remove() {
   auto& p = engine_.particles;
   std::vector<std::uint32_t> gone;
   for (std::size_t i = 0; i < p.n_owned; ++i)
-    if (p.z[i] < -config_.reinsert_margin) gone.push_back(static_cast<std::uint32_t>(i));
+    if (p.z(i) < -config_.reinsert_margin) gone.push_back(static_cast<std::uint32_t>(i));
   if (gone.empty()) return;
   if (!config_.reinsert) {
     std::vector<char> keep(p.size(), 1);
     for (auto i : gone) {
       keep[i] = 0;
-      discharged_mass_ += p.mass[i];
+      discharged_mass_ += p.mass(i);
       ++discharged_count_;
     }
     engine_.remove_particles(keep);
@@ -249,15 +249,15 @@ void SiloSimulation::reinsert_or_remove() {
   double band_hi = std::min(h + config_.band_gap + config_.band_height, config_.height - r);
   double band_lo = std::max(r, std::min(h + config_.band_gap, band_hi - 2.0 * r));
   double rmax = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius(i));
   std::vector<double> bx, by, bz, br;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.z[i] > band_lo - 2.0 * rmax && p.z[i] < band_hi + 2.0 * rmax) {
-      bx.push_back(p.x[i]); by.push_back(p.y[i]); bz.push_back(p.z[i]); br.push_back(p.radius[i]);
+    if (p.z(i) > band_lo - 2.0 * rmax && p.z(i) < band_hi + 2.0 * rmax) {
+      bx.push_back(p.x(i)); by.push_back(p.y(i)); bz.push_back(p.z(i)); br.push_back(p.radius(i));
     }
   bool moved = false;
   for (auto i : gone) {
-    const double ri = p.radius[i];
+    const double ri = p.radius(i);
     bool placed = false;
     for (int attempt = 0; attempt < 200 && !placed; ++attempt) {
       double x, y;
@@ -276,13 +276,13 @@ void SiloSimulation::reinsert_or_remove() {
       }
       if (!free) continue;
       placed = true;
-      discharged_mass_ += p.mass[i];
+      discharged_mass_ += p.mass(i);
       ++discharged_count_;
-      p.x[i] = x; p.y[i] = y; p.z[i] = z;
-      p.vx[i] = 0.0; p.vy[i] = 0.0; p.vz[i] = config_.reinsert_velocity;
-      p.wx[i] = p.wy[i] = p.wz[i] = 0.0;
-      p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
-      p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+      p.x(i) = x; p.y(i) = y; p.z(i) = z;
+      p.vx(i) = 0.0; p.vy(i) = 0.0; p.vz(i) = config_.reinsert_velocity;
+      p.wx(i) = p.wy(i) = p.wz(i) = 0.0;
+      p.fx(i) = p.fy(i) = p.fz(i) = 0.0;
+      p.tx(i) = p.ty(i) = p.tz(i) = 0.0;
       bx.push_back(x); by.push_back(y); bz.push_back(z); br.push_back(ri);
       moved = true;
     }
@@ -368,9 +368,6 @@ std::vector<std::uint32_t> narrow(const std::vector<std::int64_t>& v, const std:
   return out;
 }
 
-const char* const kParticleArrays[] = {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx",
-                                       "fy", "fz", "tx", "ty", "tz", "radius", "mass", "inv_mass", "inv_inertia"};
-
 }  // namespace
 
 void SiloSimulation::write_checkpoint(const std::string& path) const {
@@ -394,10 +391,8 @@ void SiloSimulation::write_checkpoint(const std::string& path) const {
   const Rng::State& rs = rng_.state();
   w.put("rng_state", std::span<const std::uint64_t>(rs.data(), rs.size()));
   w.put("id", std::span<const std::int64_t>(st.particles.id));
-  ParticleStore copy = st.particles;
-  auto arrays = copy.double_arrays();
-  for (std::size_t k = 0; k < arrays.size(); ++k)
-    w.put(std::string("particle_") + kParticleArrays[k], std::span<const double>(*arrays[k]));
+  for (int f = 0; f < ParticleStore::kFieldCount; ++f)
+    w.put(std::string("particle_") + ParticleStore::kFieldNames[f], std::span<const double>(st.particles.column(f)));
   w.put("ref_x", std::span<const double>(st.ref_x));
   w.put("ref_y", std::span<const double>(st.ref_y));
   w.put("ref_z", std::span<const double>(st.ref_z));
@@ -448,12 +443,12 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
   std::copy(rng.begin(), rng.end(), out.rng.begin());
   st.particles.id = r.int64s("id");
   const std::size_t n = st.particles.id.size();
-  auto arrays = st.particles.double_arrays();
-  for (std::size_t k = 0; k < arrays.size(); ++k) {
-    *arrays[k] = r.doubles(std::string("particle_") + kParticleArrays[k]);
-    if (arrays[k]->size() != n)
+  for (int f = 0; f < ParticleStore::kFieldCount; ++f) {
+    const std::vector<double> values = r.doubles(std::string("particle_") + ParticleStore::kFieldNames[f]);
+    if (values.size() != n)
       throw IoError(fmt::format("checkpoint '{}' is corrupt: particle_{} has {} values for {} particles", path,
-                                kParticleArrays[k], arrays[k]->size(), n));
+                                ParticleStore::kFieldNames[f], values.size(), n));
+    st.particles.set_column(f, values);
   }
   st.particles.n_owned = n;
   if (static_cast<std::size_t>(r.scalar_int64("n_owned")) != n)
@@ -508,9 +503,9 @@ void SiloSimulation::load_initial_state(const std::string& path) {
       throw ConfigError(fmt::format("{}: initial.state '{}' was made with another geometry (wall {} of {})",
                                     config_.config_name, path, wi, engine_.walls.size()));
   for (std::size_t i = 0; i < ck.state.particles.size(); ++i)
-    if (std::fabs(ck.state.particles.radius[i] - config_.radius) > 1e-12 * config_.radius) {
+    if (std::fabs(ck.state.particles.radius(i) - config_.radius) > 1e-12 * config_.radius) {
       throw ConfigError(fmt::format("{}: initial.state '{}' has grains of radius {:g} m, particles.radius = {:g} m",
-                                    config_.config_name, path, ck.state.particles.radius[i], config_.radius));
+                                    config_.config_name, path, ck.state.particles.radius(i), config_.radius));
     }
   // The state's history and velocities are kept. A state taken while its outlet was open (a
   // flowing silo, or a fill that ended when it opened) discharges at once: closing the plate under
