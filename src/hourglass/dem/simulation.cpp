@@ -296,7 +296,10 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
   const std::int64_t reinsert_steps = steps_of(config_.reinsert_interval);
   const std::int64_t ckpt_steps = config_.checkpoint_interval > 0 ? steps_of(config_.checkpoint_interval) : 0;
   const std::int64_t snap_steps = config_.snapshot_interval > 0 ? steps_of(config_.snapshot_interval) : 0;
-  const std::int64_t poll_steps = 2000;
+  // A stop signal and the progress line are answered every ~0.2-1 s of wall time whatever N is
+  // (2000 steps are ~5 minutes of a settling 200k-grain gas).
+  const std::int64_t poll_steps = std::clamp<std::int64_t>(
+      4'000'000 / std::max<std::int64_t>(1, static_cast<std::int64_t>(engine_.particles.size())), 10, 2000);
   const auto t0 = std::chrono::steady_clock::now();
   // A finished run resumed with a longer discharge_time continues its discharge.
   if (phase_ == Phase::done) phase_ = Phase::discharge;
