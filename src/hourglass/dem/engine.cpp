@@ -84,6 +84,81 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
 #endif
 }
 
+#if HOURGLASS_DEM_AVX512
+// x, y, z, radius of grains idx[0..8) in SIMD lanes: the first half of each motion record, 8 loads
+// and 12 shuffles.
+inline void load_positions(const GrainMotion* motion, const std::uint32_t* idx, __m512d& x, __m512d& y, __m512d& z,
+                           __m512d& r) {
+  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  __m512d h[4];  // records u | u+4
+  for (int u = 0; u < 4; ++u)
+    h[u] = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(_mm256_load_pd(&motion[idx[u]].x)),
+                                    _mm256_load_pd(&motion[idx[u + 4]].x), 1);
+  const __m512d xz01 = _mm512_maskz_unpacklo_pd(0xff, h[0], h[1]), yr01 = _mm512_maskz_unpackhi_pd(0xff, h[0], h[1]);
+  const __m512d xz23 = _mm512_maskz_unpacklo_pd(0xff, h[2], h[3]), yr23 = _mm512_maskz_unpackhi_pd(0xff, h[2], h[3]);
+  x = _mm512_permutex2var_pd(xz01, even, xz23);
+  y = _mm512_permutex2var_pd(yr01, even, yr23);
+  z = _mm512_permutex2var_pd(xz01, odd, xz23);
+  r = _mm512_permutex2var_pd(yr01, odd, yr23);
+}
+#endif
+
+// The touch test of list entries [k0, k1): appends the touching ones (i, j, entry) to the block at
+// nb and returns the new count; zeroes the springs of the others (a contact that has ended). The
+// block needs room for k1 - k0 + 8 more entries.
+std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t* __restrict owner,
+                         const std::uint32_t* __restrict nbr, const GrainMotion* __restrict motion,
+                         double* __restrict S, PairBlock& blk, std::uint32_t nb) {
+#if HOURGLASS_DEM_AVX512 && defined(__BMI2__)
+  // 8 entries at a time: no branch on the outcome, and the springs are written only where an entry
+  // stopped touching with a spring still set, so the spring array stays clean in the cache.
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512d zero = _mm512_setzero_pd();
+  alignas(32) std::uint32_t iv[8], jv[8];
+  for (std::uint32_t k = k0; k < k1; k += 8) {
+    const __mmask8 valid = k1 - k >= 8 ? 0xff : static_cast<__mmask8>((1u << (k1 - k)) - 1u);
+    const __m256i vi = _mm256_maskz_loadu_epi32(valid, owner + k);
+    const __m256i vj = _mm256_maskz_loadu_epi32(valid, nbr + k);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(iv), vi);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(jv), vj);
+    __m512d xi, yi, zi, ri, xj, yj, zj, rj;
+    load_positions(motion, iv, xi, yi, zi, ri);
+    load_positions(motion, jv, xj, yj, zj, rj);
+    const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj), dz = _mm512_sub_pd(zi, zj);
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __m512d rs = _mm512_add_pd(ri, rj);
+    const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk.i + nb), _mm256_maskz_compress_epi32(hit, vi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk.j + nb), _mm256_maskz_compress_epi32(hit, vj));
+    const __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk.k + nb), _mm256_maskz_compress_epi32(hit, vk));
+    nb += static_cast<std::uint32_t>(__builtin_popcount(hit));
+    // Entry q's spring is lanes 3q..3q+2 of the 24 doubles from S + 3k.
+    const std::uint32_t miss = _pdep_u32(static_cast<std::uint32_t>(valid & ~hit), 0x249249u) * 7u;
+    for (int c = 0; c < 3; ++c)
+      _mm512_mask_storeu_pd(S + 3 * static_cast<std::size_t>(k) + 8 * c, static_cast<__mmask8>(miss >> (8 * c)), zero);
+  }
+#else
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    const std::uint32_t i = owner[k], j = nbr[k];
+    const GrainMotion &a = motion[i], &b = motion[j];
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+    const double rsum = a.radius + b.radius;
+    const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
+    const double keep = hit ? 1.0 : 0.0;
+    S[3 * static_cast<std::size_t>(k)] *= keep;
+    S[3 * static_cast<std::size_t>(k) + 1] *= keep;
+    S[3 * static_cast<std::size_t>(k) + 2] *= keep;
+    blk.i[nb] = i;
+    blk.j[nb] = j;
+    blk.k[nb] = k;
+    nb += hit ? 1u : 0u;
+  }
+#endif
+  return nb;
+}
+
 // Evaluates a block of touching pairs into per-contact outputs, then writes the springs back with
 // scalar stores (an 8-lane scatter is slower still than a gather). No writes to shared particle
 // data in the SIMD loop, so the lanes are independent. Flattened: the loop runs in SIMD lanes only
@@ -246,7 +321,6 @@ void Engine::compute_forces_and_kick() {
     PairBlock blk;  // ~150 kB of the thread's stack
     std::uint32_t* __restrict blk_i = blk.i;
     std::uint32_t* __restrict blk_j = blk.j;
-    std::uint32_t* __restrict blk_k = blk.k;
     std::uint32_t nb = 0;
     auto flush = [&]() {
       evaluate_pair_block(nb, blk, gm, gs, S, pp, dt);
@@ -278,22 +352,8 @@ void Engine::compute_forces_and_kick() {
     const std::uint32_t k_begin = off[part_begin_[t]], k_end = off[part_begin_[t + 1]];
     for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += kMaxTouch) {
       const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
-      if (nb + (k1 - k0) > kBlock) flush();
-      for (std::uint32_t k = k0; k < k1; ++k) {
-        const std::uint32_t i = owner[k], j = nbr[k];
-        const GrainMotion &a = gm[i], &b = gm[j];
-        const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-        const double rsum = a.radius + b.radius;
-        const bool hit = dx * dx + dy * dy + dz * dz < rsum * rsum;
-        const double keep = hit ? 1.0 : 0.0;
-        S[3 * static_cast<std::size_t>(k)] *= keep;
-        S[3 * static_cast<std::size_t>(k) + 1] *= keep;
-        S[3 * static_cast<std::size_t>(k) + 2] *= keep;
-        blk_i[nb] = i;
-        blk_j[nb] = j;
-        blk_k[nb] = k;
-        nb += hit ? 1u : 0u;
-      }
+      if (nb + (k1 - k0) + 8 > kBlock) flush();
+      nb = touch_test(k0, k1, owner, nbr, gm, S, blk, nb);
     }
     flush();
     for (std::uint32_t c = wall_begin_[t]; c < wall_begin_[t + 1]; ++c) {
