@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
     hourglass::dem::Engine& engine = sim.engine();
     engine.run(1);  // the first step builds the list and the first forces
     std::printf("ready %zu grains, %d threads\n", engine.particles.size(), threads);
+    for (const auto& sh : engine.thread_shares())
+      std::fprintf(stderr, "thread share: %zu grains, %zu list entries, %zu touching, %zu wall candidates\n", sh.grains,
+                   sh.candidates, sh.contacts, sh.wall_candidates);
     std::fflush(stdout);
     std::string line;
     while (std::getline(std::cin, line)) {

@@ -14,8 +14,10 @@ namespace hourglass::dem {
 namespace {
 // List entries per chunk of the touch test (the block is flushed between chunks, never inside one).
 constexpr std::uint32_t kMaxTouch = 64;
-// Work of a touching candidate beyond the touch test, in units of one candidate (partition()).
-constexpr double kTouchWeight = 6.0;
+// Work of a grain (kicks, drift, buffer clear and sum) and of a touching candidate beyond the touch
+// test (kernel, scatter), in units of one list entry's touch test (partition()).
+constexpr double kGrainWeight = 3.5;
+constexpr double kTouchWeight = 2.5;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
 
@@ -608,13 +610,15 @@ void Engine::partition() {
   const std::size_t n = particles.size();
   const int T = threads_;
   part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  // Balance by work: one per particle, one per pair candidate, two per wall candidate and
-  // kTouchWeight more per candidate touching now (the kernel and the scatter). By candidates alone,
-  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One
-  // thread takes everything: no weights needed.
+  // Balance by work: kGrainWeight per particle, one per pair candidate, two per wall candidate and
+  // kTouchWeight more per candidate touching now. The weights are the shares of a one-thread
+  // profile of the 60k column (kernel and scatter 45 % over 123k contacts, touch test 23 % over
+  // 225k candidates, the per-grain passes 22 % over 60k grains). By candidates alone, the
+  // compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
+  // takes everything: no weights needed.
   int t = 1;
   if (T > 1) {
-    std::vector<double> work(n, 1.0);
+    std::vector<double> work(n, kGrainWeight);
     for (std::uint32_t i : wall_particle_) work[i] += 2.0;
     for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
@@ -760,6 +764,22 @@ std::size_t Engine::contact_count() const {
   for (auto c : per) total += c;
   wallc = total - 2 * pairs;
   return pairs + wallc;
+}
+
+std::vector<Engine::ThreadShare> Engine::thread_shares() const {
+  std::vector<ThreadShare> out;
+  for (std::size_t t = 0; t + 1 < part_begin_.size(); ++t) {
+    ThreadShare sh;
+    sh.grains = part_begin_[t + 1] - part_begin_[t];
+    for (std::uint32_t i = part_begin_[t]; i < part_begin_[t + 1] && i + 1 < offsets_.size(); ++i)
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        ++sh.candidates;
+        if (pair_touches(i, partners_[k])) ++sh.contacts;
+      }
+    sh.wall_candidates = wall_begin_[t + 1] - wall_begin_[t];
+    out.push_back(sh);
+  }
+  return out;
 }
 
 EngineState Engine::export_state() const {

@@ -94,6 +94,10 @@ class Engine {
   // Number of touching partners (pairs and walls) per particle index.
   void contacts_per_particle(std::vector<std::uint32_t>& out) const;
 
+  // What each thread's share of the step holds (the partition's balance, for benchmarks).
+  struct ThreadShare { std::size_t grains = 0, candidates = 0, contacts = 0, wall_candidates = 0; };
+  std::vector<ThreadShare> thread_shares() const;
+
   EngineState export_state() const;
   void import_state(EngineState state);
 
