@@ -106,12 +106,21 @@ def cpu_share(prefix, workers):
     return cpu / (wall * workers) if wall > 0 else float("nan")
 
 
-def timed(prefix, np_, exe_args, mpi):
-    """Wrap exe_args so each process (rank) writes its /usr/bin/time -v record to prefix.time.<rank>."""
+# The core every one-worker run is pinned to (both codes). The two cores of this machine do not run
+# equally fast (bench/speedup_steps.py measured one 1.27x the other), and an unpinned run lands on
+# either: one-worker ratios are only fair with both codes on the same core.
+ONE_WORKER_CORE = "0"
+
+
+def timed(prefix, np_, exe_args, mpi, workers=None):
+    """Wrap exe_args so each process (rank) writes its /usr/bin/time -v record to prefix.time.<rank>;
+    a one-worker run is pinned to ONE_WORKER_CORE."""
     inner = ["sh", "-c", 'exec /usr/bin/time -v -o "$0.time.${OMPI_COMM_WORLD_RANK:-0}" "$@"', str(prefix)]
+    pin = ["taskset", "-c", ONE_WORKER_CORE] if (workers or np_) == 1 else []
     if mpi:
-        return ["mpirun", "--allow-run-as-root", "-np", str(np_)] + inner + exe_args
-    return inner + exe_args
+        # --bind-to none: Open MPI's own binding would override the pinning.
+        return pin + ["mpirun", "--allow-run-as-root", "--bind-to", "none" if pin else "core", "-np", str(np_)] + inner + exe_args
+    return pin + inner + exe_args
 
 
 # ---------------------------------------------------------------- peer side
@@ -201,7 +210,7 @@ def hg_run(binary, d, values, threads, timed_run=False):
     cfg = d / "config.in.toml"
     cfg.write_text(config_text(values))
     args = [binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(threads)]
-    wall = sh(timed(d / "hg", 1, args, mpi=False), cwd=d, log=str(d / "hg.out"))
+    wall = sh(timed(d / "hg", 1, args, mpi=False, workers=threads), cwd=d, log=str(d / "hg.out"))
     rss, twall = time_records(d / "hg")
     return (d / "hg.out").read_text(errors="replace"), wall, rss, twall
 
@@ -463,6 +472,7 @@ def cmd_prepare(a):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--core", default="0", help="the core of every one-worker run, both codes (default 0)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     t = sub.add_parser("throughput")
     t.add_argument("case", choices=sorted(CASES))
@@ -501,6 +511,8 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--hourglass")
     a = ap.parse_args()
+    global ONE_WORKER_CORE
+    ONE_WORKER_CORE = a.core
     {"throughput": cmd_throughput, "flowrate": cmd_flowrate, "scan": cmd_scan, "prepare": cmd_prepare}[a.cmd](a)
 
 

@@ -14,10 +14,10 @@ namespace hourglass::dem {
 namespace {
 // List entries per chunk of the touch test (the block is flushed between chunks, never inside one).
 constexpr std::uint32_t kMaxTouch = 64;
-// Work of a grain (kicks, drift, buffer clear and sum) and of a touching candidate beyond the touch
-// test (kernel, scatter), in units of one list entry's touch test (partition()).
-constexpr double kGrainWeight = 3.5;
-constexpr double kTouchWeight = 2.5;
+// Work of a grain in the pair phase (its buffer row cleared) and of a touching candidate beyond the
+// touch test (kernel, scatter), in units of one list entry's touch test (partition()).
+constexpr double kGrainWeight = 0.25;
+constexpr double kTouchWeight = 2.6;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
 
@@ -394,7 +394,10 @@ void Engine::compute_forces_and_kick() {
 #pragma omp barrier
     // Sum the buffers in thread order and apply the second half kick.
     const std::uint32_t own_end = static_cast<std::uint32_t>(p.n_owned);
-    const std::uint32_t b0 = part_begin_[t], b1 = std::min(part_begin_[t + 1], own_end);
+    // Equal shares of grains, whatever the contact partition was: this phase costs the same per
+    // grain, and the barrier before it already absorbed the pair phase's imbalance.
+    const std::uint32_t b0 = static_cast<std::uint32_t>(std::uint64_t{own_end} * t / T);
+    const std::uint32_t b1 = static_cast<std::uint32_t>(std::uint64_t{own_end} * (t + 1) / T);
     for (std::uint32_t i = b0; i < b1; ++i) {
       double f[6] = {0, 0, 0, 0, 0, 0};
       for (int u = 0; u < T; ++u) {
@@ -610,12 +613,13 @@ void Engine::partition() {
   const std::size_t n = particles.size();
   const int T = threads_;
   part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  // Balance by work: kGrainWeight per particle, one per pair candidate, two per wall candidate and
-  // kTouchWeight more per candidate touching now. The weights are the shares of a one-thread
-  // profile of the 60k column (kernel and scatter 45 % over 123k contacts, touch test 23 % over
-  // 225k candidates, the per-grain passes 22 % over 60k grains). By candidates alone, the
-  // compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
-  // takes everything: no weights needed.
+  // Balance the pair phase (the kicks and the drift split the grains evenly on their own): per
+  // grain kGrainWeight, per pair candidate one, per wall candidate two and per candidate touching
+  // now kTouchWeight more. The weights are the shares of a one-thread profile of the 60k column
+  // (kernel and scatter 45 % of the samples over 123k contacts, touch test 23 % over 225k
+  // candidates, buffer clear 1.5 % over 60k grains). By candidates alone, the compressed bottom of
+  // a column (lower indices) gave thread 0 ~40 % more contacts. One thread takes everything: no
+  // weights needed.
   int t = 1;
   if (T > 1) {
     std::vector<double> work(n, kGrainWeight);
