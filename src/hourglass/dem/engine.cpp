@@ -603,6 +603,12 @@ bool Engine::pair_touches(std::uint32_t i, std::uint32_t j) const {
   return dx * dx + dy * dy + dz * dz < rs * rs;
 }
 
+bool Engine::touched_at_build(std::uint32_t i, std::uint32_t j) const {
+  const double dx = ref_x_[i] - ref_x_[j], dy = ref_y_[i] - ref_y_[j], dz = ref_z_[i] - ref_z_[j];
+  const double rs = particles.radius(i) + particles.radius(j);
+  return dx * dx + dy * dy + dz * dz < rs * rs;
+}
+
 void Engine::set_owners() {
   owner_.resize(partners_.size());
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i)
@@ -626,7 +632,7 @@ void Engine::partition() {
     for (std::uint32_t i : wall_particle_) work[i] += 2.0;
     for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
-        work[i] += 1.0 + (pair_touches(i, partners_[k]) ? kTouchWeight : 0.0);
+        work[i] += 1.0 + (touched_at_build(i, partners_[k]) ? kTouchWeight : 0.0);
     double total = 0.0;
     for (std::size_t i = 0; i < n; ++i) total += work[i];
     double acc = 0.0;

@@ -109,6 +109,10 @@ class Engine {
   void set_owners();
   // The spheres of grains i and j overlap now (the touch test, outside the force loop).
   bool pair_touches(std::uint32_t i, std::uint32_t j) const;
+  // The same at the positions of the last list build (ref_*), which checkpoints keep: the thread
+  // partition depends on it, and a resumed run must split the work (and so round its force sums)
+  // as the uninterrupted one did.
+  bool touched_at_build(std::uint32_t i, std::uint32_t j) const;
   template <bool Record>
   void compute_forces_and_kick();
   void drift_and_kick();
