@@ -113,8 +113,9 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t
                          const std::uint32_t* __restrict nbr, const GrainMotion* __restrict motion,
                          double* __restrict S, PairBlock& blk, std::uint32_t nb) {
 #if HOURGLASS_DEM_AVX512 && defined(__BMI2__)
-  // 8 entries at a time: no branch on the outcome, and the springs are written only where an entry
-  // stopped touching with a spring still set, so the spring array stays clean in the cache.
+  // 8 entries at a time, no branch on the outcome. The springs of the entries not touching are
+  // cleared by one masked store; most are zero already, but loading them to store only the set
+  // ones was slower (bench/README.md).
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
   alignas(32) std::uint32_t iv[8], jv[8];

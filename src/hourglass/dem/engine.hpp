@@ -8,9 +8,11 @@
 // (id_lo, id_hi) keys, sorted and binary-searched at build time only. Walls keep candidate lists
 // (particle, wall) of particles within skin of the wall, built at the same time.
 //
-// Threads: particles are split into contiguous index ranges balanced by contact-candidate count;
-// each thread accumulates into its own force buffer over the index window it touches, and the
-// buffers are summed in thread order, so a run is bit-for-bit reproducible for a thread count.
+// Threads: for the pair phase the particles are split into contiguous index ranges balanced by a
+// work model (grains, list entries, entries touching at the last build); each thread accumulates
+// into its own force buffer over the index window it touches, and the buffers are summed in thread
+// order, so a run is bit-for-bit reproducible for a thread count, resumed or not. The kicks and the
+// drift split the grains evenly.
 #include <cstdint>
 #include <vector>
 
