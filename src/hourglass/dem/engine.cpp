@@ -32,9 +32,31 @@ struct PairBlock {
   alignas(64) double f[3][kBlock], ti[3][kBlock], tj[3][kBlock];
 };
 
+#if HOURGLASS_DEM_AVX512
+// The first 4 doubles of records rec[idx[0..8)] (each 32-byte aligned) in SIMD lanes: out[c] holds
+// double c of the 8 records, by 8 loads and 12 shuffles. Serves GrainMotion (x y z radius) and
+// GrainSpin (wx wy wz 1/I).
+template <class Record>
+inline void load_quads(const Record* rec, const std::uint32_t* idx, __m512d (&out)[4]) {
+  auto quad = [&](int u) { return _mm256_load_pd(reinterpret_cast<const double*>(rec + idx[u])); };
+  // Lanes {0,1} of a, {0,1} of b, {4,5} of a, {4,5} of b (and the same one pair up).
+  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  __m512d h[4];  // records u | u+4
+  for (int u = 0; u < 4; ++u) h[u] = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(quad(u)), quad(u + 4), 1);
+  // doubles 0 2 of records 0 1 | 4 5, doubles 1 3 of the same, then of records 2 3 | 6 7.
+  const __m512d e01 = _mm512_maskz_unpacklo_pd(0xff, h[0], h[1]), o01 = _mm512_maskz_unpackhi_pd(0xff, h[0], h[1]);
+  const __m512d e23 = _mm512_maskz_unpacklo_pd(0xff, h[2], h[3]), o23 = _mm512_maskz_unpackhi_pd(0xff, h[2], h[3]);
+  out[0] = _mm512_permutex2var_pd(e01, even, e23);
+  out[1] = _mm512_permutex2var_pd(o01, even, o23);
+  out[2] = _mm512_permutex2var_pd(e01, odd, e23);
+  out[3] = _mm512_permutex2var_pd(o01, odd, o23);
+}
+#endif
+
 // Stages the fields of grains idx[0..nb) (idx padded to a multiple of 8 with valid indices) into
 // out[field][q]. Each grain's motion is one cache line and its spin half of one: 8 grains are 8 +
-// 8 contiguous loads and a transpose in registers (24 + 7 shuffles), where 11 8-lane gathers cost
+// 8 contiguous loads and a transpose in registers (24 + 12 shuffles), where 11 8-lane gathers cost
 // ~14 cycles each here.
 void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion* motion, const GrainSpin* spin,
                   double (*out)[kBlock]) {
@@ -65,16 +87,9 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
       _mm512_store_pd(out[f] + q0, _mm512_permutex2var_pd(m[f], low, m[4 + f]));
       _mm512_store_pd(out[f + 4] + q0, _mm512_permutex2var_pd(m[f], high, m[4 + f]));
     }
-    __m512d s[4];  // spin records u | u+4
-    for (int u = 0; u < 4; ++u)
-      s[u] = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(_mm256_load_pd(&spin[g[u]].wx)),
-                                      _mm256_load_pd(&spin[g[u + 4]].wx), 1);
-    // wx wz of records 0 1 | 4 5, wy and 1/I of the same, then of records 2 3 | 6 7.
-    const __m512d xz01 = _mm512_maskz_unpacklo_pd(0xff, s[0], s[1]), yi01 = _mm512_maskz_unpackhi_pd(0xff, s[0], s[1]);
-    const __m512d xz23 = _mm512_maskz_unpacklo_pd(0xff, s[2], s[3]), yi23 = _mm512_maskz_unpackhi_pd(0xff, s[2], s[3]);
-    _mm512_store_pd(out[8] + q0, _mm512_permutex2var_pd(xz01, even, xz23));
-    _mm512_store_pd(out[9] + q0, _mm512_permutex2var_pd(yi01, even, yi23));
-    _mm512_store_pd(out[10] + q0, _mm512_permutex2var_pd(xz01, odd, xz23));
+    __m512d w[4];
+    load_quads(spin, g, w);
+    for (int f = 0; f < 3; ++f) _mm512_store_pd(out[8 + f] + q0, w[f]);
   }
 #else
   for (std::uint32_t q = 0; q < nb; ++q) {
@@ -85,26 +100,6 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
   }
 #endif
 }
-
-#if HOURGLASS_DEM_AVX512
-// x, y, z, radius of grains idx[0..8) in SIMD lanes: the first half of each motion record, 8 loads
-// and 12 shuffles.
-inline void load_positions(const GrainMotion* motion, const std::uint32_t* idx, __m512d& x, __m512d& y, __m512d& z,
-                           __m512d& r) {
-  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-  const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-  __m512d h[4];  // records u | u+4
-  for (int u = 0; u < 4; ++u)
-    h[u] = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(_mm256_load_pd(&motion[idx[u]].x)),
-                                    _mm256_load_pd(&motion[idx[u + 4]].x), 1);
-  const __m512d xz01 = _mm512_maskz_unpacklo_pd(0xff, h[0], h[1]), yr01 = _mm512_maskz_unpackhi_pd(0xff, h[0], h[1]);
-  const __m512d xz23 = _mm512_maskz_unpacklo_pd(0xff, h[2], h[3]), yr23 = _mm512_maskz_unpackhi_pd(0xff, h[2], h[3]);
-  x = _mm512_permutex2var_pd(xz01, even, xz23);
-  y = _mm512_permutex2var_pd(yr01, even, yr23);
-  z = _mm512_permutex2var_pd(xz01, odd, xz23);
-  r = _mm512_permutex2var_pd(yr01, odd, yr23);
-}
-#endif
 
 // The touch test of list entries [k0, k1): appends the touching ones (i, j, entry) to the block at
 // nb and returns the new count; zeroes the springs of the others (a contact that has ended). The
@@ -125,12 +120,12 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t
     const __m256i vj = _mm256_maskz_loadu_epi32(valid, nbr + k);
     _mm256_store_si256(reinterpret_cast<__m256i*>(iv), vi);
     _mm256_store_si256(reinterpret_cast<__m256i*>(jv), vj);
-    __m512d xi, yi, zi, ri, xj, yj, zj, rj;
-    load_positions(motion, iv, xi, yi, zi, ri);
-    load_positions(motion, jv, xj, yj, zj, rj);
-    const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj), dz = _mm512_sub_pd(zi, zj);
+    __m512d a[4], b[4];  // x y z radius of the owners, of the partners
+    load_quads(motion, iv, a);
+    load_quads(motion, jv, b);
+    const __m512d dx = _mm512_sub_pd(a[0], b[0]), dy = _mm512_sub_pd(a[1], b[1]), dz = _mm512_sub_pd(a[2], b[2]);
     const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-    const __m512d rs = _mm512_add_pd(ri, rj);
+    const __m512d rs = _mm512_add_pd(a[3], b[3]);
     const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk.i + nb), _mm256_maskz_compress_epi32(hit, vi));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk.j + nb), _mm256_maskz_compress_epi32(hit, vj));

@@ -12,6 +12,7 @@
 // lines per partner, loaded whole and transposed in registers, and 3-4 streams per pass.
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace hourglass::dem {
@@ -99,35 +100,14 @@ struct ParticleStore {
   static constexpr const char* kFieldNames[kFieldCount] = {
       "x",  "y",  "z",  "vx", "vy", "vz", "wx",     "wy",   "wz",       "fx",
       "fy", "fz", "tx", "ty", "tz", "radius", "mass", "inv_mass", "inv_inertia"};
-  double& field(int f, std::size_t i) {
-    switch (f) {
-      case 0: return motion[i].x;
-      case 1: return motion[i].y;
-      case 2: return motion[i].z;
-      case 3: return motion[i].vx;
-      case 4: return motion[i].vy;
-      case 5: return motion[i].vz;
-      case 6: return spin[i].wx;
-      case 7: return spin[i].wy;
-      case 8: return spin[i].wz;
-      case 9: return load[i].fx;
-      case 10: return load[i].fy;
-      case 11: return load[i].fz;
-      case 12: return load[i].tx;
-      case 13: return load[i].ty;
-      case 14: return load[i].tz;
-      case 15: return motion[i].radius;
-      case 16: return motion[i].mass;
-      case 17: return load[i].inv_mass;
-      default: return spin[i].inv_inertia;
-    }
-  }
+  double& field(int f, std::size_t i) { return field_of(*this, f, i); }
+  double field(int f, std::size_t i) const { return field_of(*this, f, i); }
   std::vector<double> column(int f) const {
     std::vector<double> out(size());
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = const_cast<ParticleStore*>(this)->field(f, i);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = field(f, i);
     return out;
   }
-  // Resizes the store to `values.size()` grains if it is empty; otherwise the sizes must match.
+  // Sizes the records to values.size() grains; the caller keeps `id` the same size.
   void set_column(int f, const std::vector<double>& values) {
     if (motion.size() != values.size()) {
       motion.resize(values.size());
@@ -175,6 +155,33 @@ struct ParticleStore {
     load.resize(out);
     n_owned = out;
     n_ghost = 0;
+  }
+
+ private:
+  // One switch for both constnesses: S is ParticleStore or const ParticleStore.
+  template <class S>
+  static std::conditional_t<std::is_const_v<S>, const double&, double&> field_of(S& p, int f, std::size_t i) {
+    switch (f) {
+      case 0: return p.motion[i].x;
+      case 1: return p.motion[i].y;
+      case 2: return p.motion[i].z;
+      case 3: return p.motion[i].vx;
+      case 4: return p.motion[i].vy;
+      case 5: return p.motion[i].vz;
+      case 6: return p.spin[i].wx;
+      case 7: return p.spin[i].wy;
+      case 8: return p.spin[i].wz;
+      case 9: return p.load[i].fx;
+      case 10: return p.load[i].fy;
+      case 11: return p.load[i].fz;
+      case 12: return p.load[i].tx;
+      case 13: return p.load[i].ty;
+      case 14: return p.load[i].tz;
+      case 15: return p.motion[i].radius;
+      case 16: return p.motion[i].mass;
+      case 17: return p.load[i].inv_mass;
+      default: return p.spin[i].inv_inertia;
+    }
   }
 };
 
