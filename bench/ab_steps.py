@@ -11,22 +11,8 @@ order swapped every round, so that both see the same machine within about a seco
 round's particle-steps/s and new/old ratio, and the median ratio with its quartiles."""
 import argparse
 import statistics
-import subprocess
 
-
-def start(binary, config, threads, cores):
-    p = subprocess.Popen(["taskset", "-c", cores, binary, config, str(threads)], stdin=subprocess.PIPE,
-                         stdout=subprocess.PIPE, text=True, bufsize=1)
-    line = p.stdout.readline()
-    if not line.startswith("ready"):
-        raise SystemExit(f"{binary}: did not start ({line.strip()!r})")
-    return p
-
-
-def step(p, n):
-    p.stdin.write(f"{n}\n")
-    p.stdin.flush()
-    return float(p.stdout.readline().split()[2])
+from dem_steps_process import start, step, stop
 
 
 def main():
@@ -39,7 +25,7 @@ def main():
     ap.add_argument("--steps", type=int, default=300)
     a = ap.parse_args()
     cores = "0" if a.threads == 1 else f"0-{a.threads - 1}"
-    old, new = start(a.old, a.config, a.threads, cores), start(a.new, a.config, a.threads, cores)
+    (old, _), (new, _) = start(a.old, a.config, a.threads, cores), start(a.new, a.config, a.threads, cores)
     step(old, a.steps)  # warm-up of both
     step(new, a.steps)
     ratios = []
@@ -51,9 +37,7 @@ def main():
         ratios.append(n_rate / o_rate)
         print(f"round {r + 1:2d}: old {o_rate:.3e}  new {n_rate:.3e} particle-steps/s  new/old {ratios[-1]:.3f}",
               flush=True)
-    for p in (old, new):
-        p.stdin.close()
-        p.wait()
+    stop((old, new))
     q = statistics.quantiles(ratios, n=4) if len(ratios) >= 4 else [min(ratios), statistics.median(ratios), max(ratios)]
     print(f"new/old: median {statistics.median(ratios):.3f}, quartiles {q[0]:.3f}..{q[2]:.3f}, "
           f"range {min(ratios):.3f}..{max(ratios):.3f} over {len(ratios)} rounds")

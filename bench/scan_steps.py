@@ -12,22 +12,8 @@ every round and, per N, the median particle-steps/s with its range and its ratio
 the smallest N."""
 import argparse
 import statistics
-import subprocess
 
-
-def start(binary, config, threads, cores):
-    p = subprocess.Popen(["taskset", "-c", cores, binary, config, str(threads)], stdin=subprocess.PIPE,
-                         stdout=subprocess.PIPE, text=True, bufsize=1)
-    line = p.stdout.readline()
-    if not line.startswith("ready"):
-        raise SystemExit(f"{binary} {config}: did not start ({line.strip()!r})")
-    return p, int(line.split()[1])
-
-
-def step(p, n):
-    p.stdin.write(f"{n}\n")
-    p.stdin.flush()
-    return float(p.stdout.readline().split()[2])
+from dem_steps_process import start, step, stop
 
 
 def main():
@@ -51,9 +37,7 @@ def main():
             rates[k].append(step(runs[k][0], steps[k]))
         print(f"round {r + 1:2d}: " + "  ".join(f"N={runs[k][1]} {rates[k][-1]:.3e}" for k in range(len(runs))),
               flush=True)
-    for p, _ in runs:
-        p.stdin.close()
-        p.wait()
+    stop(p for p, _ in runs)
     base = statistics.median(rates[0])
     for k, (_, n) in enumerate(runs):
         m = statistics.median(rates[k])

@@ -13,22 +13,8 @@ round and the medians of
                        ceiling for an even split of the grains is 2 min(r0, r1) / mean(r0, r1)."""
 import argparse
 import statistics
-import subprocess
 
-
-def start(binary, config, threads, cores):
-    p = subprocess.Popen(["taskset", "-c", cores, binary, config, str(threads)], stdin=subprocess.PIPE,
-                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1)
-    line = p.stdout.readline()
-    if not line.startswith("ready"):
-        raise SystemExit(f"{binary}: did not start ({line.strip()!r})")
-    return p
-
-
-def step(p, n):
-    p.stdin.write(f"{n}\n")
-    p.stdin.flush()
-    return float(p.stdout.readline().split()[2])
+from dem_steps_process import start, step, stop
 
 
 def main():
@@ -38,7 +24,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=8)
     ap.add_argument("--steps", type=int, default=400)
     a = ap.parse_args()
-    runs = [start(a.binary, a.config, 1, "0"), start(a.binary, a.config, 1, "1"), start(a.binary, a.config, 2, "0-1")]
+    runs = [start(a.binary, a.config, t, cores)[0] for t, cores in ((1, "0"), (1, "1"), (2, "0-1"))]
     for p in runs:
         step(p, a.steps)  # warm-up
     rows = []
@@ -51,9 +37,7 @@ def main():
         rows.append((r1 / r0, r2 / r0, r2 / r1, 2 * r2 / (r0 + r1), 2 * min(r0, r1) / (r0 + r1)))
         print(f"round {r + 1:2d}: core0 {r0:.3e}  core1 {r1:.3e}  2 threads {r2:.3e} p-s/s  "
               f"core1/core0 {rows[-1][0]:.3f}  2T/mean {rows[-1][3]:.3f}", flush=True)
-    for p in runs:
-        p.stdin.close()
-        p.wait()
+    stop(runs)
     med = [statistics.median(c) for c in zip(*rows)]
     print(f"medians over {a.rounds} rounds: core1/core0 {med[0]:.3f}, 2T/core0 {med[1]:.3f}, 2T/core1 {med[2]:.3f}, "
           f"2T/mean core {med[3]:.3f} (even-split ceiling {2 * med[4]:.3f})")
