@@ -558,7 +558,7 @@ class Engine {
       const auto& rule_lowest = gauss_legendre(std::max(2, n_order - 2 * cut));
       const double faint_dm2 = Kernel::analytic ? 2.0 * std::log(5.0) * k_.width() * k_.width() : 2.0 * h2;
       BranchNodes fixed, pieces;  // the fixed composite rule; the pieces' nodes of one column
-      std::vector<double> node_dr2, node_rr, node_gauss_r, fixed_s, fixed_w;
+      std::vector<double> fixed_s, fixed_w;
       std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
       Batch batch;
       for (std::uint32_t ci : slabs.contacts[static_cast<std::size_t>(sl)]) {
@@ -603,9 +603,6 @@ class Engine {
           }
         }
         fixed.set(a, d, ng, fixed_s.data(), fixed_w.data());
-        node_dr2.resize(static_cast<std::size_t>(ng));
-        node_rr.resize(static_cast<std::size_t>(ng));
-        node_gauss_r.resize(static_cast<std::size_t>(ng));
         const auto nrow = static_cast<std::size_t>(z1 - z0 + 1);
         node_dz2.resize(static_cast<std::size_t>(ng) * nrow);
         node_gauss_z.resize(static_cast<std::size_t>(ng) * nrow);
@@ -620,6 +617,8 @@ class Engine {
         const double* t = &p.ct[9 * ci];
         // Every piece of a row has at most this many nodes.
         const std::size_t row_nodes = static_cast<std::size_t>(2 * ns + ncut + 1) * rule.x.size();
+        batch.clear();
+        std::size_t n_piece_nodes = 0;
         for (int kr = r0; kr <= r1; ++kr) {
           const double r = r_at[static_cast<std::size_t>(kr)];
           // The rows within reach of some sample: a ring at height zf has sample q within reach
@@ -642,18 +641,18 @@ class Engine {
           }
           // f (below) can only be negative where a branch point is closer to the axis than h - r.
           const bool whole_rings = r + c_rmin[ci] < h;
+          const int column = batch.n_columns++;
+          batch.size_columns(static_cast<std::size_t>(batch.n_columns) * static_cast<std::size_t>(ng));
+          double* col_dr2 = &batch.col_dr2[static_cast<std::size_t>(column * ng)];
+          double* col_rr = &batch.col_rr[static_cast<std::size_t>(column * ng)];
           for (int g = 0; g < ng; ++g) {
             const double dr = fixed.rho[g] - r;
-            node_dr2[static_cast<std::size_t>(g)] = dr * dr;
-            node_rr[static_cast<std::size_t>(g)] = r * fixed.rho[static_cast<std::size_t>(g)];
+            col_dr2[g] = dr * dr;
+            col_rr[g] = r * fixed.rho[static_cast<std::size_t>(g)];
           }
-          k_.gauss_factors(static_cast<std::size_t>(ng), node_dr2.data(), node_gauss_r.data(), k_.norm());
           const double r2_h2 = r * r - h2, r2x4 = 4.0 * r * r;
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
-          // between the crossings of the reach, each with its own nodes); one batch of ring
-          // moments for each kind.
-          batch.clear();
-          std::size_t n_piece_nodes = 0;
+          // between the crossings of the reach, each with its own nodes).
           for (int kz = row_lo; kz <= row_hi; ++kz) {
             const double zf = z_at[static_cast<std::size_t>(kz)];
             // g < 0: the source point is within reach of the ring (some arc is inside the cut);
@@ -677,7 +676,7 @@ class Engine {
             else
               std::fill(f, f + ns + 1, 1.0);
             if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
-              batch.inside_rows.push_back(kz);
+              batch.inside.push_back({kr, kz, column});
               continue;
             }
             // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
@@ -718,8 +717,7 @@ class Engine {
             const double dm_lo = std::max(0.0, std::sqrt(dmin2) - 0.5 * sample_gap);
             const auto& erule = dm_lo * dm_lo >= faint_dm2 ? rule_lowest : piece_rule;
             const int eorder = static_cast<int>(erule.x.size());
-            batch.edge_rows.push_back(kz);
-            batch.edge_first.push_back(n_piece_nodes);
+            batch.edges.push_back({kr, kz, static_cast<int>(n_piece_nodes)});
             batch.size_pieces(n_piece_nodes + row_nodes);
             for (int q = 0; q + 1 < nb; ++q) {
               const double s0 = bp[q], s1 = bp[q + 1];
@@ -743,6 +741,7 @@ class Engine {
               double* ps = &batch.s[n_piece_nodes];
               double* pw = &batch.w[n_piece_nodes];
               double* pz = &batch.zf[n_piece_nodes];
+              double* pr = &batch.rf[n_piece_nodes];
               for (int k = 0; k < eorder; ++k) {
                 const double u = erule.x[static_cast<std::size_t>(k)], wk = erule.w[static_cast<std::size_t>(k)] * span;
                 double sk = s0 + span * u, jk = wk;
@@ -752,53 +751,55 @@ class Engine {
                 ps[k] = sk;
                 pw[k] = jk;
                 pz[k] = zf;
+                pr[k] = r;
               }
               n_piece_nodes += static_cast<std::size_t>(eorder);
             }
           }
-          auto out_at = [&](int kz) { return stress_at(kr, kz); };
-          // Rings with the whole branch in reach: the fixed nodes.
-          if (!batch.inside_rows.empty()) {
-            const std::size_t n = batch.inside_rows.size() * static_cast<std::size_t>(ng);
-            batch.size_points(n);
-            for (std::size_t j = 0; j < batch.inside_rows.size(); ++j) {
-              const std::size_t row = static_cast<std::size_t>(batch.inside_rows[j] - z0) * static_cast<std::size_t>(ng);
-              double* dm2 = &batch.dm2[j * static_cast<std::size_t>(ng)];
-              double* rr = &batch.rr[j * static_cast<std::size_t>(ng)];
-              double* gs = &batch.gauss[j * static_cast<std::size_t>(ng)];
-              for (int gi = 0; gi < ng; ++gi) {
-                dm2[gi] = node_dr2[gi] + node_dz2[row + static_cast<std::size_t>(gi)];
-                rr[gi] = node_rr[gi];
-                gs[gi] = node_gauss_r[gi] * node_gauss_z[row + static_cast<std::size_t>(gi)];
-              }
-            }
-            k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), batch.gauss.data(), batch.m0.data(), batch.m1.data(),
-                          batch.m2.data());
-            for (std::size_t j = 0; j < batch.inside_rows.size(); ++j) {
-              const std::size_t o = j * static_cast<std::size_t>(ng);
-              subtract_ring_tensor(t,
-                                   fixed.sums(0, static_cast<std::size_t>(ng), &batch.m0[o], &batch.m1[o], &batch.m2[o]),
-                                   out_at(batch.inside_rows[j]));
+        }
+        // The contact's rings in two batches of ring moments, each over all its columns: whole
+        // branch within reach (the fixed nodes), and reached by part of it (the pieces' nodes).
+        const auto ngs = static_cast<std::size_t>(ng);
+        if (!batch.inside.empty()) {
+          const std::size_t n_col_nodes = static_cast<std::size_t>(batch.n_columns) * ngs;
+          k_.gauss_factors(n_col_nodes, batch.col_dr2.data(), batch.col_gauss.data(), k_.norm());
+          const std::size_t n = batch.inside.size() * ngs;
+          batch.size_points(n);
+          for (std::size_t j = 0; j < batch.inside.size(); ++j) {
+            const std::size_t row = static_cast<std::size_t>(batch.inside[j].kz - z0) * ngs;
+            const std::size_t col = static_cast<std::size_t>(batch.inside[j].index) * ngs;
+            double* dm2 = &batch.dm2[j * ngs];
+            double* rr = &batch.rr[j * ngs];
+            double* gs = &batch.gauss[j * ngs];
+            for (std::size_t gi = 0; gi < ngs; ++gi) {
+              dm2[gi] = batch.col_dr2[col + gi] + node_dz2[row + gi];
+              rr[gi] = batch.col_rr[col + gi];
+              gs[gi] = batch.col_gauss[col + gi] * node_gauss_z[row + gi];
             }
           }
-          // Rings reached by part of the branch: the pieces' own nodes.
-          if (!batch.edge_rows.empty()) {
-            const std::size_t n = n_piece_nodes;
-            batch.size_points(n);
-            batch.edge_first.push_back(n);
-            pieces.set(a, d, static_cast<int>(n), batch.s.data(), batch.w.data());
-            for (std::size_t i = 0; i < n; ++i) {
-              const double dr = pieces.rho[i] - r, dz = pieces.z[i] - batch.zf[i];
-              batch.dm2[i] = dr * dr + dz * dz;
-              batch.rr[i] = r * pieces.rho[i];
-            }
-            k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), nullptr, batch.m0.data(), batch.m1.data(),
-                          batch.m2.data());
-            for (std::size_t j = 0; j < batch.edge_rows.size(); ++j) {
-              const std::size_t first = batch.edge_first[j], count = batch.edge_first[j + 1] - first;
-              subtract_ring_tensor(t, pieces.sums(first, count, &batch.m0[first], &batch.m1[first], &batch.m2[first]),
-                                   out_at(batch.edge_rows[j]));
-            }
+          k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), batch.gauss.data(), batch.m0.data(), batch.m1.data(),
+                        batch.m2.data());
+          for (std::size_t j = 0; j < batch.inside.size(); ++j) {
+            const std::size_t o = j * ngs;
+            subtract_ring_tensor(t, fixed.sums(0, ngs, &batch.m0[o], &batch.m1[o], &batch.m2[o]),
+                                 stress_at(batch.inside[j].kr, batch.inside[j].kz));
+          }
+        }
+        if (!batch.edges.empty()) {
+          const std::size_t n = n_piece_nodes;
+          batch.size_points(n);
+          pieces.set(a, d, static_cast<int>(n), batch.s.data(), batch.w.data());
+          for (std::size_t i = 0; i < n; ++i) {
+            const double dr = pieces.rho[i] - batch.rf[i], dz = pieces.z[i] - batch.zf[i];
+            batch.dm2[i] = dr * dr + dz * dz;
+            batch.rr[i] = batch.rf[i] * pieces.rho[i];
+          }
+          k_.ring_batch(n, batch.dm2.data(), batch.rr.data(), nullptr, batch.m0.data(), batch.m1.data(), batch.m2.data());
+          for (std::size_t j = 0; j < batch.edges.size(); ++j) {
+            const auto first = static_cast<std::size_t>(batch.edges[j].index);
+            const std::size_t last = j + 1 < batch.edges.size() ? static_cast<std::size_t>(batch.edges[j + 1].index) : n;
+            subtract_ring_tensor(t, pieces.sums(first, last - first, &batch.m0[first], &batch.m1[first], &batch.m2[first]),
+                                 stress_at(batch.edges[j].kr, batch.edges[j].kz));
           }
         }
       }
@@ -815,22 +816,32 @@ class Engine {
     }
   }
 
-  // Per-thread scratch of one column of rings (exact contact integral): the rows of each kind,
-  // the pieces' nodes, and the points of one ring_batch call (also used alone, for a particle's
-  // rings).
+  // Per-thread scratch of one contact's rings (exact contact integral): the rings of each kind,
+  // the fixed nodes' column factors, the pieces' nodes, and the points of one ring_batch call
+  // (also used alone, for a particle's rings). One call per kind and contact, not per column:
+  // the vectorised loops then run over hundreds of points instead of a handful.
   struct Batch {
-    std::vector<int> inside_rows, edge_rows;
-    std::vector<std::size_t> edge_first;  // first piece node of each edge row (+ end)
-    std::vector<double> s, w, zf;         // piece nodes: parameter, weight, ring height
+    struct Ring {
+      int kr, kz;
+      int index;  // inside: the ring's column (col_*); edge: its first piece node
+    };
+    std::vector<Ring> inside, edges;
+    int n_columns = 0;
+    std::vector<double> col_dr2, col_rr, col_gauss;  // per column and fixed node
+    std::vector<double> s, w, zf, rf;                // piece nodes: parameter, weight, ring height, radius
     std::vector<double> dm2, rr, gauss, m0, m1, m2;
     void clear() {
-      inside_rows.clear();
-      edge_rows.clear();
-      edge_first.clear();
+      inside.clear();
+      edges.clear();
+      n_columns = 0;
+    }
+    void size_columns(std::size_t n) {
+      if (col_dr2.size() >= n) return;
+      for (auto* v : {&col_dr2, &col_rr, &col_gauss}) v->resize(2 * n);
     }
     void size_pieces(std::size_t n) {
       if (s.size() >= n) return;
-      for (auto* v : {&s, &w, &zf}) v->resize(2 * n);
+      for (auto* v : {&s, &w, &zf, &rf}) v->resize(2 * n);
     }
     void size_points(std::size_t n) {
       if (dm2.size() >= n) return;

@@ -253,8 +253,8 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
     const double* x_rr = rr + first;
     const double* x_gauss = gauss ? gauss + first : nullptr;
     bool direct = !table_;
-    if (x_gauss) std::copy(x_gauss, x_gauss + len, scale);
-    else gauss_factors(static_cast<std::size_t>(len), x_dm2, scale, norm_);
+    if (!x_gauss) gauss_factors(static_cast<std::size_t>(len), x_dm2, scale, norm_);
+    const double* x_factor = x_gauss ? x_gauss : scale;  // (read and written at the same index only)
     if (table_) {
       int n_direct = 0;
 #pragma omp simd reduction(+ : n_direct)
@@ -280,7 +280,7 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         wu[1][i] = x * x2 * x3 * 0.5;
         wu[2][i] = -x * x1 * x3 * 0.5;
         wu[3][i] = x * x1 * x2 * (1.0 / 6.0);
-        scale[i] *= std::sqrt(e);
+        scale[i] = x_factor[i] * std::sqrt(e);
         offset[i] = (static_cast<std::int64_t>(fiu) * (ne + 1) + static_cast<std::int64_t>(fie)) * 4;
       }
       direct = n_direct > 0;
