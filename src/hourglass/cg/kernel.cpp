@@ -245,7 +245,7 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
   constexpr int nu = RingTable::nu, ne = RingTable::ne;
   const double rr_table = c_ * c_ * w_ * w_, w2 = w_ * w_;
   const double inv_du = table_ ? table_->inv_du : 0.0, inv_de = table_ ? table_->inv_de : 0.0;
-  alignas(64) double wu[4][chunk], we[4][chunk], scale[chunk];
+  alignas(64) double wu[4][chunk], we[3][chunk], scale[chunk];
   alignas(64) std::int64_t offset[chunk];
   for (std::size_t first = 0; first < n; first += chunk) {
     const int len = static_cast<int>(std::min<std::size_t>(chunk, n - first));
@@ -265,16 +265,15 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         const double fe = e * inv_de;
         // (fe, fu >= 0: truncation is floor, and unlike floor it vectorises without -fno-trapping-math)
         const double fie =
-            std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fe)) - 1.0, 0.0), static_cast<double>(ne - 3));
+            std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fe + 0.5)) - 1.0, 0.0), static_cast<double>(ne - 2));
         const double fu = std::sqrt((h2_ - d2) * inv_2w2_) * inv_du;
         const double fiu =
             std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fu)) - 1.0, 0.0), static_cast<double>(nu - 3));
-        // RingTable::lagrange4, written straight into the lane arrays
+        // RingTable::lagrange3 and lagrange4, written straight into the lane arrays
         double x = fe - fie, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
-        we[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
-        we[1][i] = x * x2 * x3 * 0.5;
-        we[2][i] = -x * x1 * x3 * 0.5;
-        we[3][i] = x * x1 * x2 * (1.0 / 6.0);
+        we[0][i] = x1 * x2 * 0.5;
+        we[1][i] = -x * x2;
+        we[2][i] = x * x1 * 0.5;
         x = fu - fiu, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
         wu[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
         wu[1][i] = x * x2 * x3 * 0.5;
@@ -295,14 +294,14 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         m1[o] = m.m1;
         m2[o] = m.m2;
       } else {
-        // The 4 x 4 stencil in 256-bit registers (an entry's three moments and its padding),
-        // summed as pairs for short dependency chains: 16 loads, 12 multiply-adds.
+        // The 4 (u) x 3 (e) stencil in 256-bit registers (an entry's three moments and its
+        // padding), summed as pairs for short dependency chains: 12 loads, 12 multiply-adds.
         const double* base = table_->t.data() + offset[i];
-        const double e0 = we[0][i], e1 = we[1][i], e2 = we[2][i], e3 = we[3][i];
+        const double e0 = we[0][i], e1 = we[1][i], e2 = we[2][i];
         v4 rs[4];
         for (int a = 0; a < 4; ++a) {
           const double* row = base + static_cast<std::ptrdiff_t>(a) * (ne + 1) * 4;
-          rs[a] = (e0 * load4(row) + e1 * load4(row + 4)) + (e2 * load4(row + 8) + e3 * load4(row + 12));
+          rs[a] = (e0 * load4(row) + e1 * load4(row + 4)) + e2 * load4(row + 8);
         }
         const v4 m = scale[i] * ((wu[0][i] * rs[0] + wu[1][i] * rs[1]) + (wu[2][i] * rs[2] + wu[3][i] * rs[3]));
         m0[o] = m[0];

@@ -97,7 +97,7 @@ class GaussianKernel {
   struct Column {
     double rr = 0.0, dr2 = 0.0, scale = 0.0, fe = 0.0;
     int ie = 0;
-    double we[4] = {0, 0, 0, 0};
+    double we[3] = {0, 0, 0};
     bool table = false;
   };
   Column column(double rr, double dr2) const {
@@ -109,9 +109,8 @@ class GaussianKernel {
       const double e = w_ * w_ / rr;
       c.scale = norm_ * std::exp(-dr2 * inv_2w2_) * std::sqrt(e);
       c.fe = e * table_->inv_de;
-      c.ie = static_cast<int>(c.fe) - 1;
-      c.ie = c.ie < 0 ? 0 : (c.ie > RingTable::ne - 3 ? RingTable::ne - 3 : c.ie);
-      RingTable::lagrange4(c.fe - c.ie, c.we);
+      c.ie = RingTable::e_index(c.fe);
+      RingTable::lagrange3(c.fe - c.ie, c.we);
     }
     return c;
   }
@@ -144,7 +143,8 @@ class GaussianKernel {
   //   T_n(u, e) = sqrt(kappa) J_n,   u = sqrt(Q) = sqrt((h^2 - dm^2) / 2w^2),  e = 1 / kappa,
   // (J_n the moments of exp(-kappa (1 - cos t)) over the arc inside the cut) are smooth on the
   // rectangle [0, c/sqrt2] x [0, 1/c^2]; at e = 0 they tend to erf(u) / sqrt(2 pi). They are
-  // tabulated once per cut-off and interpolated with 4 x 4-point Lagrange polynomials, which
+  // tabulated once per cut-off and interpolated with Lagrange polynomials through 4 (u) x 3 (e)
+  // nodes (in e they are smooth enough for a parabola: 3.4e-10 of the peak against 2.8e-10), which
   // replaces an erf, an exp and a series per call.
   struct RingTable {
     static constexpr int nu = 128, ne = 48;
@@ -154,10 +154,9 @@ class GaussianKernel {
     explicit RingTable(double cutoff);
     RingMoments at(double u, double e) const {
       const double fe = e * inv_de;
-      int ie = static_cast<int>(fe) - 1;
-      ie = ie < 0 ? 0 : (ie > ne - 3 ? ne - 3 : ie);
-      double we[4];
-      lagrange4(fe - ie, we);
+      const int ie = e_index(fe);
+      double we[3];
+      lagrange3(fe - ie, we);
       return at(u, ie, we);
     }
     RingMoments at(double u, int ie, const double* we) const {
@@ -171,10 +170,21 @@ class GaussianKernel {
       for (int a = 0; a < 4; ++a) {
         const double* row = &t[(static_cast<std::size_t>(iu + a) * (ne + 1) + static_cast<std::size_t>(ie)) * 4];
         double s[4];
-        for (int n = 0; n < 4; ++n) s[n] = we[0] * row[n] + we[1] * row[4 + n] + we[2] * row[8 + n] + we[3] * row[12 + n];
+        for (int n = 0; n < 4; ++n) s[n] = (we[0] * row[n] + we[1] * row[4 + n]) + we[2] * row[8 + n];
         for (int n = 0; n < 4; ++n) m[n] += wu[a] * s[n];
       }
       return {m[0], m[1], m[2]};
+    }
+    // The first of the three e nodes about fe = e / de (the nearest one in the middle).
+    static int e_index(double fe) {
+      const int ie = static_cast<int>(fe + 0.5) - 1;
+      return ie < 0 ? 0 : (ie > ne - 2 ? ne - 2 : ie);
+    }
+    // Weights of the parabola through nodes 0, 1, 2 at x (in [0, 2]).
+    static void lagrange3(double x, double* w) {
+      w[0] = (x - 1.0) * (x - 2.0) * 0.5;
+      w[1] = -x * (x - 2.0);
+      w[2] = x * (x - 1.0) * 0.5;
     }
     // Weights of the cubic through nodes 0, 1, 2, 3 at x (in [0, 3]).
     static void lagrange4(double x, double* w) {
