@@ -557,7 +557,7 @@ class Engine {
       const auto& rule_lower = gauss_legendre(std::max(2, n_order - cut));
       const auto& rule_lowest = gauss_legendre(std::max(2, n_order - 2 * cut));
       const double faint_dm2 = Kernel::analytic ? 2.0 * std::log(5.0) * k_.width() * k_.width() : 2.0 * h2;
-      BranchNodes fixed, pieces;  // the fixed composite rule; the pieces' nodes of one column
+      BranchNodes fixed, pieces;  // the fixed composite rule; the pieces' nodes of one contact
       std::vector<double> fixed_s, fixed_w;
       std::vector<double> node_dz2, node_gauss_z;  // per grid row and fixed node
       Batch batch;
