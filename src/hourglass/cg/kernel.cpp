@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <mutex>
 #include <numbers>
 #include <utility>
@@ -17,13 +16,12 @@ namespace {
 constexpr double pi = std::numbers::pi;
 constexpr int kRingOrder = 16;     // Gauss-Legendre points over the arc (kernels without a series)
 
-// Four doubles in one 256-bit register (GCC/Clang vector extension): one ring-table entry.
+// Four doubles in one 256-bit register (GCC/Clang vector extension): one ring-table entry. The
+// table is read through v4_in, the same type at the alignment of a double, which may alias the
+// doubles it overlays; no function takes or returns a vector (that would change the ABI when AVX
+// is off, -Wpsabi).
 using v4 = double __attribute__((vector_size(32)));
-inline v4 load4(const double* p) {
-  v4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+using v4_in = double __attribute__((vector_size(32), aligned(8), may_alias));
 
 // erf(b) - erf(a) for a <= b, without the cancellation of two values near +-1.
 double erf_difference(double a, double b) {
@@ -301,7 +299,8 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         v4 rs[4];
         for (int a = 0; a < 4; ++a) {
           const double* row = base + static_cast<std::ptrdiff_t>(a) * (ne + 1) * 4;
-          rs[a] = (e0 * load4(row) + e1 * load4(row + 4)) + e2 * load4(row + 8);
+          const auto* entry = reinterpret_cast<const v4_in*>(row);
+          rs[a] = (e0 * entry[0] + e1 * entry[1]) + e2 * entry[2];
         }
         const v4 m = scale[i] * ((wu[0][i] * rs[0] + wu[1][i] * rs[1]) + (wu[2][i] * rs[2] + wu[3][i] * rs[3]));
         m0[o] = m[0];
