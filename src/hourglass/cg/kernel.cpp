@@ -267,12 +267,14 @@ void GaussianKernel::ring_batch(std::size_t n, const double* dm2, const double* 
         const double fu = std::sqrt((h2_ - d2) * inv_2w2_) * inv_du;
         const double fiu =
             std::min(std::max(static_cast<double>(static_cast<std::int64_t>(fu)) - 1.0, 0.0), static_cast<double>(nu - 3));
-        // RingTable::lagrange3 and lagrange4, written straight into the lane arrays
-        double x = fe - fie, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+        // RingTable::lagrange3 and lagrange4, written straight into the lane arrays (through
+        // calls with a local array, GCC no longer vectorises this loop)
+        double x = fe - fie, x1 = x - 1.0, x2 = x - 2.0;
         we[0][i] = x1 * x2 * 0.5;
         we[1][i] = -x * x2;
         we[2][i] = x * x1 * 0.5;
-        x = fu - fiu, x1 = x - 1.0, x2 = x - 2.0, x3 = x - 3.0;
+        x = fu - fiu, x1 = x - 1.0, x2 = x - 2.0;
+        const double x3 = x - 3.0;
         wu[0][i] = -x1 * x2 * x3 * (1.0 / 6.0);
         wu[1][i] = x * x2 * x3 * 0.5;
         wu[2][i] = -x * x1 * x3 * 0.5;
