@@ -1,5 +1,5 @@
 // The engine's blocked force loop (touch test over list chunks, SIMD pair kernel with staged fields,
-// per-thread buffers) against a direct sum of the contact law over every touching pair.
+// per-thread spill rows) against a direct sum of the contact law over every touching pair.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,14 +20,14 @@ constexpr double kRadius = 1.0 / 64.0;
 // A dense jittered lattice (every neighbour pair overlapping by ~1e-6 m) beside a sparse one (no
 // contacts), so that the list holds runs of contacts and runs of grains without any: blocks of
 // many contacts, grains i of 8 consecutive contacts both within 16 indices and farther apart.
-hd::Engine make_packing(std::uint64_t seed) {
+hd::Engine make_packing(std::uint64_t seed, int side = 9) {
   hd::EngineSettings s;
   s.dt = 1e-6;
   s.gravity[2] = 0.0;
   s.skin = 0.1 * kRadius;
   s.particle = hd::ContactParams{1e8, 2e8 / 7.0, 1e3, 1e3 / 3.0, 0.5};
   s.wall = s.particle;
-  for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -0.5; s.domain_hi[k] = 0.5; }
+  for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -1.0; s.domain_hi[k] = 1.0; }
   hd::Engine e(s);
   hourglass::Rng rng(seed);
   const double mass = 7520.0 * 4.0 / 3.0 * M_PI * kRadius * kRadius * kRadius;
@@ -42,24 +42,27 @@ hd::Engine make_packing(std::uint64_t seed) {
     e.particles.wz(e.particles.size() - 1) = rng.uniform(-5.0, 5.0);
   };
   const double pitch = 2.0 * kRadius - 1e-6;
-  for (int a = 0; a < 9; ++a)
-    for (int b = 0; b < 9; ++b)
-      for (int c = 0; c < 9; ++c)
+  for (int a = 0; a < side; ++a)
+    for (int b = 0; b < side; ++b)
+      for (int c = 0; c < side; ++c)
         add(-0.3 + a * pitch + rng.uniform(-1e-7, 1e-7), -0.15 + b * pitch + rng.uniform(-1e-7, 1e-7),
             -0.15 + c * pitch + rng.uniform(-1e-7, 1e-7));
   const double sparse = 3.0 * kRadius;
   for (int a = 0; a < 9; ++a)
     for (int b = 0; b < 9; ++b)
-      for (int c = 0; c < 3; ++c) add(0.05 + a * sparse, -0.15 + b * sparse, -0.15 + c * sparse);
+      for (int c = 0; c < 3; ++c) add(-0.25 + side * pitch + a * sparse, -0.15 + b * sparse, -0.15 + c * sparse);
   e.particles_changed();
   return e;
 }
 
 }  // namespace
 
+// Thread counts: 3 and 16 give ranges shorter than the pairs' reach (a head that is also a tail,
+// spill rows of several lower ranges on one grain); the 15^3 lattice gives several sweep chunks
+// per range.
 TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
-  for (int threads : {1, 2}) {
-    hd::Engine e = make_packing(5);
+  for (const auto& [side, threads] : {std::pair{9, 1}, {9, 2}, {9, 3}, {9, 16}, {15, 1}, {15, 2}}) {
+    hd::Engine e = make_packing(5, side);
     e.set_threads(threads);
     e.run(40);  // springs stretched, some contacts opened and closed
     const hd::EngineState before = e.export_state();
@@ -125,7 +128,7 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
       const double got[6] = {p.fx(i), p.fy(i), p.fz(i), p.tx(i), p.ty(i), p.tz(i)};
       for (int q = 0; q < 6; ++q)
         ASSERT_NEAR(got[q], f[6 * i + q], 1e-12 * (q < 3 ? scale_f : scale_t))
-            << "grain " << i << " component " << q << " on " << threads << " threads";
+            << "grain " << i << " component " << q << " on " << threads << " threads, side " << side;
     }
   }
 }

@@ -14,12 +14,17 @@ namespace hourglass::dem {
 namespace {
 // List entries per chunk of the touch test (the block is flushed between chunks, never inside one).
 constexpr std::uint32_t kMaxTouch = 64;
-// Work of a grain in the pair phase (its buffer row cleared) and of a touching candidate beyond the
-// touch test (kernel, scatter), in units of one list entry's touch test (partition()).
-constexpr double kGrainWeight = 0.25;
+// Work of a grain in the sweep (drift, kick), of a wall candidate and of a touching candidate beyond
+// the touch test (kernel, scatter), in units of one list entry's touch test (partition()). Fitted
+// to per-thread sweep times of the 5k column on 2 threads (bench/README.md).
+constexpr double kGrainWeight = 1.5;
+constexpr double kWallWeight = 4.0;
 constexpr double kTouchWeight = 2.6;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
+// Grains per chunk of the sweep: the drift runs ahead of the chunk to its partners' end, and the
+// chunk's grains are kicked behind it.
+constexpr std::uint32_t kChunk = 1024;
 
 // A block of touching pairs (i < j in list order, so i never decreases along the block) and the
 // per-contact arrays the SIMD kernel reads and writes with unit stride.
@@ -223,13 +228,21 @@ void Engine::set_threads(int n) {
 void Engine::ensure_ready() {
   if (ready_) return;
   rebuild();
-  // First evaluation: forces at the starting positions, with no kick and no spring advance.
+  // First evaluation: forces at the starting positions, with no drift, no kick and no spring
+  // advance.
   const double dt = settings.dt;
   const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
   settings.gravity[0] = settings.gravity[1] = settings.gravity[2] = 0.0;
   settings.dt = 0.0;
   std::vector<double> shear_keep = pair_shear_, wall_keep = wall_shear_;
-  compute_forces_and_kick<false>();
+  const int T = static_cast<int>(part_begin_.size()) - 1;
+  const std::uint64_t epoch = ++epoch_;
+#pragma omp parallel num_threads(T) if (T > 1)
+  {
+    const int t = omp_get_thread_num();
+    double worst = 0.0;
+    sweep<false, false>(t, epoch, worst);
+  }
   pair_shear_ = std::move(shear_keep);
   wall_shear_ = std::move(wall_keep);
   settings.dt = dt;
@@ -239,127 +252,235 @@ void Engine::ensure_ready() {
 
 void Engine::run(std::int64_t n) {
   ensure_ready();
-  for (std::int64_t s = 0; s < n; ++s) {
-    drift_and_kick();
-    if (rebuild_pending_ || offsets_.size() != particles.size() + 1 ||
-        4.0 * max_disp2_ > settings.skin * settings.skin)
-      rebuild();
-    if (record_) {
-      compute_forces_and_kick<true>();
-      record_ = false;
-      recorded_valid_ = true;
-    } else {
-      compute_forces_and_kick<false>();
-      recorded_valid_ = false;
+  if (n <= 0) return;
+  // Recomputed at every call: the caller may have changed velocities or forces between calls.
+  max_disp2_ = predicted_displacement();
+  const int T = static_cast<int>(part_begin_.size()) - 1;
+  worst_slots_.assign(2 * static_cast<std::size_t>(T), 0.0);
+  const bool record_first = record_;
+  if (record_first) {
+    rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
+    rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
+  }
+  const double skin2 = settings.skin * settings.skin;
+  const std::uint64_t epoch0 = epoch_;
+  double* slots = worst_slots_.data();
+#pragma omp parallel num_threads(T) if (T > 1)
+  {
+    const int t = omp_get_thread_num();
+    // Every thread takes the same decisions from the same shared values: the flags change only in
+    // the `single` below, and the slots of a step are read only after the barrier that ends it.
+    double disp = max_disp2_;
+    for (std::int64_t s = 0; s < n; ++s) {
+      const std::uint64_t epoch = epoch0 + 1 + static_cast<std::uint64_t>(s);
+      const bool rebuild_now = rebuild_pending_ || offsets_.size() != particles.size() + 1 || 4.0 * disp > skin2;
+      if (rebuild_now) {
+#pragma omp barrier
+#pragma omp single
+        {
+          drift_all();
+          rebuild();
+        }
+      }
+      double worst = 0.0;
+      if (record_first && s == 0) {
+        if (rebuild_now) sweep<true, false>(t, epoch, worst);
+        else sweep<true, true>(t, epoch, worst);
+      } else {
+        if (rebuild_now) sweep<false, false>(t, epoch, worst);
+        else sweep<false, true>(t, epoch, worst);
+      }
+      double* slot = slots + static_cast<std::size_t>(s & 1) * static_cast<std::size_t>(T);
+      slot[t] = worst;
+#pragma omp barrier
+      disp = 0.0;
+      for (int u = 0; u < T; ++u) disp = std::max(disp, slot[u]);
     }
-    ++step_;
-    time_ = time_origin_ + static_cast<double>(step_ - step_origin_) * settings.dt;
   }
+  epoch_ = epoch0 + static_cast<std::uint64_t>(n);
+  const double* last = slots + static_cast<std::size_t>((n - 1) & 1) * static_cast<std::size_t>(T);
+  max_disp2_ = *std::max_element(last, last + T);
+  recorded_valid_ = record_first && n == 1;
+  record_ = false;
+  step_ += n;
+  time_ = time_origin_ + static_cast<double>(step_ - step_origin_) * settings.dt;
 }
 
-// First half kick and drift, tracking the largest displacement since the last build.
-void Engine::drift_and_kick() {
-  const std::size_t n = particles.n_owned;
+namespace {
+
+// First half kick and drift of one grain; its force and torque are then cleared for the sweep to
+// accumulate the new ones.
+inline void drift_grain(GrainMotion& m, GrainSpin& w, GrainLoad& l, double h, double dt, const double (&g)[3]) {
+  m.vx += h * (l.fx * l.inv_mass + g[0]);
+  m.vy += h * (l.fy * l.inv_mass + g[1]);
+  m.vz += h * (l.fz * l.inv_mass + g[2]);
+  w.wx += h * l.tx * w.inv_inertia;
+  w.wy += h * l.ty * w.inv_inertia;
+  w.wz += h * l.tz * w.inv_inertia;
+  m.x += dt * m.vx;
+  m.y += dt * m.vy;
+  m.z += dt * m.vz;
+  l.fx = l.fy = l.fz = 0.0;
+  l.tx = l.ty = l.tz = 0.0;
+}
+
+// Squared distance from (rx, ry, rz) of the position drift_grain will give the grain: the same
+// operations in the same order, so the rebuild decision is the one the drift itself would take.
+inline double next_offset2(const GrainMotion& m, const GrainLoad& l, double h, double dt, const double (&g)[3],
+                           double rx, double ry, double rz) {
+  const double vx = m.vx + h * (l.fx * l.inv_mass + g[0]);
+  const double vy = m.vy + h * (l.fy * l.inv_mass + g[1]);
+  const double vz = m.vz + h * (l.fz * l.inv_mass + g[2]);
+  const double dx = (m.x + dt * vx) - rx, dy = (m.y + dt * vy) - ry, dz = (m.z + dt * vz) - rz;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// Second half kick from the grain's complete force; returns next_offset2.
+inline double kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt, const double (&g)[3],
+                         double rx, double ry, double rz) {
+  m.vx += h * (l.fx * l.inv_mass + g[0]);
+  m.vy += h * (l.fy * l.inv_mass + g[1]);
+  m.vz += h * (l.fz * l.inv_mass + g[2]);
+  w.wx += h * l.tx * w.inv_inertia;
+  w.wy += h * l.ty * w.inv_inertia;
+  w.wz += h * l.tz * w.inv_inertia;
+  return next_offset2(m, l, h, dt, g, rx, ry, rz);
+}
+
+inline void spin_pause() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+}  // namespace
+
+void Engine::drift_all() {
   const double dt = settings.dt, h = 0.5 * dt;
-  const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
-  GrainMotion* __restrict gm = particles.motion.data();
-  GrainSpin* __restrict gs = particles.spin.data();
-  const GrainLoad* __restrict gl = particles.load.data();
-  const double* __restrict rx = ref_x_.data(); const double* __restrict ry = ref_y_.data();
-  const double* __restrict rz = ref_z_.data();
-  double worst = 0.0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : worst) if (threads_ > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    GrainMotion& m = gm[i];
-    GrainSpin& w = gs[i];
-    const GrainLoad& l = gl[i];
-    m.vx += h * (l.fx * l.inv_mass + gx);
-    m.vy += h * (l.fy * l.inv_mass + gy);
-    m.vz += h * (l.fz * l.inv_mass + gz);
-    w.wx += h * l.tx * w.inv_inertia;
-    w.wy += h * l.ty * w.inv_inertia;
-    w.wz += h * l.tz * w.inv_inertia;
-    m.x += dt * m.vx;
-    m.y += dt * m.vy;
-    m.z += dt * m.vz;
-    const double dx = m.x - rx[i], dy = m.y - ry[i], dz = m.z - rz[i];
-    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+  const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
+  ParticleStore& p = particles;
+  for (std::size_t i = 0; i < p.n_owned; ++i) drift_grain(p.motion[i], p.spin[i], p.load[i], h, dt, g);
+  for (std::size_t i = p.n_owned; i < p.size(); ++i) {
+    GrainLoad& l = p.load[i];
+    l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
   }
-  max_disp2_ = worst;
 }
 
-template <bool Record>
-void Engine::compute_forces_and_kick() {
+double Engine::predicted_displacement() const {
+  const ParticleStore& p = particles;
+  if (ref_x_.size() < p.n_owned) return 0.0;  // no list yet: a rebuild is due anyway
+  const double dt = settings.dt, h = 0.5 * dt;
+  const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.n_owned; ++i)
+    worst = std::max(worst, next_offset2(p.motion[i], p.load[i], h, dt, g, ref_x_[i], ref_y_[i], ref_z_[i]));
+  return worst;
+}
+
+template <bool Record, bool Drift>
+void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   const int T = static_cast<int>(part_begin_.size()) - 1;
   ParticleStore& p = particles;
   const double dt = settings.dt, h = 0.5 * dt;
-  const double gx = settings.gravity[0], gy = settings.gravity[1], gz = settings.gravity[2];
+  const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
   const ContactParams pp = settings.particle, pw = settings.wall;
   GrainMotion* __restrict gm = p.motion.data();
   GrainSpin* __restrict gs = p.spin.data();
   GrainLoad* __restrict gl = p.load.data();
   const std::uint32_t* __restrict off = offsets_.data();
   const std::uint32_t* __restrict nbr = partners_.data();
+  const std::uint32_t* __restrict owner = owner_.data();
   double* __restrict S = pair_shear_.data();
   double* __restrict WS = wall_shear_.data();
+  const double* __restrict rx = ref_x_.data();
+  const double* __restrict ry = ref_y_.data();
+  const double* __restrict rz = ref_z_.data();
+  const std::size_t ts = static_cast<std::size_t>(t);
+  const std::uint32_t b0 = part_begin_[ts], b1 = part_begin_[ts + 1];
+  const std::uint32_t own_n = static_cast<std::uint32_t>(p.n_owned);
+  // [b0, head_end): grains lower ranges add forces to; [tail_begin, b1): grains with partners in
+  // later ranges. Either may be empty; they overlap only in ranges shorter than the pairs' reach.
+  const std::uint32_t head_end = head_end_[ts], tail_begin = tail_begin_[ts];
+  std::vector<double>& spill_rows = spill_[ts];
+  std::fill(spill_rows.begin(), spill_rows.end(), 0.0);
+  double* __restrict spill = spill_rows.data();
   if constexpr (Record) {
-    rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
-    rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
+    rec_pairs_[ts] = PairContacts{};
+    rec_walls_[ts] = WallContacts{};
   }
 
-#pragma omp parallel num_threads(T) if (T > 1)
-  {
-    const int t = omp_get_thread_num();
-    double* __restrict B = buffers_[static_cast<std::size_t>(t)].data();
-    const std::uint32_t lo = touch_lo_[t], hi = touch_hi_[t];
-    std::fill(B + 6 * static_cast<std::size_t>(lo), B + 6 * static_cast<std::size_t>(hi), 0.0);
-    // Pair contacts in blocks: pass 1 finds the touching candidates among the thread's list entries
-    // (branch-free), pass 2 evaluates the whole block in SIMD lanes into per-contact outputs (no
-    // scatter, so no conflicts), pass 3 adds them to the grains in contact order.
-    PairBlock blk;  // ~150 kB of the thread's stack
-    std::uint32_t* __restrict blk_i = blk.i;
-    std::uint32_t* __restrict blk_j = blk.j;
-    std::uint32_t nb = 0;
-    auto flush = [&]() {
-      evaluate_pair_block(nb, blk, gm, gs, S, pp, dt);
-      const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
-      const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
-      const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
+  // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
+  auto prepare = [&](std::uint32_t a, std::uint32_t e) {
+    const std::uint32_t owned_end = std::min(e, own_n);
+    for (std::uint32_t i = a; i < owned_end; ++i) {
+      if constexpr (Drift) {
+        drift_grain(gm[i], gs[i], gl[i], h, dt, g);
+      } else {
+        GrainLoad& l = gl[i];
+        l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
+      }
+    }
+    for (std::uint32_t i = std::max(a, own_n); i < e; ++i) {  // ghosts: forces only
+      GrainLoad& l = gl[i];
+      l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
+    }
+  };
+  double kick_worst = 0.0;  // a local: through the reference, every kick would store it
+  auto kick = [&](std::uint32_t a, std::uint32_t e) {
+    e = std::min(e, own_n);
+    for (std::uint32_t i = a; i < e; ++i)
+      kick_worst = std::max(kick_worst, kick_grain(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]));
+  };
+
+  PairBlock blk;  // ~150 kB of the thread's stack
+  std::uint32_t* __restrict blk_i = blk.i;
+  std::uint32_t* __restrict blk_j = blk.j;
+  std::uint32_t nb = 0;
+  // Evaluates the block and adds its forces to the grains in contact order: the owner i is always
+  // in this range, the partner j may be in a later one (then into the spill rows).
+  auto flush = [&]() {
+    evaluate_pair_block(nb, blk, gm, gs, S, pp, dt);
+    const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
+    const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
+    const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
+    for (std::uint32_t q = 0; q < nb; ++q) {
+      double* bi = &gl[blk_i[q]].fx;
+      const std::uint32_t j = blk_j[q];
+      double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
+      bi[0] += o_fx[q]; bi[1] += o_fy[q]; bi[2] += o_fz[q];
+      bi[4] += o_ti[0][q]; bi[5] += o_ti[1][q]; bi[6] += o_ti[2][q];
+      bj[0] -= o_fx[q]; bj[1] -= o_fy[q]; bj[2] -= o_fz[q];
+      bj[4] += o_tj[0][q]; bj[5] += o_tj[1][q]; bj[6] += o_tj[2][q];
+    }
+    if constexpr (Record) {
+      PairContacts& rp = rec_pairs_[ts];
       for (std::uint32_t q = 0; q < nb; ++q) {
-        double* bi = B + 6 * static_cast<std::size_t>(blk_i[q]);
-        double* bj = B + 6 * static_cast<std::size_t>(blk_j[q]);
-        bi[0] += o_fx[q]; bi[1] += o_fy[q]; bi[2] += o_fz[q];
-        bi[3] += o_ti[0][q]; bi[4] += o_ti[1][q]; bi[5] += o_ti[2][q];
-        bj[0] -= o_fx[q]; bj[1] -= o_fy[q]; bj[2] -= o_fz[q];
-        bj[3] += o_tj[0][q]; bj[4] += o_tj[1][q]; bj[5] += o_tj[2][q];
+        const GrainMotion &a = gm[blk_i[q]], &b = gm[blk_j[q]];
+        rp.i.push_back(p.id[blk_i[q]]); rp.j.push_back(p.id[blk_j[q]]);
+        rp.force.insert(rp.force.end(), {o_fx[q], o_fy[q], o_fz[q]});
+        rp.branch.insert(rp.branch.end(), {a.x - b.x, a.y - b.y, a.z - b.z});
       }
-      if constexpr (Record) {
-        PairContacts& rp = rec_pairs_[static_cast<std::size_t>(t)];
-        for (std::uint32_t q = 0; q < nb; ++q) {
-          const GrainMotion &a = gm[blk_i[q]], &b = gm[blk_j[q]];
-          rp.i.push_back(p.id[blk_i[q]]); rp.j.push_back(p.id[blk_j[q]]);
-          rp.force.insert(rp.force.end(), {o_fx[q], o_fy[q], o_fz[q]});
-          rp.branch.insert(rp.branch.end(), {a.x - b.x, a.y - b.y, a.z - b.z});
-        }
-      }
-      nb = 0;
-    };
-    // The touch test runs over the thread's list entries in fixed chunks, whatever grain owns them:
-    // a loop per grain (~4 candidates) mispredicts its exit once per grain.
-    const std::uint32_t* __restrict owner = owner_.data();
-    const std::uint32_t k_begin = off[part_begin_[t]], k_end = off[part_begin_[t + 1]];
-    for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += kMaxTouch) {
+    }
+    nb = 0;
+  };
+  // The pair and wall contacts owned by grains [g0, g1) (wall candidates from *wc on).
+  auto contacts = [&](std::uint32_t g0, std::uint32_t g1, std::uint32_t& wc) {
+    // The touch test finds the touching candidates among the list entries (branch-free, in fixed
+    // sub-chunks whatever grain owns them: a loop per grain of ~4 candidates mispredicts its exit
+    // once per grain), then the block is evaluated in SIMD lanes.
+    const std::uint32_t k_end = off[g1];
+    for (std::uint32_t k0 = off[g0]; k0 < k_end; k0 += kMaxTouch) {
       const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
       if (nb + (k1 - k0) + 8 > kBlock) flush();
       nb = touch_test(k0, k1, owner, nbr, gm, S, blk, nb);
     }
     flush();
-    for (std::uint32_t c = wall_begin_[t]; c < wall_begin_[t + 1]; ++c) {
-      const std::uint32_t i = wall_particle_[c];
-      const Wall& w = walls[static_cast<std::size_t>(wall_index_[c])];
+    for (; wc < wall_particle_.size() && wall_particle_[wc] < g1; ++wc) {
+      const std::uint32_t i = wall_particle_[wc];
+      const Wall& w = walls[static_cast<std::size_t>(wall_index_[wc])];
       const GrainMotion& m = gm[i];
       const GrainSpin& sp = gs[i];
-      double* s = WS + 3 * static_cast<std::size_t>(c);
+      double* s = WS + 3 * static_cast<std::size_t>(wc);
       double qx, qy, qz;
       const double ri = m.radius;
       bool touching = w.closest_point(m.x, m.y, m.z, qx, qy, qz);
@@ -377,44 +498,78 @@ void Engine::compute_forces_and_kick() {
       const double inv = 1.0 / dist;
       const ContactOutput co = evaluate_contact(pw, m.mass, dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, m.vx,
                                                 m.vy, m.vz, sp.wx, sp.wy, sp.wz, 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
-      double* bi = B + 6 * static_cast<std::size_t>(i);
-      bi[0] += co.fx; bi[1] += co.fy; bi[2] += co.fz;
-      bi[3] += co.tix; bi[4] += co.tiy; bi[5] += co.tiz;
+      GrainLoad& l = gl[i];
+      l.fx += co.fx; l.fy += co.fy; l.fz += co.fz;
+      l.tx += co.tix; l.ty += co.tiy; l.tz += co.tiz;
       if constexpr (Record) {
-        WallContacts& rw = rec_walls_[static_cast<std::size_t>(t)];
-        rw.id.push_back(p.id[i]); rw.wall.push_back(wall_index_[c]);
+        WallContacts& rw = rec_walls_[ts];
+        rw.id.push_back(p.id[i]); rw.wall.push_back(wall_index_[wc]);
         rw.force.insert(rw.force.end(), {co.fx, co.fy, co.fz});
         rw.point.insert(rw.point.end(), {qx, qy, qz});
       }
     }
-#pragma omp barrier
-    // Sum the buffers in thread order and apply the second half kick.
-    const std::uint32_t own_end = static_cast<std::uint32_t>(p.n_owned);
-    // Equal shares of grains, whatever the contact partition was: this phase costs the same per
-    // grain, and the barrier before it already absorbed the pair phase's imbalance.
-    const std::uint32_t b0 = static_cast<std::uint32_t>(std::uint64_t{own_end} * t / T);
-    const std::uint32_t b1 = static_cast<std::uint32_t>(std::uint64_t{own_end} * (t + 1) / T);
-    for (std::uint32_t i = b0; i < b1; ++i) {
-      double f[6] = {0, 0, 0, 0, 0, 0};
-      for (int u = 0; u < T; ++u) {
-        if (i < touch_lo_[u] || i >= touch_hi_[u]) continue;
-        const double* bu = buffers_[static_cast<std::size_t>(u)].data() + 6 * static_cast<std::size_t>(i);
-        for (int q = 0; q < 6; ++q) f[q] += bu[q];
+  };
+
+  // 1. The head (which lower ranges' tails reach) drifts first, for them to start on it.
+  prepare(b0, head_end);
+  head_ready_[t].value.store(epoch, std::memory_order_release);
+  // 2. The tail, whose pairs reach into later ranges: drifted, and its contacts evaluated once
+  //    those ranges' heads have drifted, so that the spill rows are complete early.
+  prepare(std::max(tail_begin, head_end), b1);
+  std::uint32_t wc_tail = static_cast<std::uint32_t>(
+      std::lower_bound(wall_particle_.begin() + wall_begin_[ts], wall_particle_.begin() + wall_begin_[ts + 1], tail_begin) -
+      wall_particle_.begin());
+  if (tail_begin < b1) {
+    for (int u = t + 1; u < T && part_begin_[static_cast<std::size_t>(u)] < touch_hi_[ts]; ++u)
+      while (head_ready_[u].value.load(std::memory_order_acquire) < epoch) spin_pause();
+    contacts(tail_begin, b1, wc_tail);
+  }
+  spill_ready_[t].value.store(epoch, std::memory_order_release);
+  // 3. The body, chunk by chunk: drift ahead to the chunk's partners, contacts, kick behind. Its
+  //    pairs stay inside the range (those that leave it belong to the tail).
+  std::uint32_t wc = wall_begin_[ts];
+  std::uint32_t prepared = head_end;  // [head_end, prepared) of the body has drifted
+  std::uint32_t hi = b0;
+  for (std::uint32_t g0 = b0; g0 < tail_begin;) {
+    const std::uint32_t g1 = std::min(tail_begin, g0 + kChunk);
+    for (std::uint32_t i = g0; i < g1; ++i)
+      if (off[i + 1] > off[i]) hi = std::max(hi, nbr[off[i + 1] - 1] + 1);
+    hi = std::min(std::max(hi, g1), tail_begin);
+    if (hi > prepared) {
+      prepare(prepared, hi);
+      prepared = hi;
+    }
+    contacts(g0, g1, wc);
+    kick(std::max(g0, head_end), g1);
+    g0 = g1;
+  }
+  // 4. The tail's forces are complete once the body has added to them.
+  kick(std::max(tail_begin, head_end), b1);
+  // 5. The head: the lower ranges' spill rows in thread order, then this range's own part.
+  if (head_end > b0) {
+    for (int u = 0; u < t; ++u) {
+      const std::size_t us = static_cast<std::size_t>(u);
+      const std::uint32_t s0 = part_begin_[us + 1], s1 = std::min(touch_hi_[us], head_end);
+      if (s1 <= std::max(s0, b0)) continue;
+      while (spill_ready_[u].value.load(std::memory_order_acquire) < epoch) spin_pause();
+    }
+    for (std::uint32_t i = b0; i < std::min(head_end, own_n); ++i) {
+      double f[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      for (int u = 0; u < t; ++u) {
+        const std::size_t us = static_cast<std::size_t>(u);
+        const std::uint32_t s0 = part_begin_[us + 1];
+        if (i < s0 || i >= touch_hi_[us]) continue;
+        const double* row = spill_[us].data() + 8 * static_cast<std::size_t>(i - s0);
+        for (int c = 0; c < 8; ++c) f[c] += row[c];
       }
       GrainLoad& l = gl[i];
-      GrainMotion& m = gm[i];
-      GrainSpin& w = gs[i];
-      l.fx = f[0]; l.fy = f[1]; l.fz = f[2]; l.tx = f[3]; l.ty = f[4]; l.tz = f[5];
-      m.vx += h * (f[0] * l.inv_mass + gx);
-      m.vy += h * (f[1] * l.inv_mass + gy);
-      m.vz += h * (f[2] * l.inv_mass + gz);
-      w.wx += h * f[3] * w.inv_inertia;
-      w.wy += h * f[4] * w.inv_inertia;
-      w.wz += h * f[5] * w.inv_inertia;
+      l.fx = f[0] + l.fx; l.fy = f[1] + l.fy; l.fz = f[2] + l.fz;
+      l.tx = f[4] + l.tx; l.ty = f[5] + l.ty; l.tz = f[6] + l.tz;
     }
+    kick(b0, head_end);
   }
+  worst = std::max(worst, kick_worst);
 }
-
 void Engine::capture_history() {
   if (history_captured_) return;
   carried_pairs_.clear();
@@ -615,17 +770,14 @@ void Engine::partition() {
   const std::size_t n = particles.size();
   const int T = threads_;
   part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  // Balance the pair phase (the kicks and the drift split the grains evenly on their own): per
-  // grain kGrainWeight, per pair candidate one, per wall candidate two and per candidate touching
-  // now kTouchWeight more. The weights are the shares of a one-thread profile of the 60k column
-  // (kernel and scatter 45 % of the samples over 123k contacts, touch test 23 % over 225k
-  // candidates, buffer clear 1.5 % over 60k grains). By candidates alone, the compressed bottom of
-  // a column (lower indices) gave thread 0 ~40 % more contacts. One thread takes everything: no
-  // weights needed.
+  // Balance the sweep: per grain kGrainWeight, per pair candidate one, per wall candidate
+  // kWallWeight and per candidate touching at the last build kTouchWeight more. By candidates alone,
+  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
+  // takes everything: no weights needed.
   int t = 1;
   if (T > 1) {
     std::vector<double> work(n, kGrainWeight);
-    for (std::uint32_t i : wall_particle_) work[i] += 2.0;
+    for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
     for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
         work[i] += 1.0 + (touched_at_build(i, partners_[k]) ? kTouchWeight : 0.0);
@@ -640,8 +792,9 @@ void Engine::partition() {
   for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
   part_begin_[static_cast<std::size_t>(T)] = static_cast<std::uint32_t>(n);
   wall_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  touch_lo_.assign(static_cast<std::size_t>(T), 0);
   touch_hi_.assign(static_cast<std::size_t>(T), 0);
+  head_end_.assign(static_cast<std::size_t>(T), 0);
+  tail_begin_.assign(static_cast<std::size_t>(T), 0);
   for (int u = 0; u <= T; ++u) {
     wall_begin_[static_cast<std::size_t>(u)] = static_cast<std::uint32_t>(
         std::lower_bound(wall_particle_.begin(), wall_particle_.end(), part_begin_[static_cast<std::size_t>(u)]) -
@@ -652,12 +805,28 @@ void Engine::partition() {
     std::uint32_t hi = b1;
     for (std::uint32_t i = b0; i < b1; ++i)
       if (offsets_[i + 1] > offsets_[i]) hi = std::max(hi, partners_[offsets_[i + 1] - 1] + 1);
-    touch_lo_[static_cast<std::size_t>(u)] = b0;
     touch_hi_[static_cast<std::size_t>(u)] = hi;
   }
-  buffers_.resize(static_cast<std::size_t>(T));
-  for (auto& b : buffers_)
-    if (b.size() < 6 * n) b.resize(6 * n);
+  std::uint32_t reach = 0;  // end of the window the lower ranges' pairs reach
+  spill_.resize(static_cast<std::size_t>(T));
+  for (int u = 0; u < T; ++u) {
+    const std::uint32_t b0 = part_begin_[static_cast<std::size_t>(u)], b1 = part_begin_[static_cast<std::size_t>(u) + 1];
+    head_end_[static_cast<std::size_t>(u)] = std::clamp(reach, b0, b1);
+    reach = std::max(reach, touch_hi_[static_cast<std::size_t>(u)]);
+    spill_[static_cast<std::size_t>(u)].assign(8 * static_cast<std::size_t>(touch_hi_[static_cast<std::size_t>(u)] - b1), 0.0);
+  }
+  for (int u = 0; u < T; ++u) {
+    const std::uint32_t b0 = part_begin_[static_cast<std::size_t>(u)], b1 = part_begin_[static_cast<std::size_t>(u) + 1];
+    std::uint32_t tail = b1;
+    for (std::uint32_t i = b0; i < b1 && tail == b1; ++i)
+      if (offsets_[i + 1] > offsets_[i] && partners_[offsets_[i + 1] - 1] >= b1) tail = i;
+    tail_begin_[static_cast<std::size_t>(u)] = tail;
+  }
+  if (flag_count_ != T) {
+    head_ready_ = std::make_unique<EpochFlag[]>(static_cast<std::size_t>(T));
+    spill_ready_ = std::make_unique<EpochFlag[]>(static_cast<std::size_t>(T));
+    flag_count_ = T;
+  }
 }
 
 Snapshot Engine::snapshot(bool with_contacts) const {
@@ -822,11 +991,6 @@ void Engine::import_state(EngineState s) {
     set_owners();
     ready_ = true;
     rebuild_pending_ = s.rebuild_pending;
-    max_disp2_ = 0.0;
-    for (std::size_t i = 0; i < particles.n_owned; ++i) {
-      const double dx = particles.x(i) - ref_x_[i], dy = particles.y(i) - ref_y_[i], dz = particles.z(i) - ref_z_[i];
-      max_disp2_ = std::max(max_disp2_, dx * dx + dy * dy + dz * dz);
-    }
     partition();
   } else {
     offsets_ = std::move(s.offsets); partners_ = std::move(s.partners); pair_shear_ = std::move(s.pair_shear);

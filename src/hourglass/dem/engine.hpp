@@ -8,12 +8,26 @@
 // (id_lo, id_hi) keys, sorted and binary-searched at build time only. Walls keep candidate lists
 // (particle, wall) of particles within skin of the wall, built at the same time.
 //
-// Threads: for the pair phase the particles are split into contiguous index ranges balanced by a
-// work model (grains, list entries, entries touching at the last build); each thread accumulates
-// into its own force buffer over the index window it touches, and the buffers are summed in thread
-// order, so a run is bit-for-bit reproducible for a thread count, resumed or not. The kicks and the
-// drift split the grains evenly.
+// A step is one sweep over the grains in index order (= cell order), chunk by chunk: the drift runs
+// ahead of the force loop just far enough to cover the partners of the chunk, and the chunk's grains
+// get their second half kick as soon as their forces are complete (every pair (i, j) is evaluated by
+// its lower index i, so a grain's force is complete once the sweep has passed it). A grain's records
+// are thus fetched from memory once per step, not once per pass, which keeps the step's cost per
+// grain flat when the grains no longer fit in the last-level cache. The rebuild test uses the
+// displacement the next drift will produce, computed at the kick with the drift's own operations.
+//
+// Threads: the grains are split into contiguous index ranges balanced by a work model (grains, list
+// entries, wall candidates, entries touching at the last build). A thread adds its forces straight
+// into its grains' records, except those on grains of a later range (that range's head, reached by
+// the pairs of this range's tail), which go to the thread's spill rows. Each thread drifts its head
+// first and evaluates its tail's contacts first (waiting, by spinning on an epoch flag, until the
+// later heads have drifted), then sweeps the rest; it kicks its head last, once the lower ranges'
+// spill rows are complete, summing them in thread order and then its own part. So a run is
+// bit-for-bit reproducible for a thread count, resumed or not. One parallel region runs all the
+// steps of a run() call, with one barrier per step (for the rebuild decision).
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "hourglass/core/snapshot.hpp"
@@ -115,9 +129,14 @@ class Engine {
   // partition depends on it, and a resumed run must split the work (and so round its force sums)
   // as the uninterrupted one did.
   bool touched_at_build(std::uint32_t i, std::uint32_t j) const;
-  template <bool Record>
-  void compute_forces_and_kick();
-  void drift_and_kick();
+  // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the drift
+  // progress flags, `worst` collects the next step's largest squared displacement.
+  template <bool Record, bool Drift>
+  void sweep(int t, std::uint64_t epoch, double& worst);
+  // First half kick and drift of every grain at once (before a list rebuild).
+  void drift_all();
+  // Largest squared displacement from the list's reference that the next drift will produce.
+  double predicted_displacement() const;
 
   double time_ = 0.0;
   std::int64_t step_ = 0;
@@ -151,9 +170,22 @@ class Engine {
   std::vector<std::uint32_t> cell_of_, cell_start_, order_, fill_;
   ParticleStore permute_scratch_;
 
-  // Thread partition: particle ranges, wall-candidate ranges, touched index windows.
-  std::vector<std::uint32_t> part_begin_, wall_begin_, touch_lo_, touch_hi_;
-  std::vector<std::vector<double>> buffers_;  // 6 doubles per particle, per thread
+  // Thread partition: particle ranges, wall-candidate ranges, the end of the index window each
+  // range's pairs reach, the end of each range's head (grains that lower ranges add forces to) and
+  // the start of its tail (grains with partners in later ranges).
+  std::vector<std::uint32_t> part_begin_, wall_begin_, touch_hi_, head_end_, tail_begin_;
+  // Per thread: force and torque rows (the GrainLoad layout, 8 doubles) for the grains
+  // [part_begin_[t + 1], touch_hi_[t]) of later ranges.
+  std::vector<std::vector<double>> spill_;
+  // Per thread, the number of the last sweep (epoch) in which its head has drifted, and in which
+  // its spill rows are complete.
+  struct alignas(64) EpochFlag { std::atomic<std::uint64_t> value{0}; };
+  std::unique_ptr<EpochFlag[]> head_ready_, spill_ready_;
+  int flag_count_ = 0;
+  std::uint64_t epoch_ = 0;
+  // Per step parity and thread: the next step's largest squared displacement (two sets, so that a
+  // thread may start the next step while a slower one still reads this one's).
+  std::vector<double> worst_slots_;
 
   // Recorded contacts (per thread, concatenated in thread order).
   std::vector<PairContacts> rec_pairs_;
