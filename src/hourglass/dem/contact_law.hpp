@@ -3,7 +3,8 @@
 // spring). One implementation serves particle-particle contacts (m_eff = m_i m_j / (m_i + m_j))
 // and particle-wall contacts (m_eff = m of the particle). Adding Hertz-Mindlin or rolling
 // resistance means adding a piece here and composing it in evaluate_contact(); the loops in
-// forces.cpp call only evaluate_contact().
+// engine.cpp call only evaluate_contact() (always inlined: the pair kernel runs in SIMD lanes only
+// with the law inside its loop, and out of line the wall loop was 3 % of a step slower).
 #include <cmath>
 
 namespace hourglass::dem {
@@ -75,7 +76,7 @@ struct ContactOutput {
 // Full contact evaluation. n = (r_i - r_j)/|r_i - r_j| (for a wall: from the contact point to the
 // centre of i), dist = |r_i - r_j|, ri, rj the radii (rj = 0 for a wall: the lever arm of the
 // wall is zero), (v, w) velocities and angular velocities of both bodies (zero for a wall).
-inline ContactOutput evaluate_contact(const ContactParams& p, double m_eff, double dt, double nx, double ny,
+[[gnu::always_inline]] inline ContactOutput evaluate_contact(const ContactParams& p, double m_eff, double dt, double nx, double ny,
                                       double nz, double overlap, double ri, double rj, double vix, double viy,
                                       double viz, double wix, double wiy, double wiz, double vjx, double vjy,
                                       double vjz, double wjx, double wjy, double wjz, double& s0, double& s1,

@@ -438,7 +438,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   std::uint32_t nb = 0;
   // Evaluates the block and adds its forces to the grains in contact order: the owner i is always
   // in this range, the partner j may be in a later one (then into the spill rows).
-  auto flush = [&]() {
+  auto flush = [&]() __attribute__((always_inline)) {
     evaluate_pair_block(nb, blk, gm, gs, S, pp, dt);
     const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
     const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
@@ -463,8 +463,9 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     }
     nb = 0;
   };
-  // The pair and wall contacts owned by grains [g0, g1) (wall candidates from *wc on).
-  auto contacts = [&](std::uint32_t g0, std::uint32_t g1, std::uint32_t& wc) {
+  // The pair and wall contacts owned by grains [g0, g1) (wall candidates from *wc on). This and
+  // flush are forced inline: GCC outlined one or the other, 3 % of a step at 20k.
+  auto contacts = [&](std::uint32_t g0, std::uint32_t g1, std::uint32_t& wc) __attribute__((always_inline)) {
     // The touch test finds the touching candidates among the list entries (branch-free, in fixed
     // sub-chunks whatever grain owns them: a loop per grain of ~4 candidates mispredicts its exit
     // once per grain), then the block is evaluated in SIMD lanes.
