@@ -39,9 +39,12 @@ int main(int argc, char** argv) {
       const long steps = std::atol(line.c_str());
       if (steps <= 0) continue;
       const auto t0 = std::chrono::steady_clock::now();
+      const std::int64_t builds = engine.rebuild_count();
       engine.run(steps);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("%.6f s %.4e particle-steps/s\n", s, static_cast<double>(engine.particles.size()) * static_cast<double>(steps) / s);
+      std::printf("%.6f s %.4e particle-steps/s %lld list rebuilds\n", s,
+                  static_cast<double>(engine.particles.size()) * static_cast<double>(steps) / s,
+                  static_cast<long long>(engine.rebuild_count() - builds));
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -130,5 +131,52 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
         ASSERT_NEAR(got[q], f[6 * i + q], 1e-12 * (q < 3 ? scale_f : scale_t))
             << "grain " << i << " component " << q << " on " << threads << " threads, side " << side;
     }
+  }
+}
+
+// Tangential springs are carried across a list rebuild by grain id: a rebuild that reorders the
+// grains (the cell grid shifted) must hand every contact its spring, with the sign of the new
+// pair orientation, exactly as a run without that rebuild has it.
+TEST(EngineForces, SpringsSurviveARebuildThatReordersTheGrains) {
+  hd::Engine a = make_packing(7), b = make_packing(7);
+  a.run(40);
+  b.run(40);
+  for (int k = 0; k < 3; ++k) {  // a third of a cell: many grains change cell
+    a.settings.domain_lo[k] -= 0.011;
+    a.settings.domain_hi[k] -= 0.011;
+  }
+  a.request_rebuild();
+  const std::int64_t builds_b = b.rebuild_count();
+  a.run(1);
+  b.run(1);
+  ASSERT_EQ(b.rebuild_count(), builds_b);
+  const hd::EngineState sa = a.export_state(), sb = b.export_state();
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < sa.particles.size(); ++i) moved += sa.particles.id[i] != sb.particles.id[i] ? 1 : 0;
+  ASSERT_GT(moved, sa.particles.size() / 4) << "the shifted grid should reorder the grains";
+  // Springs by (lower id, higher id), pointing from the lower id's grain to the higher one's.
+  auto springs = [](const hd::EngineState& s) {
+    std::map<std::pair<std::int64_t, std::int64_t>, std::array<double, 3>> out;
+    for (std::size_t i = 0; i + 1 < s.offsets.size(); ++i)
+      for (std::uint32_t k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+        const double* v = &s.pair_shear[3 * static_cast<std::size_t>(k)];
+        if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) continue;
+        const std::int64_t p = s.particles.id[i], q = s.particles.id[s.partners[k]];
+        const double sign = p < q ? 1.0 : -1.0;
+        out[{std::min(p, q), std::max(p, q)}] = {sign * v[0], sign * v[1], sign * v[2]};
+      }
+    return out;
+  };
+  const auto ma = springs(sa), mb = springs(sb);
+  ASSERT_GT(mb.size(), 1000u);
+  ASSERT_EQ(ma.size(), mb.size());
+  double scale = 0.0;
+  for (const auto& [key, v] : mb)
+    for (double c : v) scale = std::max(scale, std::abs(c));
+  for (const auto& [key, v] : mb) {
+    const auto it = ma.find(key);
+    ASSERT_NE(it, ma.end()) << "spring of " << key.first << "," << key.second << " lost in the rebuild";
+    for (int c = 0; c < 3; ++c)
+      ASSERT_NEAR(it->second[c], v[c], 1e-12 * scale) << "pair " << key.first << "," << key.second;
   }
 }

@@ -20,6 +20,7 @@ constexpr std::uint32_t kMaxTouch = 64;
 constexpr double kGrainWeight = 1.5;
 constexpr double kWallWeight = 4.0;
 constexpr double kTouchWeight = 2.6;
+constexpr std::uint32_t kNoIndex = ~std::uint32_t{0};
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
 // Grains per chunk of the sweep: the drift runs ahead of the chunk to its partners' end, and the
@@ -571,12 +572,29 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   }
   worst = std::max(worst, kick_worst);
 }
+
 void Engine::capture_history() {
   if (history_captured_) return;
   carried_pairs_.clear();
   carried_walls_.clear();
   const std::size_t n = std::min(particles.size() + 1, offsets_.size()) ;
+  // Dense ids (the usual case): the old list is kept whole and the new one finds its springs through
+  // the old index of each id, a scan of one short old row. Otherwise sorted (id, id) keys and a
+  // binary search per new entry, which took half of a list rebuild at 100k grains.
+  std::int64_t id_min = 0, id_max = -1;
   for (std::size_t i = 0; i + 1 < n; ++i) {
+    id_min = std::min(id_min, particles.id[i]);
+    id_max = std::max(id_max, particles.id[i]);
+  }
+  carry_by_index_ = id_min >= 0 && id_max < 4 * static_cast<std::int64_t>(particles.size()) + 1024;
+  if (carry_by_index_) {
+    old_index_of_id_.assign(static_cast<std::size_t>(id_max + 1), kNoIndex);
+    for (std::size_t i = 0; i + 1 < n; ++i) old_index_of_id_[static_cast<std::size_t>(particles.id[i])] = static_cast<std::uint32_t>(i);
+    old_offsets_.assign(offsets_.begin(), offsets_.begin() + static_cast<std::ptrdiff_t>(n));
+    old_partners_.swap(partners_);
+    old_shear_.swap(pair_shear_);
+  }
+  for (std::size_t i = 0; !carry_by_index_ && i + 1 < n; ++i) {
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const double* s = &pair_shear_[3 * static_cast<std::size_t>(k)];
       if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) continue;
@@ -699,7 +717,33 @@ void Engine::rebuild() {
   }
   set_owners();
   pair_shear_.assign(3 * partners_.size(), 0.0);
-  if (!carried_pairs_.empty()) {
+  if (carry_by_index_) {
+    const std::size_t ids = old_index_of_id_.size();
+    auto old_index = [&](std::int64_t pid) {
+      return static_cast<std::size_t>(pid) < ids ? old_index_of_id_[static_cast<std::size_t>(pid)] : kNoIndex;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t oi = old_index(p.id[i]);
+      if (oi == kNoIndex) continue;
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::uint32_t oj = old_index(p.id[partners_[k]]);
+        if (oj == kNoIndex) continue;
+        const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);
+        for (std::uint32_t q = old_offsets_[lo]; q < old_offsets_[lo + 1]; ++q) {
+          if (old_partners_[q] != hi) continue;
+          const double* s = &old_shear_[3 * static_cast<std::size_t>(q)];
+          if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) break;  // as if not carried: +0, not -0
+          // The old entry's spring points from its row's grain to its partner's.
+          const double sign = oi < oj ? 1.0 : -1.0;
+          for (int c = 0; c < 3; ++c) pair_shear_[3 * static_cast<std::size_t>(k) + c] = sign * s[c];
+          break;
+        }
+      }
+    }
+    old_offsets_.clear();
+    old_partners_.clear();
+    old_shear_.clear();
+  } else if (!carried_pairs_.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         const std::int64_t a = p.id[i], b = p.id[partners_[k]];

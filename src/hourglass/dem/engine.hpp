@@ -163,6 +163,10 @@ class Engine {
   struct PairKey { std::int64_t lo, hi; double s[3]; };
   struct WallKey { std::int64_t id; std::int32_t wall; double s[3]; };
   std::vector<PairKey> carried_pairs_;
+  // Or, with dense ids, the old list itself and the old index of each id.
+  bool carry_by_index_ = false;
+  std::vector<std::uint32_t> old_index_of_id_, old_offsets_, old_partners_;
+  std::vector<double> old_shear_;
   std::vector<WallKey> carried_walls_;
   bool history_captured_ = false;
 
