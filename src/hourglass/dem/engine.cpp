@@ -21,6 +21,10 @@ constexpr double kGrainWeight = 1.5;
 constexpr double kWallWeight = 4.0;
 constexpr double kTouchWeight = 2.6;
 constexpr std::uint32_t kNoIndex = ~std::uint32_t{0};
+// How far ahead (list entries) the touch test prefetches the springs and the list: the hardware
+// prefetcher alone lets these streams stall from 60k grains on (+5 % there, +2 % at 100k, 20k
+// unchanged; bench/README.md).
+constexpr std::uint32_t kListPrefetch = 1024;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
 // Grains per chunk of the sweep: the drift runs ahead of the chunk to its partners' end, and the
@@ -107,10 +111,10 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
 #endif
 }
 
-// The touch test of list entries [k0, k1): appends the touching ones (i, j, entry) to the block at
-// nb and returns the new count; zeroes the springs of the others (a contact that has ended). The
-// block needs room for k1 - k0 + 8 more entries.
-std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t* __restrict owner,
+// The touch test of list entries [k0, k1) (of k_total): appends the touching ones (i, j, entry) to
+// the block at nb and returns the new count; zeroes the springs of the others (a contact that has
+// ended). The block needs room for k1 - k0 + 8 more entries.
+std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_total, const std::uint32_t* __restrict owner,
                          const std::uint32_t* __restrict nbr, const GrainMotion* __restrict motion,
                          double* __restrict S, PairBlock& blk, std::uint32_t nb) {
 #if HOURGLASS_DEM_AVX512 && defined(__BMI2__)
@@ -121,6 +125,16 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t
   const __m512d zero = _mm512_setzero_pd();
   alignas(32) std::uint32_t iv[8], jv[8];
   for (std::uint32_t k = k0; k < k1; k += 8) {
+    if (k + kListPrefetch < k_total) {
+      const char* ps = reinterpret_cast<const char*>(S + 3 * static_cast<std::size_t>(k + kListPrefetch));
+      _mm_prefetch(ps, _MM_HINT_T0);
+      _mm_prefetch(ps + 64, _MM_HINT_T0);
+      _mm_prefetch(ps + 128, _MM_HINT_T0);
+      if ((k & 15) == 0) {
+        _mm_prefetch(reinterpret_cast<const char*>(owner + k + kListPrefetch), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(nbr + k + kListPrefetch), _MM_HINT_T0);
+      }
+    }
     const __mmask8 valid = k1 - k >= 8 ? 0xff : static_cast<__mmask8>((1u << (k1 - k)) - 1u);
     const __m256i vi = _mm256_maskz_loadu_epi32(valid, owner + k);
     const __m256i vj = _mm256_maskz_loadu_epi32(valid, nbr + k);
@@ -144,6 +158,7 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, const std::uint32_t
       _mm512_mask_storeu_pd(S + 3 * static_cast<std::size_t>(k) + 8 * c, static_cast<__mmask8>(miss >> (8 * c)), zero);
   }
 #else
+  (void)k_total;  // no prefetch: the scalar path is not tuned
   for (std::uint32_t k = k0; k < k1; ++k) {
     const std::uint32_t i = owner[k], j = nbr[k];
     const GrainMotion &a = motion[i], &b = motion[j];
@@ -391,6 +406,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   const std::uint32_t* __restrict off = offsets_.data();
   const std::uint32_t* __restrict nbr = partners_.data();
   const std::uint32_t* __restrict owner = owner_.data();
+  const std::uint32_t k_total = static_cast<std::uint32_t>(partners_.size());
   double* __restrict S = pair_shear_.data();
   double* __restrict WS = wall_shear_.data();
   const double* __restrict rx = ref_x_.data();
@@ -474,7 +490,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     for (std::uint32_t k0 = off[g0]; k0 < k_end; k0 += kMaxTouch) {
       const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
       if (nb + (k1 - k0) + 8 > kBlock) flush();
-      nb = touch_test(k0, k1, owner, nbr, gm, S, blk, nb);
+      nb = touch_test(k0, k1, k_total, owner, nbr, gm, S, blk, nb);
     }
     flush();
     for (; wc < wall_particle_.size() && wall_particle_[wc] < g1; ++wc) {
