@@ -64,6 +64,24 @@ inline void load_quads(const Record* rec, const std::uint32_t* idx, __m512d (&ou
 }
 #endif
 
+#if HOURGLASS_DEM_AVX512
+// Lanes q of a, b, c as quads (a_q, b_q, c_q, 0) for the 8 lanes: contact q's quad at
+// out + kQuadAt[q] (two contacts per register, as the shuffles leave them).
+constexpr int kQuadAt[8] = {0, 16, 8, 24, 4, 20, 12, 28};
+inline void transposed_quads(const double* a, const double* b, const double* c, double* out) {
+  const __m512d A = _mm512_load_pd(a), B = _mm512_load_pd(b), C = _mm512_load_pd(c), Z = _mm512_setzero_pd();
+  // a0 b0 a2 b2 ..., a1 b1 a3 b3 ..., c0 0 c2 0 ..., c1 0 c3 0 ... (maskz: GCC 12 warns on the
+  // unmasked forms' undefined pass-through)
+  const __m512d ab_even = _mm512_maskz_unpacklo_pd(0xff, A, B), ab_odd = _mm512_maskz_unpackhi_pd(0xff, A, B);
+  const __m512d c_even = _mm512_maskz_unpacklo_pd(0xff, C, Z), c_odd = _mm512_maskz_unpackhi_pd(0xff, C, Z);
+  const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  _mm512_store_pd(out, _mm512_permutex2var_pd(ab_even, first, c_even));        // contacts 0 | 4
+  _mm512_store_pd(out + 8, _mm512_permutex2var_pd(ab_even, second, c_even));   // 2 | 6
+  _mm512_store_pd(out + 16, _mm512_permutex2var_pd(ab_odd, first, c_odd));     // 1 | 5
+  _mm512_store_pd(out + 24, _mm512_permutex2var_pd(ab_odd, second, c_odd));    // 3 | 7
+}
+#endif
+
 // Stages the fields of grains idx[0..nb) (idx padded to a multiple of 8 with valid indices) into
 // out[field][q]. Each grain's motion is one cache line and its spin half of one: 8 grains are 8 +
 // 8 contiguous loads and a transpose in registers (24 + 12 shuffles), where 11 8-lane gathers cost
@@ -460,6 +478,29 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
     const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
     const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
+#if HOURGLASS_DEM_AVX512
+    // 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to a
+    // record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m as it
+    // is. Same additions in the same order as the scalar loop below, 4 instead of 12 per contact.
+    alignas(64) double quads[3][32];
+    for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
+      transposed_quads(o_fx + q0, o_fy + q0, o_fz + q0, quads[0]);
+      transposed_quads(o_ti[0] + q0, o_ti[1] + q0, o_ti[2] + q0, quads[1]);
+      transposed_quads(o_tj[0] + q0, o_tj[1] + q0, o_tj[2] + q0, quads[2]);
+      const std::uint32_t n = std::min<std::uint32_t>(8, nb - q0);
+      for (std::uint32_t u = 0; u < n; ++u) {
+        double* bi = &gl[blk_i[q0 + u]].fx;
+        const std::uint32_t j = blk_j[q0 + u];
+        double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
+        const int at = kQuadAt[u];
+        const __m256d f = _mm256_load_pd(quads[0] + at);
+        _mm256_storeu_pd(bi, _mm256_add_pd(_mm256_loadu_pd(bi), f));
+        _mm256_storeu_pd(bi + 4, _mm256_add_pd(_mm256_loadu_pd(bi + 4), _mm256_load_pd(quads[1] + at)));
+        _mm256_storeu_pd(bj, _mm256_sub_pd(_mm256_loadu_pd(bj), f));
+        _mm256_storeu_pd(bj + 4, _mm256_add_pd(_mm256_loadu_pd(bj + 4), _mm256_load_pd(quads[2] + at)));
+      }
+    }
+#else
     for (std::uint32_t q = 0; q < nb; ++q) {
       double* bi = &gl[blk_i[q]].fx;
       const std::uint32_t j = blk_j[q];
@@ -469,6 +510,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       bj[0] -= o_fx[q]; bj[1] -= o_fy[q]; bj[2] -= o_fz[q];
       bj[4] += o_tj[0][q]; bj[5] += o_tj[1][q]; bj[6] += o_tj[2][q];
     }
+#endif
     if constexpr (Record) {
       PairContacts& rp = rec_pairs_[ts];
       for (std::uint32_t q = 0; q < nb; ++q) {
