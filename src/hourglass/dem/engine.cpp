@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include <omp.h>
 #if defined(__AVX512F__)
@@ -381,10 +382,19 @@ inline double kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, doubl
   return next_offset2(m, l, h, dt, g, rx, ry, rz);
 }
 
-inline void spin_pause() {
+// Waits until flag reaches epoch: a short spin (the other thread is normally microseconds away),
+// then yielding the core, in case the thread it waits for shares it (more threads than free cores:
+// pure spinning then cost 30 % of a 2-thread run beside other resident processes).
+inline void wait_for_epoch(const std::atomic<std::uint64_t>& flag, std::uint64_t epoch) {
+  for (int spin = 0; flag.load(std::memory_order_acquire) < epoch; ++spin) {
+    if (spin < 2000) {
 #if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
+      __builtin_ia32_pause();
 #endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
 }
 
 }  // namespace
@@ -581,7 +591,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       wall_particle_.begin());
   if (tail_begin < b1) {
     for (int u = t + 1; u < T && part_begin_[static_cast<std::size_t>(u)] < touch_hi_[ts]; ++u)
-      while (head_ready_[u].value.load(std::memory_order_acquire) < epoch) spin_pause();
+      wait_for_epoch(head_ready_[u].value, epoch);
     contacts(tail_begin, b1, wc_tail);
   }
   spill_ready_[t].value.store(epoch, std::memory_order_release);
@@ -611,7 +621,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       const std::size_t us = static_cast<std::size_t>(u);
       const std::uint32_t s0 = part_begin_[us + 1], s1 = std::min(touch_hi_[us], head_end);
       if (s1 <= std::max(s0, b0)) continue;
-      while (spill_ready_[u].value.load(std::memory_order_acquire) < epoch) spin_pause();
+      wait_for_epoch(spill_ready_[u].value, epoch);
     }
     for (std::uint32_t i = b0; i < std::min(head_end, own_n); ++i) {
       double f[8] = {0, 0, 0, 0, 0, 0, 0, 0};
