@@ -4,8 +4,9 @@
 //
 // Neighbour search: a cell list (cell edge >= 2 r_max + skin) rebuilt when some particle has moved
 // more than skin/2 since the last build. At each build the particles are reordered by cell, a half
-// list (each pair once, j > i) is built in CSR form, and the tangential springs are carried over by
-// (id_lo, id_hi) keys, sorted and binary-searched at build time only. Walls keep candidate lists
+// list (each pair once, j > i) is built in CSR form, and the tangential springs are carried over at
+// build time only, by grain id (through the old index of each id when ids are dense, otherwise by
+// sorted (id_lo, id_hi) keys and a binary search). Walls keep candidate lists
 // (particle, wall) of particles within skin of the wall, built at the same time.
 //
 // A step is one sweep over the grains in index order (= cell order), chunk by chunk: the drift runs
