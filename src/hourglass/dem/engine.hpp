@@ -2,8 +2,8 @@
 // The DEM engine: particles, walls, the Verlet neighbour list and the velocity-Verlet integrator.
 // It knows nothing of silos; the silo driver (simulation.hpp) owns filling, re-insertion, outputs.
 //
-// Neighbour search: a cell list (cell edge >= 2 r_max + skin) rebuilt when some particle has moved
-// more than skin/2 since the last build. At each build the particles are reordered by cell, a half
+// Neighbour search: a cell list (cell edge >= 2 r_max + skin) rebuilt when some particle would move
+// more than skin/2 from its place at the last build. At each build the particles are reordered by cell, a half
 // list (each pair once, j > i) is built in CSR form, and the tangential springs are carried over at
 // build time only, by grain id (through the old index of each id when ids are dense, otherwise by
 // sorted (id_lo, id_hi) keys and a binary search). Walls keep candidate lists
@@ -130,8 +130,8 @@ class Engine {
   // partition depends on it, and a resumed run must split the work (and so round its force sums)
   // as the uninterrupted one did.
   bool touched_at_build(std::uint32_t i, std::uint32_t j) const;
-  // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the drift
-  // progress flags, `worst` collects the next step's largest squared displacement.
+  // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the head
+  // and spill flags, `worst` collects the next step's largest squared displacement.
   template <bool Record, bool Drift>
   void sweep(int t, std::uint64_t epoch, double& worst);
   // First half kick and drift of every grain at once (before a list rebuild).
