@@ -343,20 +343,39 @@ void Engine::run(std::int64_t n) {
 
 namespace {
 
-// First half kick and drift of one grain; its force and torque are then cleared for the sweep to
-// accumulate the new ones.
-inline void drift_grain(GrainMotion& m, GrainSpin& w, GrainLoad& l, double h, double dt, const double (&g)[3]) {
+// Half a time step h of the grain's force (and gravity) and torque on its velocities.
+inline void half_kick(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, const double (&g)[3]) {
   m.vx += h * (l.fx * l.inv_mass + g[0]);
   m.vy += h * (l.fy * l.inv_mass + g[1]);
   m.vz += h * (l.fz * l.inv_mass + g[2]);
   w.wx += h * l.tx * w.inv_inertia;
   w.wy += h * l.ty * w.inv_inertia;
   w.wz += h * l.tz * w.inv_inertia;
+}
+
+inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0; }
+
+// First half kick and drift of one grain; its force and torque are then cleared for the sweep to
+// accumulate the new ones.
+inline void drift_grain(GrainMotion& m, GrainSpin& w, GrainLoad& l, double h, double dt, const double (&g)[3]) {
+  half_kick(m, w, l, h, g);
   m.x += dt * m.vx;
   m.y += dt * m.vy;
   m.z += dt * m.vz;
-  l.fx = l.fy = l.fz = 0.0;
-  l.tx = l.ty = l.tz = 0.0;
+  clear_load(l);
+}
+
+// Grains [a, e) ready for a sweep: with Drift, first half kick and drift; the forces of all of
+// them (ghosts, from own_n on, are not integrated) cleared.
+template <bool Drift>
+inline void prepare_grains(GrainMotion* gm, GrainSpin* gs, GrainLoad* gl, std::uint32_t a, std::uint32_t e,
+                           std::uint32_t own_n, double h, double dt, const double (&g)[3]) {
+  const std::uint32_t owned_end = std::min(e, own_n);
+  for (std::uint32_t i = a; i < owned_end; ++i) {
+    if constexpr (Drift) drift_grain(gm[i], gs[i], gl[i], h, dt, g);
+    else clear_load(gl[i]);
+  }
+  for (std::uint32_t i = std::max(a, own_n); i < e; ++i) clear_load(gl[i]);
 }
 
 // Squared distance from (rx, ry, rz) of the position drift_grain will give the grain: the same
@@ -373,18 +392,12 @@ inline double next_offset2(const GrainMotion& m, const GrainLoad& l, double h, d
 // Second half kick from the grain's complete force; returns next_offset2.
 inline double kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt, const double (&g)[3],
                          double rx, double ry, double rz) {
-  m.vx += h * (l.fx * l.inv_mass + g[0]);
-  m.vy += h * (l.fy * l.inv_mass + g[1]);
-  m.vz += h * (l.fz * l.inv_mass + g[2]);
-  w.wx += h * l.tx * w.inv_inertia;
-  w.wy += h * l.ty * w.inv_inertia;
-  w.wz += h * l.tz * w.inv_inertia;
+  half_kick(m, w, l, h, g);
   return next_offset2(m, l, h, dt, g, rx, ry, rz);
 }
 
 // Waits until flag reaches epoch: a short spin (the other thread is normally microseconds away),
-// then yielding the core, in case the thread it waits for shares it (more threads than free cores:
-// pure spinning then cost 30 % of a 2-thread run beside other resident processes).
+// then yielding the core, in case the thread it waits for shares it (more threads than free cores).
 inline void wait_for_epoch(const std::atomic<std::uint64_t>& flag, std::uint64_t epoch) {
   for (int spin = 0; flag.load(std::memory_order_acquire) < epoch; ++spin) {
     if (spin < 2000) {
@@ -403,11 +416,8 @@ void Engine::drift_all() {
   const double dt = settings.dt, h = 0.5 * dt;
   const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
   ParticleStore& p = particles;
-  for (std::size_t i = 0; i < p.n_owned; ++i) drift_grain(p.motion[i], p.spin[i], p.load[i], h, dt, g);
-  for (std::size_t i = p.n_owned; i < p.size(); ++i) {
-    GrainLoad& l = p.load[i];
-    l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
-  }
+  prepare_grains<true>(p.motion.data(), p.spin.data(), p.load.data(), 0, static_cast<std::uint32_t>(p.size()),
+                       static_cast<std::uint32_t>(p.n_owned), h, dt, g);
 }
 
 double Engine::predicted_displacement() const {
@@ -455,21 +465,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   }
 
   // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
-  auto prepare = [&](std::uint32_t a, std::uint32_t e) {
-    const std::uint32_t owned_end = std::min(e, own_n);
-    for (std::uint32_t i = a; i < owned_end; ++i) {
-      if constexpr (Drift) {
-        drift_grain(gm[i], gs[i], gl[i], h, dt, g);
-      } else {
-        GrainLoad& l = gl[i];
-        l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
-      }
-    }
-    for (std::uint32_t i = std::max(a, own_n); i < e; ++i) {  // ghosts: forces only
-      GrainLoad& l = gl[i];
-      l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0;
-    }
-  };
+  auto prepare = [&](std::uint32_t a, std::uint32_t e) { prepare_grains<Drift>(gm, gs, gl, a, e, own_n, h, dt, g); };
   double kick_worst = 0.0;  // a local: through the reference, every kick would store it
   auto kick = [&](std::uint32_t a, std::uint32_t e) {
     e = std::min(e, own_n);
@@ -915,10 +911,15 @@ void Engine::partition() {
   }
   for (int u = 0; u < T; ++u) {
     const std::uint32_t b0 = part_begin_[static_cast<std::size_t>(u)], b1 = part_begin_[static_cast<std::size_t>(u) + 1];
-    std::uint32_t hi = b1;
-    for (std::uint32_t i = b0; i < b1; ++i)
-      if (offsets_[i + 1] > offsets_[i]) hi = std::max(hi, partners_[offsets_[i + 1] - 1] + 1);
+    std::uint32_t hi = b1, tail = b1;  // tail: the first grain with a partner at b1 or beyond
+    for (std::uint32_t i = b0; i < b1; ++i) {
+      if (offsets_[i + 1] == offsets_[i]) continue;
+      const std::uint32_t last = partners_[offsets_[i + 1] - 1];
+      hi = std::max(hi, last + 1);
+      if (last >= b1 && tail == b1) tail = i;
+    }
     touch_hi_[static_cast<std::size_t>(u)] = hi;
+    tail_begin_[static_cast<std::size_t>(u)] = tail;
   }
   std::uint32_t reach = 0;  // end of the window the lower ranges' pairs reach
   spill_.resize(static_cast<std::size_t>(T));
@@ -927,13 +928,6 @@ void Engine::partition() {
     head_end_[static_cast<std::size_t>(u)] = std::clamp(reach, b0, b1);
     reach = std::max(reach, touch_hi_[static_cast<std::size_t>(u)]);
     spill_[static_cast<std::size_t>(u)].assign(8 * static_cast<std::size_t>(touch_hi_[static_cast<std::size_t>(u)] - b1), 0.0);
-  }
-  for (int u = 0; u < T; ++u) {
-    const std::uint32_t b0 = part_begin_[static_cast<std::size_t>(u)], b1 = part_begin_[static_cast<std::size_t>(u) + 1];
-    std::uint32_t tail = b1;
-    for (std::uint32_t i = b0; i < b1 && tail == b1; ++i)
-      if (offsets_[i + 1] > offsets_[i] && partners_[offsets_[i + 1] - 1] >= b1) tail = i;
-    tail_begin_[static_cast<std::size_t>(u)] = tail;
   }
   if (flag_count_ != T) {
     head_ready_ = std::make_unique<EpochFlag[]>(static_cast<std::size_t>(T));
