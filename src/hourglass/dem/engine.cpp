@@ -729,11 +729,29 @@ void Engine::rebuild() {
     const int c = static_cast<int>(std::floor((v - settings.domain_lo[k]) / width[k]));
     return std::clamp(c, 0, dims[k] - 1);
   };
-  cell_of_.resize(n);
+  // The cells are ordered slab by slab along the axis on which the grains spread over the most
+  // cells (then the next). A pair reaches at most one slab ahead in index order, so the thinnest
+  // slabs make the shortest reach: the sweep's drift-ahead window, and the head and tail a thread
+  // shares with its neighbour's range (on a flat bed of 5 cell layers, slabs across z made each
+  // of two ranges ~40 % head or tail; across x, ~10 %).
+  int c_lo[3] = {dims[0], dims[1], dims[2]}, c_hi[3] = {-1, -1, -1};
   for (std::size_t i = 0; i < n; ++i) {
-    const int cx = cell_coord(p.x(i), 0), cy = cell_coord(p.y(i), 1), cz = cell_coord(p.z(i), 2);
-    cell_of_[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * dims[1] + cy) * dims[0] + cx);
+    const double v[3] = {p.x(i), p.y(i), p.z(i)};
+    for (int k = 0; k < 3; ++k) {
+      const int c = cell_coord(v[k], k);
+      c_lo[k] = std::min(c_lo[k], c);
+      c_hi[k] = std::max(c_hi[k], c);
+    }
   }
+  int axis[3] = {2, 1, 0};  // slowest-varying first; ties keep z, y, x
+  std::stable_sort(axis, axis + 3, [&](int a, int b) { return c_hi[a] - c_lo[a] > c_hi[b] - c_lo[b]; });
+  auto cell_key = [&](int cx, int cy, int cz) {
+    const int c[3] = {cx, cy, cz};
+    return (static_cast<std::size_t>(c[axis[0]]) * dims[axis[1]] + c[axis[1]]) * dims[axis[2]] + c[axis[2]];
+  };
+  cell_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    cell_of_[i] = static_cast<std::uint32_t>(cell_key(cell_coord(p.x(i), 0), cell_coord(p.y(i), 1), cell_coord(p.z(i), 2)));
   // Counting sort by cell: particles of a cell become contiguous, neighbours close in memory.
   cell_start_.assign(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
@@ -752,9 +770,11 @@ void Engine::rebuild() {
   partners_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t c = cell_of_[i];
-    const int cx = static_cast<int>(c % dims[0]);
-    const int cy = static_cast<int>((c / dims[0]) % dims[1]);
-    const int cz = static_cast<int>(c / (static_cast<std::size_t>(dims[0]) * dims[1]));
+    int ci[3];
+    ci[axis[2]] = static_cast<int>(c % dims[axis[2]]);
+    ci[axis[1]] = static_cast<int>((c / dims[axis[2]]) % dims[axis[1]]);
+    ci[axis[0]] = static_cast<int>(c / (static_cast<std::size_t>(dims[axis[2]]) * dims[axis[1]]));
+    const int cx = ci[0], cy = ci[1], cz = ci[2];
     const double xi = p.x(i), yi = p.y(i), zi = p.z(i), ri = p.radius(i);
     for (int dz = -1; dz <= 1; ++dz) {
       const int zz = cz + dz;
@@ -765,7 +785,7 @@ void Engine::rebuild() {
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = cx + dx;
           if (xx < 0 || xx >= dims[0]) continue;
-          const std::size_t cc = (static_cast<std::size_t>(zz) * dims[1] + yy) * dims[0] + xx;
+          const std::size_t cc = cell_key(xx, yy, zz);
           for (std::uint32_t j = std::max<std::uint32_t>(cell_start_[cc], static_cast<std::uint32_t>(i + 1));
                j < cell_start_[cc + 1]; ++j) {
             const double ex = xi - p.x(j), ey = yi - p.y(j), ez = zi - p.z(j);
