@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <utility>
 
@@ -124,11 +125,14 @@ TEST(EngineForces, BlockedLoopEqualsADirectSumOverTouchingPairs) {
         scale_f = std::max(scale_f, std::abs(f[6 * i + q]));
         scale_t = std::max(scale_t, std::abs(f[6 * i + 3 + q]));
       }
+    // The engine is compiled without fused multiply-adds and this sum with them: overlaps of 1e-6 m
+    // taken from distances of 3e-2 m keep ~11 digits, so the two agree to ~1e-12 of the largest
+    // force, not to the last bit. A contact missed or counted twice would be ~1e-1 of it.
     const hd::ParticleStore& p = e.particles;
     for (std::size_t i = 0; i < n; ++i) {
       const double got[6] = {p.fx(i), p.fy(i), p.fz(i), p.tx(i), p.ty(i), p.tz(i)};
       for (int q = 0; q < 6; ++q)
-        ASSERT_NEAR(got[q], f[6 * i + q], 1e-12 * (q < 3 ? scale_f : scale_t))
+        ASSERT_NEAR(got[q], f[6 * i + q], 1e-10 * (q < 3 ? scale_f : scale_t))
             << "grain " << i << " component " << q << " on " << threads << " threads, side " << side;
     }
   }
@@ -179,4 +183,80 @@ TEST(EngineForces, SpringsSurviveARebuildThatReordersTheGrains) {
     for (int c = 0; c < 3; ++c)
       ASSERT_NEAR(it->second[c], v[c], 1e-12 * scale) << "pair " << key.first << "," << key.second;
   }
+}
+
+// On several threads forces are summed exactly (contributions rounded to a quantum): the state after a run is the same
+// bits on any number of threads and for any split of the grains among them (the default split
+// follows the threads' measured speeds, so it differs from run to run). One thread sums in double
+// precision, in index order; it agrees with them to rounding.
+TEST(EngineForces, SameBitsOnAnyThreadCountAndSplit) {
+  auto run = [](int threads, std::vector<double> shares) {
+    hd::Engine e = make_packing(7, 15);
+    // A floor under the dense lattice and a wall across its far end, pressed into both, and gravity.
+    hd::Wall floor;
+    floor.origin[2] = -0.15 - kRadius + 2e-6;
+    hd::Wall side;
+    side.normal[0] = -1.0;
+    side.normal[2] = 0.0;
+    side.origin[0] = -0.3 + 14 * (2.0 * kRadius - 1e-6) + kRadius - 2e-6;
+    e.walls = {floor, side};
+    e.settings.gravity[2] = -9.81;
+    e.set_threads(threads);
+    if (!shares.empty()) e.set_work_shares(shares);
+    e.run(150);  // past a rebalance of the default split (every 128 steps)
+    e.request_rebuild();
+    e.run(150);
+    return e.export_state();
+  };
+  const hd::EngineState two = run(2, {});
+  ASSERT_GE(two.rebuilds, 2);
+  for (const auto& [threads, shares] : std::vector<std::pair<int, std::vector<double>>>{
+           {2, {0.2, 0.8}}, {2, {0.7, 0.3}}, {2, {0.03, 0.97}}, {2, {0.97, 0.03}}, {3, {}}, {3, {0.1, 0.6, 0.3}}, {5, {}}}) {
+    const hd::EngineState s = run(threads, shares);
+    const std::string where = std::to_string(threads) + " threads, " + std::to_string(shares.size()) + " fixed shares";
+    ASSERT_EQ(s.particles.id, two.particles.id) << where;
+    for (int f = 0; f < hd::ParticleStore::kFieldCount; ++f)
+      ASSERT_EQ(s.particles.column(f), two.particles.column(f)) << hd::ParticleStore::kFieldNames[f] << ", " << where;
+    ASSERT_EQ(s.pair_shear, two.pair_shear) << where;
+  }
+  const hd::EngineState one = run(1, {});
+  ASSERT_EQ(one.particles.id, two.particles.id);
+  double worst_dx = 0.0, worst_dv = 0.0;
+  for (std::size_t i = 0; i < one.particles.size(); ++i) {
+    worst_dx = std::max({worst_dx, std::abs(one.particles.x(i) - two.particles.x(i)),
+                         std::abs(one.particles.y(i) - two.particles.y(i)), std::abs(one.particles.z(i) - two.particles.z(i))});
+    worst_dv = std::max({worst_dv, std::abs(one.particles.vx(i) - two.particles.vx(i)),
+                         std::abs(one.particles.vy(i) - two.particles.vy(i)), std::abs(one.particles.vz(i) - two.particles.vz(i))});
+  }
+  // The rounded contributions are within half a quantum (2^-31 N here) of the unrounded ones; after
+  // 300 steps that moves grains (which move ~1e-5 m) by ~1e-15 m.
+  EXPECT_LT(worst_dx, 1e-13);  // m
+  EXPECT_LT(worst_dv, 1e-9);   // m/s (velocities ~5e-2 m/s)
+  std::cout << "1 thread against 2: positions within " << worst_dx << " m, velocities within " << worst_dv << " m/s\n";
+}
+
+// A sum beyond the range of the exact multi-thread sums (grains placed inside one another)
+// stops the run with an error that says so, instead of wrapping around.
+TEST(EngineForces, GrainsInsideOneAnotherStopTheRun) {
+  hd::EngineSettings s;
+  s.gravity[2] = 0.0;
+  hd::Engine e(s);
+  e.set_threads(2);
+  e.particles.add(0, 0.0, 0.0, 0.0, kRadius, 1e-3);
+  e.particles.add(1, 0.2 * kRadius, 0.0, 0.0, kRadius, 1e-3);  // overlap 1.8 r
+  e.particles.add(2, 0.5, 0.0, 0.0, kRadius, 1e-3);
+  e.particles.add(3, 0.5 + 1.9 * kRadius, 0.0, 0.0, kRadius, 1e-3);  // overlap 0.1 r: in range
+  try {
+    e.run(1);
+    FAIL() << "no error for grains overlapping by 1.8 radii";
+  } catch (const std::runtime_error& err) {
+    EXPECT_NE(std::string(err.what()).find("inside one another"), std::string::npos) << err.what();
+  }
+  hd::Engine ok(s);
+  ok.set_threads(2);
+  ok.particles.add(0, 0.5, 0.0, 0.0, kRadius, 1e-3);
+  ok.particles.add(1, 0.5 + 1.9 * kRadius, 0.0, 0.0, kRadius, 1e-3);
+  ok.run(0);  // the forces of the starting positions, at rest: the spring alone
+  EXPECT_NEAR(ok.particles.fx(1), s.particle.kn * 0.1 * kRadius, 1e-12 * s.particle.kn * kRadius);
+  EXPECT_NO_THROW(ok.run(10));
 }

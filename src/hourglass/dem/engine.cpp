@@ -1,7 +1,10 @@
 #include "hourglass/dem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <omp.h>
@@ -31,6 +34,19 @@ constexpr std::uint32_t kBlock = 512;
 // Grains per chunk of the sweep: the drift runs ahead of the chunk to its partners' end, and the
 // chunk's grains are kicked behind it.
 constexpr std::uint32_t kChunk = 1024;
+// Steps between two adjustments of the threads' ranges to their measured speeds.
+constexpr std::int64_t kBalanceSteps = 128;
+// Exact sums on several threads: every contribution to a force or torque is rounded to a multiple
+// of a quantum, a power of two 2^-kQuantumBits of the one at or above the reference (stiffness x
+// largest radius: the force of an overlap of a whole radius). Sums of such multiples stay below
+// 2^53 quanta, where a double holds every multiple exactly, so each addition is exact and a sum is
+// the same bits in any order: whatever the split of the grains among threads. The rounding is
+// (x + M) - M with M = 1.5 2^52 quanta, right for |x| < 2^51 quanta (1-2x the reference); a sum
+// beyond that means grains inside one another and stops the run. The resolution is 2^-51 of the
+// reference: ~1e-9 N for the paper's grains, whose weight is 1.2 N.
+constexpr int kQuantumBits = 51;
+constexpr double kLimitQuanta = 0x1p51;
+inline double quantized(double x, double magic) { return (x + magic) - magic; }
 
 // A block of touching pairs (i < j in list order, so i never decreases along the block) and the
 // per-contact arrays the SIMD kernel reads and writes with unit stride.
@@ -66,11 +82,11 @@ inline void load_quads(const Record* rec, const std::uint32_t* idx, __m512d (&ou
 #endif
 
 #if HOURGLASS_DEM_AVX512
-// Lanes q of a, b, c as quads (a_q, b_q, c_q, 0) for the 8 lanes: contact q's quad at
+// Lanes q of A, B, C as quads (A_q, B_q, C_q, 0) for the 8 lanes: contact q's quad at
 // out + kQuadAt[q] (two contacts per register, as the shuffles leave them).
 constexpr int kQuadAt[8] = {0, 16, 8, 24, 4, 20, 12, 28};
-inline void transposed_quads(const double* a, const double* b, const double* c, double* out) {
-  const __m512d A = _mm512_load_pd(a), B = _mm512_load_pd(b), C = _mm512_load_pd(c), Z = _mm512_setzero_pd();
+inline void transposed_quads(const __m512d A, const __m512d B, const __m512d C, double* out) {
+  const __m512d Z = _mm512_setzero_pd();
   // a0 b0 a2 b2 ..., a1 b1 a3 b3 ..., c0 0 c2 0 ..., c1 0 c3 0 ... (maskz: GCC 12 warns on the
   // unmasked forms' undefined pass-through)
   const __m512d ab_even = _mm512_maskz_unpacklo_pd(0xff, A, B), ab_odd = _mm512_maskz_unpackhi_pd(0xff, A, B);
@@ -80,6 +96,11 @@ inline void transposed_quads(const double* a, const double* b, const double* c, 
   _mm512_store_pd(out + 8, _mm512_permutex2var_pd(ab_even, second, c_even));   // 2 | 6
   _mm512_store_pd(out + 16, _mm512_permutex2var_pd(ab_odd, first, c_odd));     // 1 | 5
   _mm512_store_pd(out + 24, _mm512_permutex2var_pd(ab_odd, second, c_odd));    // 3 | 7
+}
+
+// 8 contributions rounded to multiples of the quantum (magic = 1.5 2^52 quanta).
+inline __m512d quantized_lanes(const double* x, const __m512d magic) {
+  return _mm512_sub_pd(_mm512_add_pd(_mm512_load_pd(x), magic), magic);
 }
 #endif
 
@@ -201,8 +222,11 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_tot
 // scalar stores (an 8-lane scatter is slower still than a gather). No writes to shared particle
 // data in the SIMD loop, so the lanes are independent. Flattened: the loop runs in SIMD lanes only
 // if the contact law is inlined into it, which GCC's size heuristics do not guarantee once the
-// caller has several instantiations.
-[[gnu::flatten]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk, const GrainMotion* motion,
+// caller has several instantiations. Out of line: one copy of the machine code for every sweep,
+// so that a contact's force is the same bits wherever the thread split puts it (GCC may contract
+// a * b + c into fused multiply-adds differently in separately optimised copies; the exact
+// multi-thread sums rely on every contribution being the same).
+[[gnu::flatten, gnu::noinline]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk, const GrainMotion* motion,
                                           const GrainSpin* spin, double* __restrict S, const ContactParams pp,
                                           const double dt) {
   for (std::uint32_t q = nb; q < nb + 8; ++q) {
@@ -260,6 +284,18 @@ void Engine::set_threads(int n) {
   if (ready_) partition();
 }
 
+void Engine::set_work_shares(std::vector<double> shares) {
+  fixed_shares_ = !shares.empty();
+  if (fixed_shares_) {
+    if (shares.size() != static_cast<std::size_t>(threads_))
+      throw std::invalid_argument("set_work_shares: one share per thread is needed");
+    share_ = std::move(shares);
+  } else {
+    share_.clear();  // partition() starts again from equal shares
+  }
+  if (ready_) partition();
+}
+
 void Engine::ensure_ready() {
   if (ready_) return;
   rebuild();
@@ -271,13 +307,16 @@ void Engine::ensure_ready() {
   settings.dt = 0.0;
   std::vector<double> shear_keep = pair_shear_, wall_keep = wall_shear_;
   const int T = static_cast<int>(part_begin_.size()) - 1;
+  load_out_of_range_.assign(static_cast<std::size_t>(T), 0);
   const std::uint64_t epoch = ++epoch_;
 #pragma omp parallel num_threads(T) if (T > 1)
   {
     const int t = omp_get_thread_num();
     double worst = 0.0;
-    sweep<false, false>(t, epoch, worst);
+    if (T > 1) sweep<false, false, true>(t, epoch, worst);
+    else sweep<false, false, false>(t, epoch, worst);
   }
+  check_loads_in_range();
   pair_shear_ = std::move(shear_keep);
   wall_shear_ = std::move(wall_keep);
   settings.dt = dt;
@@ -296,8 +335,11 @@ void Engine::run(std::int64_t n) {
   if (record_first) {
     rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
     rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
+    rec_tail_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
+    rec_tail_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
   }
   const double skin2 = settings.skin * settings.skin;
+  load_out_of_range_.assign(static_cast<std::size_t>(T), 0);
   const std::uint64_t epoch0 = epoch_;
   double* slots = worst_slots_.data();
 #pragma omp parallel num_threads(T) if (T > 1)
@@ -319,20 +361,36 @@ void Engine::run(std::int64_t n) {
       }
       double worst = 0.0;
       if (record_first && s == 0) {
-        if (rebuild_now) sweep<true, false>(t, epoch, worst);
-        else sweep<true, true>(t, epoch, worst);
+        if (T > 1) {
+          if (rebuild_now) sweep<true, false, true>(t, epoch, worst);
+          else sweep<true, true, true>(t, epoch, worst);
+        } else {
+          if (rebuild_now) sweep<true, false, false>(t, epoch, worst);
+          else sweep<true, true, false>(t, epoch, worst);
+        }
       } else {
-        if (rebuild_now) sweep<false, false>(t, epoch, worst);
-        else sweep<false, true>(t, epoch, worst);
+        if (T > 1) {
+          if (rebuild_now) sweep<false, false, true>(t, epoch, worst);
+          else sweep<false, true, true>(t, epoch, worst);
+        } else {
+          if (rebuild_now) sweep<false, false, false>(t, epoch, worst);
+          else sweep<false, true, false>(t, epoch, worst);
+        }
       }
       double* slot = slots + static_cast<std::size_t>(s & 1) * static_cast<std::size_t>(T);
       slot[t] = worst;
 #pragma omp barrier
       disp = 0.0;
       for (int u = 0; u < T; ++u) disp = std::max(disp, slot[u]);
+      if (T > 1 && (step_ + s + 1) % kBalanceSteps == 0) {
+        // Every thread is past the barrier: nobody reads the ranges until the single is done.
+#pragma omp single
+        rebalance();
+      }
     }
   }
   epoch_ = epoch0 + static_cast<std::uint64_t>(n);
+  check_loads_in_range();
   const double* last = slots + static_cast<std::size_t>((n - 1) & 1) * static_cast<std::size_t>(T);
   max_disp2_ = *std::max_element(last, last + T);
   recorded_valid_ = record_first && n == 1;
@@ -354,6 +412,12 @@ inline void half_kick(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h
 }
 
 inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0; }
+
+// Whether the grain's force and torque are within the range where their sums are exact.
+inline bool load_in_range(const GrainLoad& l, double f_limit, double t_limit) {
+  return std::abs(l.fx) < f_limit && std::abs(l.fy) < f_limit && std::abs(l.fz) < f_limit &&
+         std::abs(l.tx) < t_limit && std::abs(l.ty) < t_limit && std::abs(l.tz) < t_limit;
+}
 
 // First half kick and drift of one grain; its force and torque are then cleared for the sweep to
 // accumulate the new ones.
@@ -431,7 +495,60 @@ double Engine::predicted_displacement() const {
   return worst;
 }
 
-template <bool Record, bool Drift>
+namespace {
+
+// The wall contacts of candidates from wc on whose grain is below g1; returns the next candidate.
+// Out of line, so that every sweep runs the same machine code (see evaluate_pair_block).
+template <bool Exact>
+[[gnu::noinline]] std::uint32_t wall_contacts(std::uint32_t wc, std::uint32_t g1, const std::vector<std::uint32_t>& wall_particle,
+                                              const std::int32_t* wall_index, const Wall* walls, const GrainMotion* gm,
+                                              const GrainSpin* gs, GrainLoad* gl, double* WS, const ContactParams& pw,
+                                              double dt, double magic_f, double magic_t, WallContacts* record,
+                                              const std::int64_t* ids) {
+  for (; wc < wall_particle.size() && wall_particle[wc] < g1; ++wc) {
+    const std::uint32_t i = wall_particle[wc];
+    const Wall& w = walls[static_cast<std::size_t>(wall_index[wc])];
+    const GrainMotion& m = gm[i];
+    const GrainSpin& sp = gs[i];
+    double* s = WS + 3 * static_cast<std::size_t>(wc);
+    double qx, qy, qz;
+    const double ri = m.radius;
+    bool touching = w.closest_point(m.x, m.y, m.z, qx, qy, qz);
+    double dx = 0, dy = 0, dz = 0, r2 = 0;
+    if (touching) {
+      dx = m.x - qx; dy = m.y - qy; dz = m.z - qz;
+      r2 = dx * dx + dy * dy + dz * dz;
+      touching = r2 < ri * ri && r2 > 0.0;
+    }
+    if (!touching) {
+      if (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) s[0] = s[1] = s[2] = 0.0;
+      continue;
+    }
+    const double dist = std::sqrt(r2);
+    const double inv = 1.0 / dist;
+    const ContactOutput co = evaluate_contact(pw, m.mass, dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, m.vx,
+                                              m.vy, m.vz, sp.wx, sp.wy, sp.wz, 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
+    GrainLoad& l = gl[i];
+    if constexpr (Exact) {
+      l.fx += quantized(co.fx, magic_f); l.fy += quantized(co.fy, magic_f); l.fz += quantized(co.fz, magic_f);
+      l.tx += quantized(co.tix, magic_t); l.ty += quantized(co.tiy, magic_t); l.tz += quantized(co.tiz, magic_t);
+    } else {
+      (void)magic_f; (void)magic_t;
+      l.fx += co.fx; l.fy += co.fy; l.fz += co.fz;
+      l.tx += co.tix; l.ty += co.tiy; l.tz += co.tiz;
+    }
+    if (record) {
+      record->id.push_back(ids[i]); record->wall.push_back(wall_index[wc]);
+      record->force.insert(record->force.end(), {co.fx, co.fy, co.fz});
+      record->point.insert(record->point.end(), {qx, qy, qz});
+    }
+  }
+  return wc;
+}
+
+}  // namespace
+
+template <bool Record, bool Drift, bool Exact>
 void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   const int T = static_cast<int>(part_begin_.size()) - 1;
   ParticleStore& p = particles;
@@ -459,18 +576,39 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   std::vector<double>& spill_rows = spill_[ts];
   std::fill(spill_rows.begin(), spill_rows.end(), 0.0);
   double* __restrict spill = spill_rows.data();
+  const double magic_f = 0x1.8p52 * force_quantum_, magic_t = 0x1.8p52 * torque_quantum_;
+  const double f_limit = kLimitQuanta * force_quantum_, t_limit = kLimitQuanta * torque_quantum_;
   if constexpr (Record) {
     rec_pairs_[ts] = PairContacts{};
     rec_walls_[ts] = WallContacts{};
+    rec_tail_pairs_[ts] = PairContacts{};
+    rec_tail_walls_[ts] = WallContacts{};
   }
+  // This sweep's own time, for the balance of the ranges (rebalance()): the waits on other
+  // threads are not part of it.
+  const auto sweep_start = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::duration waited{0};
+  auto wait_for = [&](const std::atomic<std::uint64_t>& flag) {
+    if (flag.load(std::memory_order_acquire) >= epoch) return;
+    const auto w0 = std::chrono::steady_clock::now();
+    wait_for_epoch(flag, epoch);
+    waited += std::chrono::steady_clock::now() - w0;
+  };
+  // The recorded contacts of the tail come after the body's: in owner order, whatever the split.
+  PairContacts* rec_p = Record ? &rec_tail_pairs_[ts] : nullptr;
+  WallContacts* rec_w = Record ? &rec_tail_walls_[ts] : nullptr;
 
   // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
   auto prepare = [&](std::uint32_t a, std::uint32_t e) { prepare_grains<Drift>(gm, gs, gl, a, e, own_n, h, dt, g); };
   double kick_worst = 0.0;  // a local: through the reference, every kick would store it
+  bool loads_in_range = true;
+  // Grains [a, e) have their complete force: the second half kick (not of the ghosts).
   auto kick = [&](std::uint32_t a, std::uint32_t e) {
     e = std::min(e, own_n);
-    for (std::uint32_t i = a; i < e; ++i)
+    for (std::uint32_t i = a; i < e; ++i) {
+      if constexpr (Exact) loads_in_range &= load_in_range(gl[i], f_limit, t_limit);
       kick_worst = std::max(kick_worst, kick_grain(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]));
+    }
   };
 
   PairBlock blk;  // ~150 kB of the thread's stack
@@ -484,41 +622,52 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
     const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
     const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
+    {
+      // On several threads every contribution is first rounded to a multiple of the quantum, which
+      // makes the sums exact.
 #if HOURGLASS_DEM_AVX512
-    // 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to a
-    // record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m as it
-    // is. Same additions in the same order as the scalar loop below, 4 instead of 12 per contact.
-    alignas(64) double quads[3][32];
-    for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
-      transposed_quads(o_fx + q0, o_fy + q0, o_fz + q0, quads[0]);
-      transposed_quads(o_ti[0] + q0, o_ti[1] + q0, o_ti[2] + q0, quads[1]);
-      transposed_quads(o_tj[0] + q0, o_tj[1] + q0, o_tj[2] + q0, quads[2]);
-      const std::uint32_t n = std::min<std::uint32_t>(8, nb - q0);
-      for (std::uint32_t u = 0; u < n; ++u) {
-        double* bi = &gl[blk_i[q0 + u]].fx;
-        const std::uint32_t j = blk_j[q0 + u];
-        double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
-        const int at = kQuadAt[u];
-        const __m256d f = _mm256_load_pd(quads[0] + at);
-        _mm256_storeu_pd(bi, _mm256_add_pd(_mm256_loadu_pd(bi), f));
-        _mm256_storeu_pd(bi + 4, _mm256_add_pd(_mm256_loadu_pd(bi + 4), _mm256_load_pd(quads[1] + at)));
-        _mm256_storeu_pd(bj, _mm256_sub_pd(_mm256_loadu_pd(bj), f));
-        _mm256_storeu_pd(bj + 4, _mm256_add_pd(_mm256_loadu_pd(bj + 4), _mm256_load_pd(quads[2] + at)));
+      // 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to a
+      // record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m
+      // as it is. Same additions in the same order as the scalar loop below, 4 instead of 12.
+      alignas(64) double quads[3][32];
+      const __m512d vmf = _mm512_set1_pd(magic_f), vmt = _mm512_set1_pd(magic_t);
+      for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
+        auto lanes = [&](const double* x, const __m512d magic) {
+          if constexpr (Exact) return quantized_lanes(x, magic);
+          else return _mm512_load_pd(x);
+        };
+        transposed_quads(lanes(o_fx + q0, vmf), lanes(o_fy + q0, vmf), lanes(o_fz + q0, vmf), quads[0]);
+        transposed_quads(lanes(o_ti[0] + q0, vmt), lanes(o_ti[1] + q0, vmt), lanes(o_ti[2] + q0, vmt), quads[1]);
+        transposed_quads(lanes(o_tj[0] + q0, vmt), lanes(o_tj[1] + q0, vmt), lanes(o_tj[2] + q0, vmt), quads[2]);
+        const std::uint32_t n = std::min<std::uint32_t>(8, nb - q0);
+        for (std::uint32_t u = 0; u < n; ++u) {
+          double* bi = &gl[blk_i[q0 + u]].fx;
+          const std::uint32_t j = blk_j[q0 + u];
+          double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
+          const int at = kQuadAt[u];
+          const __m256d f = _mm256_load_pd(quads[0] + at);
+          _mm256_storeu_pd(bi, _mm256_add_pd(_mm256_loadu_pd(bi), f));
+          _mm256_storeu_pd(bi + 4, _mm256_add_pd(_mm256_loadu_pd(bi + 4), _mm256_load_pd(quads[1] + at)));
+          _mm256_storeu_pd(bj, _mm256_sub_pd(_mm256_loadu_pd(bj), f));
+          _mm256_storeu_pd(bj + 4, _mm256_add_pd(_mm256_loadu_pd(bj + 4), _mm256_load_pd(quads[2] + at)));
+        }
       }
-    }
 #else
-    for (std::uint32_t q = 0; q < nb; ++q) {
-      double* bi = &gl[blk_i[q]].fx;
-      const std::uint32_t j = blk_j[q];
-      double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
-      bi[0] += o_fx[q]; bi[1] += o_fy[q]; bi[2] += o_fz[q];
-      bi[4] += o_ti[0][q]; bi[5] += o_ti[1][q]; bi[6] += o_ti[2][q];
-      bj[0] -= o_fx[q]; bj[1] -= o_fy[q]; bj[2] -= o_fz[q];
-      bj[4] += o_tj[0][q]; bj[5] += o_tj[1][q]; bj[6] += o_tj[2][q];
-    }
+      auto value = [&](double x, double magic) { return Exact ? quantized(x, magic) : x; };
+      for (std::uint32_t q = 0; q < nb; ++q) {
+        double* bi = &gl[blk_i[q]].fx;
+        const std::uint32_t j = blk_j[q];
+        double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
+        const double f[3] = {value(o_fx[q], magic_f), value(o_fy[q], magic_f), value(o_fz[q], magic_f)};
+        bi[0] += f[0]; bi[1] += f[1]; bi[2] += f[2];
+        bi[4] += value(o_ti[0][q], magic_t); bi[5] += value(o_ti[1][q], magic_t); bi[6] += value(o_ti[2][q], magic_t);
+        bj[0] -= f[0]; bj[1] -= f[1]; bj[2] -= f[2];
+        bj[4] += value(o_tj[0][q], magic_t); bj[5] += value(o_tj[1][q], magic_t); bj[6] += value(o_tj[2][q], magic_t);
+      }
 #endif
+    }
     if constexpr (Record) {
-      PairContacts& rp = rec_pairs_[ts];
+      PairContacts& rp = *rec_p;
       for (std::uint32_t q = 0; q < nb; ++q) {
         const GrainMotion &a = gm[blk_i[q]], &b = gm[blk_j[q]];
         rp.i.push_back(p.id[blk_i[q]]); rp.j.push_back(p.id[blk_j[q]]);
@@ -541,39 +690,8 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       nb = touch_test(k0, k1, k_total, owner, nbr, gm, S, blk, nb);
     }
     flush();
-    for (; wc < wall_particle_.size() && wall_particle_[wc] < g1; ++wc) {
-      const std::uint32_t i = wall_particle_[wc];
-      const Wall& w = walls[static_cast<std::size_t>(wall_index_[wc])];
-      const GrainMotion& m = gm[i];
-      const GrainSpin& sp = gs[i];
-      double* s = WS + 3 * static_cast<std::size_t>(wc);
-      double qx, qy, qz;
-      const double ri = m.radius;
-      bool touching = w.closest_point(m.x, m.y, m.z, qx, qy, qz);
-      double dx = 0, dy = 0, dz = 0, r2 = 0;
-      if (touching) {
-        dx = m.x - qx; dy = m.y - qy; dz = m.z - qz;
-        r2 = dx * dx + dy * dy + dz * dz;
-        touching = r2 < ri * ri && r2 > 0.0;
-      }
-      if (!touching) {
-        if (s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0) s[0] = s[1] = s[2] = 0.0;
-        continue;
-      }
-      const double dist = std::sqrt(r2);
-      const double inv = 1.0 / dist;
-      const ContactOutput co = evaluate_contact(pw, m.mass, dt, dx * inv, dy * inv, dz * inv, ri - dist, ri, 0.0, m.vx,
-                                                m.vy, m.vz, sp.wx, sp.wy, sp.wz, 0, 0, 0, 0, 0, 0, s[0], s[1], s[2]);
-      GrainLoad& l = gl[i];
-      l.fx += co.fx; l.fy += co.fy; l.fz += co.fz;
-      l.tx += co.tix; l.ty += co.tiy; l.tz += co.tiz;
-      if constexpr (Record) {
-        WallContacts& rw = rec_walls_[ts];
-        rw.id.push_back(p.id[i]); rw.wall.push_back(wall_index_[wc]);
-        rw.force.insert(rw.force.end(), {co.fx, co.fy, co.fz});
-        rw.point.insert(rw.point.end(), {qx, qy, qz});
-      }
-    }
+    wc = wall_contacts<Exact>(wc, g1, wall_particle_, wall_index_.data(), walls.data(), gm, gs, gl, WS, pw, dt, magic_f,
+                              magic_t, Record ? rec_w : nullptr, p.id.data());
   };
 
   // 1. The head (which lower ranges' tails reach) drifts first, for them to start on it.
@@ -587,10 +705,14 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       wall_particle_.begin());
   if (tail_begin < b1) {
     for (int u = t + 1; u < T && part_begin_[static_cast<std::size_t>(u)] < touch_hi_[ts]; ++u)
-      wait_for_epoch(head_ready_[u].value, epoch);
+      wait_for(head_ready_[u].value);
     contacts(tail_begin, b1, wc_tail);
   }
   spill_ready_[t].value.store(epoch, std::memory_order_release);
+  if constexpr (Record) {
+    rec_p = &rec_pairs_[ts];
+    rec_w = &rec_walls_[ts];
+  }
   // 3. The body, chunk by chunk: drift ahead to the chunk's partners, contacts, kick behind. Its
   //    pairs stay inside the range (those that leave it belong to the tail).
   std::uint32_t wc = wall_begin_[ts];
@@ -617,9 +739,10 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
       const std::size_t us = static_cast<std::size_t>(u);
       const std::uint32_t s0 = part_begin_[us + 1], s1 = std::min(touch_hi_[us], head_end);
       if (s1 <= std::max(s0, b0)) continue;
-      wait_for_epoch(spill_ready_[u].value, epoch);
+      wait_for(spill_ready_[u].value);
     }
-    for (std::uint32_t i = b0; i < std::min(head_end, own_n); ++i) {
+    for (std::uint32_t i = b0; i < head_end; ++i) {
+      GrainLoad& l = gl[i];
       double f[8] = {0, 0, 0, 0, 0, 0, 0, 0};
       for (int u = 0; u < t; ++u) {
         const std::size_t us = static_cast<std::size_t>(u);
@@ -628,13 +751,16 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
         const double* row = spill_[us].data() + 8 * static_cast<std::size_t>(i - s0);
         for (int c = 0; c < 8; ++c) f[c] += row[c];
       }
-      GrainLoad& l = gl[i];
       l.fx = f[0] + l.fx; l.fy = f[1] + l.fy; l.fz = f[2] + l.fz;
       l.tx = f[4] + l.tx; l.ty = f[5] + l.ty; l.tz = f[6] + l.tz;
     }
     kick(b0, head_end);
   }
   worst = std::max(worst, kick_worst);
+  if (!loads_in_range) load_out_of_range_[ts] = 1;
+  ThreadClock& clock = thread_clock_[ts];
+  clock.busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start - waited).count();
+  clock.work += range_work_[ts];
 }
 
 void Engine::capture_history() {
@@ -716,6 +842,7 @@ void Engine::rebuild() {
   double rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius(i));
   const double cell = std::max(2.0 * rmax + settings.skin, 1e-12);
+  set_quanta();
   int dims[3];
   for (int k = 0; k < 3; ++k) {
     const double span = settings.domain_hi[k] - settings.domain_lo[k];
@@ -876,6 +1003,30 @@ void Engine::rebuild() {
   partition();
 }
 
+void Engine::set_quanta() {
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) rmax = std::max(rmax, particles.radius(i));
+  const double kn = std::max(settings.particle.kn, settings.wall.kn);
+  auto quantum = [](double reference) {
+    if (!(reference > 0.0) || !std::isfinite(reference)) reference = 1.0;
+    int e = 0;
+    std::frexp(reference, &e);  // reference <= 2^e
+    return std::ldexp(1.0, e - kQuantumBits);
+  };
+  force_quantum_ = quantum(kn * rmax);
+  torque_quantum_ = quantum(kn * rmax * rmax);
+}
+
+void Engine::check_loads_in_range() const {
+  if (std::find(load_out_of_range_.begin(), load_out_of_range_.end(), 1) == load_out_of_range_.end()) return;
+  std::ostringstream msg;
+  msg << "DEM step " << step_ << ": a grain's contact force reached " << kLimitQuanta * force_quantum_
+      << " N (or its torque " << kLimitQuanta * torque_quantum_
+      << " N m), that of an overlap of a radius or more: grains were placed inside one another, or the time "
+         "step is too long for the stiffness (the run cannot go on)";
+  throw std::runtime_error(msg.str());
+}
+
 bool Engine::pair_touches(std::uint32_t i, std::uint32_t j) const {
   const ParticleStore& p = particles;
   const double dx = p.x(i) - p.x(j), dy = p.y(i) - p.y(j), dz = p.z(i) - p.z(j);
@@ -898,28 +1049,70 @@ void Engine::set_owners() {
 void Engine::partition() {
   const std::size_t n = particles.size();
   const int T = threads_;
-  part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
-  // Balance the sweep: per grain kGrainWeight, per pair candidate one, per wall candidate
-  // kWallWeight and per candidate touching at the last build kTouchWeight more. By candidates alone,
-  // the compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
+  // The work model: per grain kGrainWeight, per pair candidate one, per wall candidate kWallWeight
+  // and per candidate touching at the last build kTouchWeight more. By candidates alone, the
+  // compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
   // takes everything: no weights needed.
-  int t = 1;
+  work_prefix_.assign(n + 1, 0.0);
   if (T > 1) {
     std::vector<double> work(n, kGrainWeight);
     for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
     for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
         work[i] += 1.0 + (touched_at_build(i, partners_[k]) ? kTouchWeight : 0.0);
-    double total = 0.0;
-    for (std::size_t i = 0; i < n; ++i) total += work[i];
-    double acc = 0.0;
+    for (std::size_t i = 0; i < n; ++i) work_prefix_[i + 1] = work_prefix_[i] + work[i];
+  }
+  if (share_.size() != static_cast<std::size_t>(T)) {
+    fixed_shares_ = false;
+    share_.assign(static_cast<std::size_t>(T), 1.0 / T);
+  }
+  thread_clock_ = std::make_unique<ThreadClock[]>(static_cast<std::size_t>(T));
+  split_work();
+}
+
+void Engine::rebalance() {
+  if (fixed_shares_) return;
+  const std::size_t T = share_.size();
+  // Each thread's speed over the last steps, in model work per second of its own sweep (waits
+  // excluded). The new shares go halfway to the speeds' proportions: one slow interval (the
+  // thread was interrupted) moves the split only partly.
+  std::vector<double> speed(T, 0.0);
+  double speed_sum = 0.0;
+  for (std::size_t t = 0; t < T; ++t) {
+    const ThreadClock& c = thread_clock_[t];
+    if (!(c.busy > 0.0) || !(c.work > 0.0)) return;  // nothing measured yet
+    speed[t] = c.work / c.busy;
+    speed_sum += speed[t];
+  }
+  for (std::size_t t = 0; t < T; ++t) {
+    share_[t] = 0.5 * share_[t] + 0.5 * speed[t] / speed_sum;
+    thread_clock_[t].busy = thread_clock_[t].work = 0.0;
+  }
+  split_work();
+}
+
+void Engine::split_work() {
+  const std::size_t n = particles.size();
+  const int T = threads_;
+  part_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
+  // Contiguous ranges holding share_[t] of the modelled work each.
+  int t = 1;
+  if (T > 1) {
+    const double total = work_prefix_[n];
+    double target = 0.0;
     for (std::size_t i = 0; i < n && t < T; ++i) {
-      acc += work[i];
-      while (t < T && acc >= total * t / T) part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
+      while (t < T && work_prefix_[i + 1] >= (target + share_[static_cast<std::size_t>(t) - 1]) * total) {
+        target += share_[static_cast<std::size_t>(t) - 1];
+        part_begin_[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(i + 1);
+      }
     }
   }
   for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
   part_begin_[static_cast<std::size_t>(T)] = static_cast<std::uint32_t>(n);
+  range_work_.assign(static_cast<std::size_t>(T), 0.0);
+  for (int u = 0; u < T && T > 1; ++u)
+    range_work_[static_cast<std::size_t>(u)] = work_prefix_[part_begin_[static_cast<std::size_t>(u) + 1]] -
+                                               work_prefix_[part_begin_[static_cast<std::size_t>(u)]];
   wall_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
   touch_hi_.assign(static_cast<std::size_t>(T), 0);
   head_end_.assign(static_cast<std::size_t>(T), 0);
@@ -977,17 +1170,20 @@ Snapshot Engine::snapshot(bool with_contacts) const {
   for (std::size_t i = 0; i < n; ++i) { s.radius[i] = p.radius(i); s.mass[i] = p.mass(i); }
   if (with_contacts && recorded_valid_) {
     s.has_contacts = true;
-    for (const auto& rp : rec_pairs_) {
-      s.pair_contacts.i.insert(s.pair_contacts.i.end(), rp.i.begin(), rp.i.end());
-      s.pair_contacts.j.insert(s.pair_contacts.j.end(), rp.j.begin(), rp.j.end());
-      s.pair_contacts.force.insert(s.pair_contacts.force.end(), rp.force.begin(), rp.force.end());
-      s.pair_contacts.branch.insert(s.pair_contacts.branch.end(), rp.branch.begin(), rp.branch.end());
-    }
-    for (const auto& rw : rec_walls_) {
-      s.wall_contacts.id.insert(s.wall_contacts.id.end(), rw.id.begin(), rw.id.end());
-      s.wall_contacts.wall.insert(s.wall_contacts.wall.end(), rw.wall.begin(), rw.wall.end());
-      s.wall_contacts.force.insert(s.wall_contacts.force.end(), rw.force.begin(), rw.force.end());
-      s.wall_contacts.point.insert(s.wall_contacts.point.end(), rw.point.begin(), rw.point.end());
+    // Each range's body, then its tail: the contacts in the order of their owners' indices.
+    for (std::size_t t = 0; t < rec_pairs_.size(); ++t) {
+      for (const PairContacts* rp : {&rec_pairs_[t], &rec_tail_pairs_[t]}) {
+        s.pair_contacts.i.insert(s.pair_contacts.i.end(), rp->i.begin(), rp->i.end());
+        s.pair_contacts.j.insert(s.pair_contacts.j.end(), rp->j.begin(), rp->j.end());
+        s.pair_contacts.force.insert(s.pair_contacts.force.end(), rp->force.begin(), rp->force.end());
+        s.pair_contacts.branch.insert(s.pair_contacts.branch.end(), rp->branch.begin(), rp->branch.end());
+      }
+      for (const WallContacts* rw : {&rec_walls_[t], &rec_tail_walls_[t]}) {
+        s.wall_contacts.id.insert(s.wall_contacts.id.end(), rw->id.begin(), rw->id.end());
+        s.wall_contacts.wall.insert(s.wall_contacts.wall.end(), rw->wall.begin(), rw->wall.end());
+        s.wall_contacts.force.insert(s.wall_contacts.force.end(), rw->force.begin(), rw->force.end());
+        s.wall_contacts.point.insert(s.wall_contacts.point.end(), rw->point.begin(), rw->point.end());
+      }
     }
   }
   return s;
@@ -1116,6 +1312,7 @@ void Engine::import_state(EngineState s) {
     wall_particle_ = std::move(s.wall_particle); wall_index_ = std::move(s.wall_index);
     wall_shear_ = std::move(s.wall_shear);
     set_owners();
+    set_quanta();
     ready_ = true;
     rebuild_pending_ = s.rebuild_pending;
     partition();

@@ -17,15 +17,19 @@
 // grain flat when the grains no longer fit in the last-level cache. The rebuild test uses the
 // displacement the next drift will produce, computed at the kick with the drift's own operations.
 //
-// Threads: the grains are split into contiguous index ranges balanced by a work model (grains, list
-// entries, wall candidates, entries touching at the last build). A thread adds its forces straight
-// into its grains' records, except those on grains of a later range (that range's head, reached by
-// the pairs of this range's tail), which go to the thread's spill rows. Each thread drifts its head
-// first and evaluates its tail's contacts first (waiting, by spinning on an epoch flag, until the
-// later heads have drifted), then sweeps the rest; it kicks its head last, once the lower ranges'
-// spill rows are complete, summing them in thread order and then its own part. So a run is
-// bit-for-bit reproducible for a thread count, resumed or not. One parallel region runs all the
-// steps of a run() call, with one barrier per step (for the rebuild decision).
+// Threads: the grains are split into contiguous index ranges, each holding a share of the work
+// of a work model (grains, list entries, wall candidates, entries touching at the last build); the
+// shares follow the threads' measured speeds (rebalance() every 128 steps), because the cores of a
+// shared machine do not run equally fast. A thread adds its forces straight into its grains'
+// records, except those on grains of a later range (that range's head, reached by the pairs of
+// this range's tail), which go to the thread's spill rows. Each thread drifts its head first and
+// evaluates its tail's contacts first (waiting, by spinning on an epoch flag, until the later
+// heads have drifted), then sweeps the rest; it kicks its head last, once the lower ranges' spill
+// rows are complete. On several threads every contribution to a force or torque is first rounded
+// to a multiple of a quantum (2^-51 of kn r_max), so that every sum is exact and a run is the same
+// bits whatever the split and the number of threads; one thread sums unrounded, in index order. Either way a run is bit-for-bit reproducible for a thread count, resumed or not. One
+// parallel region runs all the steps of a run() call, with one barrier per step (for the rebuild
+// decision).
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -83,6 +87,10 @@ class Engine {
 
   void set_threads(int n);
   int threads() const { return threads_; }
+  // Fixes each thread's share of the work (one per thread, summing to 1), where by default the
+  // shares follow the threads' measured speeds; empty: back to the default. The results are the
+  // same bits either way (forces are summed exactly); this is for benchmarks and tests.
+  void set_work_shares(std::vector<double> shares);
 
   // Advance n steps.
   void run(std::int64_t n);
@@ -122,17 +130,25 @@ class Engine {
   void ensure_ready();
   void capture_history();
   void rebuild();
+  // The work model of a sweep (after a list build or a change of thread count), then the split.
   void partition();
+  // Contiguous ranges holding share_[t] of the modelled work, their heads, tails and spill rows.
+  void split_work();
+  // Moves the shares towards the threads' measured speeds and splits again.
+  void rebalance();
+  // The quanta of the multi-thread sums for the stiffness and the largest radius of the grains.
+  void set_quanta();
+  // Throws if a sweep of the last parallel region met a sum beyond the range of exact sums.
+  void check_loads_in_range() const;
   void set_owners();
   // The spheres of grains i and j overlap now (the touch test, outside the force loop).
   bool pair_touches(std::uint32_t i, std::uint32_t j) const;
-  // The same at the positions of the last list build (ref_*), which checkpoints keep: the thread
-  // partition depends on it, and a resumed run must split the work (and so round its force sums)
-  // as the uninterrupted one did.
+  // The same at the positions of the last list build (ref_*), for the work model of the thread
+  // split (the same model for a resumed run as for the uninterrupted one).
   bool touched_at_build(std::uint32_t i, std::uint32_t j) const;
   // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the head
   // and spill flags, `worst` collects the next step's largest squared displacement.
-  template <bool Record, bool Drift>
+  template <bool Record, bool Drift, bool Exact>
   void sweep(int t, std::uint64_t epoch, double& worst);
   // First half kick and drift of every grain at once (before a list rebuild).
   void drift_all();
@@ -179,9 +195,23 @@ class Engine {
   // range's pairs reach, the end of each range's head (grains that lower ranges add forces to) and
   // the start of its tail (grains with partners in later ranges).
   std::vector<std::uint32_t> part_begin_, wall_begin_, touch_hi_, head_end_, tail_begin_;
+  // The modelled work of grains [0, i) (partition()); each thread's share of it, which follows
+  // the threads' measured speeds (the cores of a shared machine do not run equally fast); the work
+  // of each thread's range.
+  std::vector<double> work_prefix_, share_, range_work_;
+  bool fixed_shares_ = false;
+  // Per thread, since the last rebalance(): seconds of its own sweeps, and the work they did.
+  struct alignas(64) ThreadClock { double busy = 0.0, work = 0.0; };
+  std::unique_ptr<ThreadClock[]> thread_clock_;
   // Per thread: force and torque rows (the GrainLoad layout, 8 doubles) for the grains
   // [part_begin_[t + 1], touch_hi_[t]) of later ranges.
   std::vector<std::vector<double>> spill_;
+  // On several threads every contribution to a force or torque is rounded to a multiple of these
+  // quanta (powers of two set from the stiffness and the largest radius), so that the sums are
+  // exact, the same in any order: whatever the split of the grains among threads.
+  double force_quantum_ = 1.0, torque_quantum_ = 1.0;  // [N], [N m]
+  // Per thread: set by a sweep that met a sum beyond the range of exact sums (run() then throws).
+  std::vector<char> load_out_of_range_;
   // Per thread, the number of the last sweep (epoch) in which its head has drifted, and in which
   // its spill rows are complete.
   struct alignas(64) EpochFlag { std::atomic<std::uint64_t> value{0}; };
@@ -192,9 +222,10 @@ class Engine {
   // thread may start the next step while a slower one still reads this one's).
   std::vector<double> worst_slots_;
 
-  // Recorded contacts (per thread, concatenated in thread order).
-  std::vector<PairContacts> rec_pairs_;
-  std::vector<WallContacts> rec_walls_;
+  // Recorded contacts per thread, of its range's body and of its tail (snapshot() puts them in
+  // owner order).
+  std::vector<PairContacts> rec_pairs_, rec_tail_pairs_;
+  std::vector<WallContacts> rec_walls_, rec_tail_walls_;
 };
 
 }  // namespace hourglass::dem
