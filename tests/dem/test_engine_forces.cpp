@@ -7,7 +7,10 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <stdexcept>
 #include <utility>
+
+#include <sys/resource.h>
 
 #include "hourglass/core/rng.hpp"
 #include "hourglass/dem/contact_law.hpp"
@@ -259,4 +262,32 @@ TEST(EngineForces, GrainsInsideOneAnotherStopTheRun) {
   ok.run(0);  // the forces of the starting positions, at rest: the spring alone
   EXPECT_NEAR(ok.particles.fx(1), s.particle.kn * 0.1 * kRadius, 1e-12 * s.particle.kn * kRadius);
   EXPECT_NO_THROW(ok.run(10));
+}
+
+TEST(EngineForces, FixedWorkSharesAreChecked) {
+  hd::Engine e{hd::EngineSettings{}};
+  e.set_threads(2);
+  EXPECT_THROW(e.set_work_shares({1.0}), std::invalid_argument);          // one per thread
+  EXPECT_THROW(e.set_work_shares({0.7, 0.7}), std::invalid_argument);     // sum 1
+  EXPECT_THROW(e.set_work_shares({-0.1, 1.1}), std::invalid_argument);    // none negative
+  EXPECT_THROW(e.set_work_shares({NAN, 0.5}), std::invalid_argument);
+  EXPECT_NO_THROW(e.set_work_shares({0.3, 0.7}));
+  EXPECT_NO_THROW(e.set_work_shares({}));  // back to shares that follow the threads' speeds
+}
+
+// A domain of 100 m for centimetre grains would be a grid of 1024^3 cells at the cell size the
+// grains ask for (8 GB of cell starts); the grid gets wider cells instead, and the contact is found.
+TEST(EngineForces, HugeDomainGetsWiderCells) {
+  hd::EngineSettings s;
+  s.gravity[2] = 0.0;
+  for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -50.0; s.domain_hi[k] = 50.0; }
+  hd::Engine e(s);
+  e.particles.add(0, 10.0, 10.0, 10.0, kRadius, 1e-3);
+  e.particles.add(1, 10.0 + 1.9 * kRadius, 10.0, 10.0, kRadius, 1e-3);
+  e.run(0);
+  EXPECT_NEAR(e.particles.fx(1), s.particle.kn * 0.1 * kRadius, 1e-9 * s.particle.kn * kRadius);
+  EXPECT_NEAR(e.particles.fx(0), -s.particle.kn * 0.1 * kRadius, 1e-9 * s.particle.kn * kRadius);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  EXPECT_LT(usage.ru_maxrss, 1500L * 1024) << "peak resident set in kB";  // ctest runs each test alone
 }

@@ -285,13 +285,20 @@ void Engine::set_threads(int n) {
 }
 
 void Engine::set_work_shares(std::vector<double> shares) {
-  fixed_shares_ = !shares.empty();
-  if (fixed_shares_) {
+  if (!shares.empty()) {
     if (shares.size() != static_cast<std::size_t>(threads_))
       throw std::invalid_argument("set_work_shares: one share per thread is needed");
+    double sum = 0.0;
+    for (double v : shares) {
+      if (!(v >= 0.0)) throw std::invalid_argument("set_work_shares: a share is negative or not a number");
+      sum += v;
+    }
+    if (!(std::abs(sum - 1.0) < 1e-9)) throw std::invalid_argument("set_work_shares: the shares must sum to 1");
     share_ = std::move(shares);
+    fixed_shares_ = true;
   } else {
     share_.clear();  // partition() starts again from equal shares
+    fixed_shares_ = false;
   }
   if (ready_) partition();
 }
@@ -848,7 +855,14 @@ void Engine::rebuild() {
     const double span = settings.domain_hi[k] - settings.domain_lo[k];
     dims[k] = std::clamp(static_cast<int>(std::floor(span / cell)), 1, 1 << 10);
   }
-  // Cells are at least `cell` wide: cap the grid at ~64M cells by widening them if needed.
+  // Cells are at least `cell` wide; a huge domain gets wider cells, so that the grid stays under
+  // ~64M cells (256 MB of cell starts).
+  const double kMaxCells = 64.0 * 1024 * 1024;
+  const double cells = static_cast<double>(dims[0]) * dims[1] * dims[2];
+  if (cells > kMaxCells) {
+    const double shrink = std::cbrt(kMaxCells / cells);
+    for (int k = 0; k < 3; ++k) dims[k] = std::max(1, static_cast<int>(dims[k] * shrink));
+  }
   double width[3];
   for (int k = 0; k < 3; ++k) width[k] = (settings.domain_hi[k] - settings.domain_lo[k]) / dims[k];
   const std::size_t ncell = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
@@ -1053,7 +1067,7 @@ void Engine::partition() {
   // and per candidate touching at the last build kTouchWeight more. By candidates alone, the
   // compressed bottom of a column (lower indices) gave thread 0 ~40 % more contacts. One thread
   // takes everything: no weights needed.
-  work_prefix_.assign(n + 1, 0.0);
+  work_prefix_.assign(T > 1 ? n + 1 : 0, 0.0);
   if (T > 1) {
     std::vector<double> work(n, kGrainWeight);
     for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
