@@ -629,50 +629,48 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
     const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
     const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
-    {
-      // On several threads every contribution is first rounded to a multiple of the quantum, which
-      // makes the sums exact.
+    // On several threads every contribution is first rounded to a multiple of the quantum, which
+    // makes the sums exact.
 #if HOURGLASS_DEM_AVX512
-      // 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to a
-      // record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m
-      // as it is. Same additions in the same order as the scalar loop below, 4 instead of 12.
-      alignas(64) double quads[3][32];
-      const __m512d vmf = _mm512_set1_pd(magic_f), vmt = _mm512_set1_pd(magic_t);
-      for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
-        auto lanes = [&](const double* x, const __m512d magic) {
-          if constexpr (Exact) return quantized_lanes(x, magic);
-          else return _mm512_load_pd(x);
-        };
-        transposed_quads(lanes(o_fx + q0, vmf), lanes(o_fy + q0, vmf), lanes(o_fz + q0, vmf), quads[0]);
-        transposed_quads(lanes(o_ti[0] + q0, vmt), lanes(o_ti[1] + q0, vmt), lanes(o_ti[2] + q0, vmt), quads[1]);
-        transposed_quads(lanes(o_tj[0] + q0, vmt), lanes(o_tj[1] + q0, vmt), lanes(o_tj[2] + q0, vmt), quads[2]);
-        const std::uint32_t n = std::min<std::uint32_t>(8, nb - q0);
-        for (std::uint32_t u = 0; u < n; ++u) {
-          double* bi = &gl[blk_i[q0 + u]].fx;
-          const std::uint32_t j = blk_j[q0 + u];
-          double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
-          const int at = kQuadAt[u];
-          const __m256d f = _mm256_load_pd(quads[0] + at);
-          _mm256_storeu_pd(bi, _mm256_add_pd(_mm256_loadu_pd(bi), f));
-          _mm256_storeu_pd(bi + 4, _mm256_add_pd(_mm256_loadu_pd(bi + 4), _mm256_load_pd(quads[1] + at)));
-          _mm256_storeu_pd(bj, _mm256_sub_pd(_mm256_loadu_pd(bj), f));
-          _mm256_storeu_pd(bj + 4, _mm256_add_pd(_mm256_loadu_pd(bj + 4), _mm256_load_pd(quads[2] + at)));
-        }
-      }
-#else
-      auto value = [&](double x, double magic) { return Exact ? quantized(x, magic) : x; };
-      for (std::uint32_t q = 0; q < nb; ++q) {
-        double* bi = &gl[blk_i[q]].fx;
-        const std::uint32_t j = blk_j[q];
+    // 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to a
+    // record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m
+    // as it is. Same additions in the same order as the scalar loop below, 4 instead of 12.
+    alignas(64) double quads[3][32];
+    const __m512d vmf = _mm512_set1_pd(magic_f), vmt = _mm512_set1_pd(magic_t);
+    for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
+      auto lanes = [&](const double* x, const __m512d magic) {
+        if constexpr (Exact) return quantized_lanes(x, magic);
+        else return _mm512_load_pd(x);
+      };
+      transposed_quads(lanes(o_fx + q0, vmf), lanes(o_fy + q0, vmf), lanes(o_fz + q0, vmf), quads[0]);
+      transposed_quads(lanes(o_ti[0] + q0, vmt), lanes(o_ti[1] + q0, vmt), lanes(o_ti[2] + q0, vmt), quads[1]);
+      transposed_quads(lanes(o_tj[0] + q0, vmt), lanes(o_tj[1] + q0, vmt), lanes(o_tj[2] + q0, vmt), quads[2]);
+      const std::uint32_t n = std::min<std::uint32_t>(8, nb - q0);
+      for (std::uint32_t u = 0; u < n; ++u) {
+        double* bi = &gl[blk_i[q0 + u]].fx;
+        const std::uint32_t j = blk_j[q0 + u];
         double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
-        const double f[3] = {value(o_fx[q], magic_f), value(o_fy[q], magic_f), value(o_fz[q], magic_f)};
-        bi[0] += f[0]; bi[1] += f[1]; bi[2] += f[2];
-        bi[4] += value(o_ti[0][q], magic_t); bi[5] += value(o_ti[1][q], magic_t); bi[6] += value(o_ti[2][q], magic_t);
-        bj[0] -= f[0]; bj[1] -= f[1]; bj[2] -= f[2];
-        bj[4] += value(o_tj[0][q], magic_t); bj[5] += value(o_tj[1][q], magic_t); bj[6] += value(o_tj[2][q], magic_t);
+        const int at = kQuadAt[u];
+        const __m256d f = _mm256_load_pd(quads[0] + at);
+        _mm256_storeu_pd(bi, _mm256_add_pd(_mm256_loadu_pd(bi), f));
+        _mm256_storeu_pd(bi + 4, _mm256_add_pd(_mm256_loadu_pd(bi + 4), _mm256_load_pd(quads[1] + at)));
+        _mm256_storeu_pd(bj, _mm256_sub_pd(_mm256_loadu_pd(bj), f));
+        _mm256_storeu_pd(bj + 4, _mm256_add_pd(_mm256_loadu_pd(bj + 4), _mm256_load_pd(quads[2] + at)));
       }
-#endif
     }
+#else
+    auto value = [&](double x, double magic) { return Exact ? quantized(x, magic) : x; };
+    for (std::uint32_t q = 0; q < nb; ++q) {
+      double* bi = &gl[blk_i[q]].fx;
+      const std::uint32_t j = blk_j[q];
+      double* bj = j < b1 ? &gl[j].fx : spill + 8 * static_cast<std::size_t>(j - b1);
+      const double f[3] = {value(o_fx[q], magic_f), value(o_fy[q], magic_f), value(o_fz[q], magic_f)};
+      bi[0] += f[0]; bi[1] += f[1]; bi[2] += f[2];
+      bi[4] += value(o_ti[0][q], magic_t); bi[5] += value(o_ti[1][q], magic_t); bi[6] += value(o_ti[2][q], magic_t);
+      bj[0] -= f[0]; bj[1] -= f[1]; bj[2] -= f[2];
+      bj[4] += value(o_tj[0][q], magic_t); bj[5] += value(o_tj[1][q], magic_t); bj[6] += value(o_tj[2][q], magic_t);
+    }
+#endif
     if constexpr (Record) {
       PairContacts& rp = *rec_p;
       for (std::uint32_t q = 0; q < nb; ++q) {
