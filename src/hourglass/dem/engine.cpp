@@ -284,6 +284,21 @@ void Engine::set_threads(int n) {
   if (ready_) partition();
 }
 
+Engine::SweepFn Engine::sweep_of(bool record, bool drift, bool exact) {
+  // Indexed by record * 4 + drift * 2 + exact.
+  static constexpr SweepFn kSweeps[8] = {
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, false, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, false, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, true, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, true, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, false, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, false, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, true, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, true, true>(t, ep, w); },
+  };
+  return kSweeps[(record ? 4 : 0) + (drift ? 2 : 0) + (exact ? 1 : 0)];
+}
+
 void Engine::set_work_shares(std::vector<double> shares) {
   if (!shares.empty()) {
     if (shares.size() != static_cast<std::size_t>(threads_))
@@ -320,8 +335,7 @@ void Engine::ensure_ready() {
   {
     const int t = omp_get_thread_num();
     double worst = 0.0;
-    if (T > 1) sweep<false, false, true>(t, epoch, worst);
-    else sweep<false, false, false>(t, epoch, worst);
+    sweep_of(false, false, T > 1)(this, t, epoch, worst);
   }
   check_loads_in_range();
   pair_shear_ = std::move(shear_keep);
@@ -367,23 +381,7 @@ void Engine::run(std::int64_t n) {
         }
       }
       double worst = 0.0;
-      if (record_first && s == 0) {
-        if (T > 1) {
-          if (rebuild_now) sweep<true, false, true>(t, epoch, worst);
-          else sweep<true, true, true>(t, epoch, worst);
-        } else {
-          if (rebuild_now) sweep<true, false, false>(t, epoch, worst);
-          else sweep<true, true, false>(t, epoch, worst);
-        }
-      } else {
-        if (T > 1) {
-          if (rebuild_now) sweep<false, false, true>(t, epoch, worst);
-          else sweep<false, true, true>(t, epoch, worst);
-        } else {
-          if (rebuild_now) sweep<false, false, false>(t, epoch, worst);
-          else sweep<false, true, false>(t, epoch, worst);
-        }
-      }
+      sweep_of(record_first && s == 0, !rebuild_now, T > 1)(this, t, epoch, worst);
       double* slot = slots + static_cast<std::size_t>(s & 1) * static_cast<std::size_t>(T);
       slot[t] = worst;
 #pragma omp barrier
@@ -593,7 +591,8 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   }
   // This sweep's own time, for the balance of the ranges (rebalance()): the waits on other
   // threads are not part of it.
-  const auto sweep_start = std::chrono::steady_clock::now();
+  const bool timed = T > 1;  // one thread has nothing to balance
+  const auto sweep_start = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   std::chrono::steady_clock::duration waited{0};
   auto wait_for = [&](const std::atomic<std::uint64_t>& flag) {
     if (flag.load(std::memory_order_acquire) >= epoch) return;
@@ -763,9 +762,11 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   }
   worst = std::max(worst, kick_worst);
   if (!loads_in_range) load_out_of_range_[ts] = 1;
-  ThreadClock& clock = thread_clock_[ts];
-  clock.busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start - waited).count();
-  clock.work += range_work_[ts];
+  if (timed) {
+    ThreadClock& clock = thread_clock_[ts];
+    clock.busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start - waited).count();
+    clock.work += work_prefix_[b1] - work_prefix_[b0];
+  }
 }
 
 void Engine::capture_history() {
@@ -844,10 +845,9 @@ void Engine::rebuild() {
   capture_history();
   ParticleStore& p = particles;
   const std::size_t n = p.size();
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius(i));
+  const double rmax = p.max_radius();
   const double cell = std::max(2.0 * rmax + settings.skin, 1e-12);
-  set_quanta();
+  set_quanta(rmax);
   int dims[3];
   for (int k = 0; k < 3; ++k) {
     const double span = settings.domain_hi[k] - settings.domain_lo[k];
@@ -1015,9 +1015,7 @@ void Engine::rebuild() {
   partition();
 }
 
-void Engine::set_quanta() {
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < particles.size(); ++i) rmax = std::max(rmax, particles.radius(i));
+void Engine::set_quanta(double rmax) {
   const double kn = std::max(settings.particle.kn, settings.wall.kn);
   auto quantum = [](double reference) {
     if (!(reference > 0.0) || !std::isfinite(reference)) reference = 1.0;
@@ -1067,12 +1065,14 @@ void Engine::partition() {
   // takes everything: no weights needed.
   work_prefix_.assign(T > 1 ? n + 1 : 0, 0.0);
   if (T > 1) {
-    std::vector<double> work(n, kGrainWeight);
+    // Grain i's work in work_prefix_[i + 1], then the running sum in place.
+    double* work = work_prefix_.data() + 1;
+    for (std::size_t i = 0; i < n; ++i) work[i] = kGrainWeight;
     for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
     for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
         work[i] += 1.0 + (touched_at_build(i, partners_[k]) ? kTouchWeight : 0.0);
-    for (std::size_t i = 0; i < n; ++i) work_prefix_[i + 1] = work_prefix_[i] + work[i];
+    for (std::size_t i = 0; i < n; ++i) work_prefix_[i + 1] += work_prefix_[i];
   }
   if (share_.size() != static_cast<std::size_t>(T)) {
     fixed_shares_ = false;
@@ -1121,10 +1121,6 @@ void Engine::split_work() {
   }
   for (; t <= T; ++t) part_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(n);
   part_begin_[static_cast<std::size_t>(T)] = static_cast<std::uint32_t>(n);
-  range_work_.assign(static_cast<std::size_t>(T), 0.0);
-  for (int u = 0; u < T && T > 1; ++u)
-    range_work_[static_cast<std::size_t>(u)] = work_prefix_[part_begin_[static_cast<std::size_t>(u) + 1]] -
-                                               work_prefix_[part_begin_[static_cast<std::size_t>(u)]];
   wall_begin_.assign(static_cast<std::size_t>(T) + 1, 0);
   touch_hi_.assign(static_cast<std::size_t>(T), 0);
   head_end_.assign(static_cast<std::size_t>(T), 0);
@@ -1324,7 +1320,7 @@ void Engine::import_state(EngineState s) {
     wall_particle_ = std::move(s.wall_particle); wall_index_ = std::move(s.wall_index);
     wall_shear_ = std::move(s.wall_shear);
     set_owners();
-    set_quanta();
+    set_quanta(particles.max_radius());
     ready_ = true;
     rebuild_pending_ = s.rebuild_pending;
     partition();

@@ -137,7 +137,7 @@ class Engine {
   // Moves the shares towards the threads' measured speeds and splits again.
   void rebalance();
   // The quanta of the multi-thread sums for the stiffness and the largest radius of the grains.
-  void set_quanta();
+  void set_quanta(double rmax);
   // Throws if a sweep of the last parallel region met a sum beyond the range of exact sums.
   void check_loads_in_range() const;
   void set_owners();
@@ -150,6 +150,9 @@ class Engine {
   // and spill flags, `worst` collects the next step's largest squared displacement.
   template <bool Record, bool Drift, bool Exact>
   void sweep(int t, std::uint64_t epoch, double& worst);
+  // The sweep instance for a step's flags (Exact: on several threads).
+  using SweepFn = void (*)(Engine*, int, std::uint64_t, double&);
+  static SweepFn sweep_of(bool record, bool drift, bool exact);
   // First half kick and drift of every grain at once (before a list rebuild).
   void drift_all();
   // Largest squared displacement from the list's reference that the next drift will produce.
@@ -196,9 +199,8 @@ class Engine {
   // the start of its tail (grains with partners in later ranges).
   std::vector<std::uint32_t> part_begin_, wall_begin_, touch_hi_, head_end_, tail_begin_;
   // The modelled work of grains [0, i) (partition()); each thread's share of it, which follows
-  // the threads' measured speeds (the cores of a shared machine do not run equally fast); the work
-  // of each thread's range.
-  std::vector<double> work_prefix_, share_, range_work_;
+  // the threads' measured speeds (the cores of a shared machine do not run equally fast).
+  std::vector<double> work_prefix_, share_;
   bool fixed_shares_ = false;
   // Per thread, since the last rebalance(): seconds of its own sweeps, and the work they did.
   struct alignas(64) ThreadClock { double busy = 0.0, work = 0.0; };

@@ -84,6 +84,11 @@ struct ParticleStore {
   double mass(std::size_t i) const { return motion[i].mass; }
   double inv_mass(std::size_t i) const { return load[i].inv_mass; }
   double inv_inertia(std::size_t i) const { return spin[i].inv_inertia; }
+  double max_radius() const {
+    double r = 0.0;
+    for (const GrainMotion& m : motion) r = m.radius > r ? m.radius : r;
+    return r;
+  }
 
   // Appends an owned particle at rest (valid only while there are no ghosts).
   void add(std::int64_t pid, double px, double py, double pz, double r, double m) {

@@ -248,8 +248,7 @@ void SiloSimulation::reinsert_or_remove() {
   const double h = column_height();
   double band_hi = std::min(h + config_.band_gap + config_.band_height, config_.height - r);
   double band_lo = std::max(r, std::min(h + config_.band_gap, band_hi - 2.0 * r));
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius(i));
+  const double rmax = p.max_radius();
   std::vector<double> bx, by, bz, br;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (p.z(i) > band_lo - 2.0 * rmax && p.z(i) < band_hi + 2.0 * rmax) {
