@@ -238,6 +238,45 @@ TEST(EngineForces, SameBitsOnAnyThreadCountAndSplit) {
   std::cout << "1 thread against 2: positions within " << worst_dx << " m, velocities within " << worst_dv << " m/s\n";
 }
 
+// On several threads the rebuild before a step is decided from the sweeps of two steps back (no
+// barrier per step), with a margin of one step's drift and acceleration. Free grains crossing the
+// skin in ten steps: after runs of every length from 1 to 40 steps (each last step decided without
+// a barrier, from a different phase of the motion), no grain is farther than skin / 2 from where it
+// was at the last rebuild. Deciding without the margin fails this (up to 0.1 of skin / 2 beyond).
+TEST(EngineForces, RebuildsDecidedTwoStepsBackKeepTheListValid) {
+  hd::EngineSettings s;
+  s.dt = 1e-4;
+  s.gravity[2] = -9.81;
+  s.skin = 0.01;
+  s.particle = hd::ContactParams{1e3, 2e3 / 7.0, 10.0, 10.0 / 3.0, 0.5};
+  s.wall = s.particle;
+  for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -1.0; s.domain_hi[k] = 1.0; }
+  for (int threads : {1, 2, 3}) {
+    hd::Engine e(s);
+    hourglass::Rng rng(11);
+    std::int64_t id = 0;
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < 6; ++b)
+        for (int c = 0; c < 6; ++c) {
+          e.particles.add(id++, -0.25 + 0.1 * a, -0.25 + 0.1 * b, -0.25 + 0.1 * c, 0.01, 0.01);
+          const std::size_t i = e.particles.size() - 1;
+          // Up to 5 m/s: 5e-4 m a step, a tenth of skin / 2.
+          e.particles.vx(i) = rng.uniform(-2.9, 2.9);
+          e.particles.vy(i) = rng.uniform(-2.9, 2.9);
+          e.particles.vz(i) = rng.uniform(-2.9, 2.9);
+        }
+    e.set_threads(threads);
+    double worst = 0.0;
+    for (int n = 1; n <= 40; ++n) {
+      e.run(n);
+      worst = std::max(worst, e.largest_list_offset());
+    }
+    EXPECT_LE(worst, 0.5 * s.skin) << threads << " threads";
+    EXPECT_GT(worst, 0.4 * s.skin) << threads << " threads";  // the list was used close to its limit
+    EXPECT_GT(e.rebuild_count(), 50) << threads << " threads";
+  }
+}
+
 // A sum beyond the range of the exact multi-thread sums (grains placed inside one another)
 // stops the run with an error that says so, instead of wrapping around.
 TEST(EngineForces, GrainsInsideOneAnotherStopTheRun) {

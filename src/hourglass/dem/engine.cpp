@@ -1,6 +1,7 @@
 #include "hourglass/dem/engine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -36,6 +37,9 @@ constexpr std::uint32_t kBlock = 512;
 constexpr std::uint32_t kChunk = 1024;
 // Steps between two adjustments of the threads' ranges to their measured speeds.
 constexpr std::int64_t kBalanceSteps = 128;
+// On several threads the rebuild decision may look two steps back (run()) where the reach of
+// one step's acceleration is below this fraction of the half skin.
+constexpr double kLagMarginOfSkin = 0.05;
 // Exact sums on several threads: every contribution to a force or torque is rounded to a multiple
 // of a quantum, a power of two 2^-kQuantumBits of the one at or above the reference (stiffness x
 // largest radius: the force of an overlap of a whole radius). Sums of such multiples stay below
@@ -287,14 +291,14 @@ void Engine::set_threads(int n) {
 Engine::SweepFn Engine::sweep_of(bool record, bool drift, bool exact) {
   // Indexed by record * 4 + drift * 2 + exact.
   static constexpr SweepFn kSweeps[8] = {
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, false, false>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, false, true>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, true, false>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<false, true, true>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, false, false>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, false, true>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, true, false>(t, ep, w); },
-      [](Engine* e, int t, std::uint64_t ep, double& w) { e->sweep<true, true, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<false, false, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<false, false, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<false, true, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<false, true, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<true, false, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<true, false, true>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<true, true, false>(t, ep, w); },
+      [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<true, true, true>(t, ep, w); },
   };
   return kSweeps[(record ? 4 : 0) + (drift ? 2 : 0) + (exact ? 1 : 0)];
 }
@@ -318,6 +322,24 @@ void Engine::set_work_shares(std::vector<double> shares) {
   if (ready_) partition();
 }
 
+namespace {
+
+// Waits until flag reaches epoch: a short spin (the other thread is normally microseconds away),
+// then yielding the core, in case the thread it waits for shares it (more threads than free cores).
+inline void wait_for_epoch(const std::atomic<std::uint64_t>& flag, std::uint64_t epoch) {
+  for (int spin = 0; flag.load(std::memory_order_acquire) < epoch; ++spin) {
+    if (spin < 2000) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
+}  // namespace
+
 void Engine::ensure_ready() {
   if (ready_) return;
   rebuild();
@@ -334,8 +356,8 @@ void Engine::ensure_ready() {
 #pragma omp parallel num_threads(T) if (T > 1)
   {
     const int t = omp_get_thread_num();
-    double worst = 0.0;
-    sweep_of(false, false, T > 1)(this, t, epoch, worst);
+    NextDrift next;
+    sweep_of(false, false, T > 1)(this, t, epoch, next);
   }
   check_loads_in_range();
   pair_shear_ = std::move(shear_keep);
@@ -351,7 +373,6 @@ void Engine::run(std::int64_t n) {
   // Recomputed at every call: the caller may have changed velocities or forces between calls.
   max_disp2_ = predicted_displacement();
   const int T = static_cast<int>(part_begin_.size()) - 1;
-  worst_slots_.assign(2 * static_cast<std::size_t>(T), 0.0);
   const bool record_first = record_;
   if (record_first) {
     rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
@@ -359,19 +380,55 @@ void Engine::run(std::int64_t n) {
     rec_tail_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
     rec_tail_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
   }
-  const double skin2 = settings.skin * settings.skin;
+  const double dt = settings.dt, skin = settings.skin;
+  // The list is rebuilt before a step after whose drift some grain would be more than skin / 2
+  // from where it was at the last rebuild. On several threads that decision for step s is taken
+  // from what the sweeps of step s - 2 told, so that no thread waits for the others to end step
+  // s - 1 (a barrier per step cost 5 % on two threads at 5k grains: the cores stall for ~25 us
+  // about once a millisecond, each on its own, and a barrier makes both pay for each stall). The
+  // drift of step s - 1 is known then; that of step s moves a grain by dt times its drift
+  // velocity of step s - 1 plus dt of its acceleration in step s - 1, which is below
+  // max_accel while the exact sums are in range (past that the run stops: check_loads_in_range).
+  // Only where that margin is small next to the skin; otherwise every step ends at a barrier.
+  double max_inv_mass = 0.0;
+  for (std::size_t i = 0; T > 1 && i < particles.n_owned; ++i)
+    max_inv_mass = std::max(max_inv_mass, particles.load[i].inv_mass);
+  const double max_accel = std::sqrt(3.0) * kLimitQuanta * force_quantum_ * max_inv_mass +
+                           std::sqrt(settings.gravity[0] * settings.gravity[0] + settings.gravity[1] * settings.gravity[1] +
+                                     settings.gravity[2] * settings.gravity[2]);
+  const double accel_reach = dt * dt * max_accel;  // [m]
+  const bool lagged = T > 1 && accel_reach < kLagMarginOfSkin * 0.5 * skin;
   load_out_of_range_.assign(static_cast<std::size_t>(T), 0);
   const std::uint64_t epoch0 = epoch_;
-  double* slots = worst_slots_.data();
+  StepReport* reports = reports_.get();
 #pragma omp parallel num_threads(T) if (T > 1)
   {
     const int t = omp_get_thread_num();
-    // Every thread takes the same decisions from the same shared values: the flags change only in
-    // the `single` below, and the slots of a step are read only after the barrier that ends it.
-    double disp = max_disp2_;
+    // Every thread takes the same decisions from the same values: the shared flags change only
+    // in the `single`s below, and the reports of a step are read once all are there.
+    auto newest = [&](std::uint64_t epoch) {
+      NextDrift all;
+      for (int u = 0; u < T; ++u) {
+        const StepReport& r = reports[u];
+        wait_for_epoch(r.epoch, epoch);
+        const NextDrift& d = r.step[epoch & 3];
+        all.disp2 = std::max(all.disp2, d.disp2);
+        all.speed2 = std::max(all.speed2, d.speed2);
+      }
+      return all;
+    };
+    bool after_barrier = true;  // the last step ended at a barrier (or none was run)
     for (std::int64_t s = 0; s < n; ++s) {
       const std::uint64_t epoch = epoch0 + 1 + static_cast<std::uint64_t>(s);
-      const bool rebuild_now = rebuild_pending_ || offsets_.size() != particles.size() + 1 || 4.0 * disp > skin2;
+      bool rebuild_now = rebuild_pending_ || offsets_.size() != particles.size() + 1;
+      if (s == 0) {
+        rebuild_now |= 4.0 * max_disp2_ > skin * skin;
+      } else if (after_barrier) {
+        rebuild_now |= 4.0 * newest(epoch - 1).disp2 > skin * skin;
+      } else {
+        const NextDrift two_back = newest(epoch - 2);
+        rebuild_now |= 2.0 * (std::sqrt(two_back.disp2) + dt * std::sqrt(two_back.speed2) + accel_reach) > skin;
+      }
       if (rebuild_now) {
 #pragma omp barrier
 #pragma omp single
@@ -380,14 +437,18 @@ void Engine::run(std::int64_t n) {
           rebuild();
         }
       }
-      double worst = 0.0;
-      sweep_of(record_first && s == 0, !rebuild_now, T > 1)(this, t, epoch, worst);
-      double* slot = slots + static_cast<std::size_t>(s & 1) * static_cast<std::size_t>(T);
-      slot[t] = worst;
+      NextDrift next;
+      sweep_of(record_first && s == 0, !rebuild_now, T > 1)(this, t, epoch, next);
+      StepReport& mine = reports[t];
+      mine.step[epoch & 3] = next;
+      mine.epoch.store(epoch, std::memory_order_release);
+      const bool balance_now = T > 1 && (step_ + s + 1) % kBalanceSteps == 0;
+      // After a rebuild the reports of the steps before it are of the old reference positions.
+      after_barrier = !lagged || s == 0 || rebuild_now || balance_now;
+      if (after_barrier) {
 #pragma omp barrier
-      disp = 0.0;
-      for (int u = 0; u < T; ++u) disp = std::max(disp, slot[u]);
-      if (T > 1 && (step_ + s + 1) % kBalanceSteps == 0) {
+      }
+      if (balance_now) {
         // Every thread is past the barrier: nobody reads the ranges until the single is done.
 #pragma omp single
         rebalance();
@@ -396,8 +457,8 @@ void Engine::run(std::int64_t n) {
   }
   epoch_ = epoch0 + static_cast<std::uint64_t>(n);
   check_loads_in_range();
-  const double* last = slots + static_cast<std::size_t>((n - 1) & 1) * static_cast<std::size_t>(T);
-  max_disp2_ = *std::max_element(last, last + T);
+  max_disp2_ = 0.0;
+  for (int u = 0; u < T; ++u) max_disp2_ = std::max(max_disp2_, reports[u].step[epoch_ & 3].disp2);
   recorded_valid_ = record_first && n == 1;
   record_ = false;
   step_ += n;
@@ -418,11 +479,46 @@ inline void half_kick(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h
 
 inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0; }
 
-// Whether the grain's force and torque are within the range where their sums are exact.
-inline bool load_in_range(const GrainLoad& l, double f_limit, double t_limit) {
-  return std::abs(l.fx) < f_limit && std::abs(l.fy) < f_limit && std::abs(l.fz) < f_limit &&
-         std::abs(l.tx) < t_limit && std::abs(l.ty) < t_limit && std::abs(l.tz) < t_limit;
-}
+// The largest magnitudes of the forces and torques of the grains seen, for the check that their
+// sums stayed in the range where they are exact. As bit patterns: for doubles without sign the
+// integer order is the order of the values, with infinity and NaN above all finite ones (so they
+// fail the check too); 4 vector operations per grain where 6 compares and branches cost 3 % of a
+// step.
+class LoadMagnitude {
+ public:
+  void add(const GrainLoad& l) {
+#if HOURGLASS_DEM_AVX512
+    const __m256i* r = reinterpret_cast<const __m256i*>(&l.fx);
+    const __m256i magnitude = _mm256_set1_epi64x(0x7fffffffffffffffLL);
+    force_ = _mm256_max_epu64(force_, _mm256_and_si256(_mm256_load_si256(r), magnitude));
+    torque_ = _mm256_max_epu64(torque_, _mm256_and_si256(_mm256_load_si256(r + 1), magnitude));
+#else
+    const double f[6] = {l.fx, l.fy, l.fz, l.tx, l.ty, l.tz};
+    for (int c = 0; c < 6; ++c) max_[c] = std::max(max_[c], std::bit_cast<std::uint64_t>(std::abs(f[c])));
+#endif
+  }
+  // Whether every force component seen is below f_limit and every torque component below t_limit.
+  bool within(double f_limit, double t_limit) const {
+    std::uint64_t m[6];
+#if HOURGLASS_DEM_AVX512
+    alignas(32) std::uint64_t f[4], t[4];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(f), force_);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(t), torque_);
+    for (int c = 0; c < 3; ++c) { m[c] = f[c]; m[3 + c] = t[c]; }  // lane 3: 1/m, the spare
+#else
+    for (int c = 0; c < 6; ++c) m[c] = max_[c];
+#endif
+    const std::uint64_t lf = std::bit_cast<std::uint64_t>(f_limit), lt = std::bit_cast<std::uint64_t>(t_limit);
+    return m[0] < lf && m[1] < lf && m[2] < lf && m[3] < lt && m[4] < lt && m[5] < lt;
+  }
+
+ private:
+#if HOURGLASS_DEM_AVX512
+  __m256i force_ = _mm256_setzero_si256(), torque_ = _mm256_setzero_si256();
+#else
+  std::uint64_t max_[6] = {0, 0, 0, 0, 0, 0};
+#endif
+};
 
 // First half kick and drift of one grain; its force and torque are then cleared for the sweep to
 // accumulate the new ones.
@@ -458,26 +554,23 @@ inline double next_offset2(const GrainMotion& m, const GrainLoad& l, double h, d
   return dx * dx + dy * dy + dz * dz;
 }
 
-// Second half kick from the grain's complete force; returns next_offset2.
-inline double kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt, const double (&g)[3],
-                         double rx, double ry, double rz) {
+// Second half kick from the grain's complete force; returns next_offset2 and, With_speed, the
+// squared velocity of the next drift.
+template <bool With_speed>
+inline NextDrift kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt,
+                                    const double (&g)[3], double rx, double ry, double rz) {
   half_kick(m, w, l, h, g);
-  return next_offset2(m, l, h, dt, g, rx, ry, rz);
+  NextDrift d;
+  d.disp2 = next_offset2(m, l, h, dt, g, rx, ry, rz);
+  if constexpr (With_speed) {
+    const double vx = m.vx + h * (l.fx * l.inv_mass + g[0]);
+    const double vy = m.vy + h * (l.fy * l.inv_mass + g[1]);
+    const double vz = m.vz + h * (l.fz * l.inv_mass + g[2]);
+    d.speed2 = vx * vx + vy * vy + vz * vz;
+  }
+  return d;
 }
 
-// Waits until flag reaches epoch: a short spin (the other thread is normally microseconds away),
-// then yielding the core, in case the thread it waits for shares it (more threads than free cores).
-inline void wait_for_epoch(const std::atomic<std::uint64_t>& flag, std::uint64_t epoch) {
-  for (int spin = 0; flag.load(std::memory_order_acquire) < epoch; ++spin) {
-    if (spin < 2000) {
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
-    } else {
-      std::this_thread::yield();
-    }
-  }
-}
 
 }  // namespace
 
@@ -487,6 +580,17 @@ void Engine::drift_all() {
   ParticleStore& p = particles;
   prepare_grains<true>(p.motion.data(), p.spin.data(), p.load.data(), 0, static_cast<std::uint32_t>(p.size()),
                        static_cast<std::uint32_t>(p.n_owned), h, dt, g);
+}
+
+double Engine::largest_list_offset() const {
+  const ParticleStore& p = particles;
+  if (ref_x_.size() < p.n_owned) return 0.0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    const double dx = p.x(i) - ref_x_[i], dy = p.y(i) - ref_y_[i], dz = p.z(i) - ref_z_[i];
+    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+  }
+  return std::sqrt(worst);
 }
 
 double Engine::predicted_displacement() const {
@@ -554,7 +658,7 @@ template <bool Exact>
 }  // namespace
 
 template <bool Record, bool Drift, bool Exact>
-void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
+void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   const int T = static_cast<int>(part_begin_.size()) - 1;
   ParticleStore& p = particles;
   const double dt = settings.dt, h = 0.5 * dt;
@@ -579,7 +683,6 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   // later ranges. Either may be empty; they overlap only in ranges shorter than the pairs' reach.
   const std::uint32_t head_end = head_end_[ts], tail_begin = tail_begin_[ts];
   std::vector<double>& spill_rows = spill_[ts];
-  std::fill(spill_rows.begin(), spill_rows.end(), 0.0);
   double* __restrict spill = spill_rows.data();
   const double magic_f = 0x1.8p52 * force_quantum_, magic_t = 0x1.8p52 * torque_quantum_;
   const double f_limit = kLimitQuanta * force_quantum_, t_limit = kLimitQuanta * torque_quantum_;
@@ -606,14 +709,16 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
 
   // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
   auto prepare = [&](std::uint32_t a, std::uint32_t e) { prepare_grains<Drift>(gm, gs, gl, a, e, own_n, h, dt, g); };
-  double kick_worst = 0.0;  // a local: through the reference, every kick would store it
-  bool loads_in_range = true;
+  double kick_worst = 0.0, kick_speed2 = 0.0;  // locals: through the reference, every kick would store them
+  LoadMagnitude load_magnitude;
   // Grains [a, e) have their complete force: the second half kick (not of the ghosts).
   auto kick = [&](std::uint32_t a, std::uint32_t e) {
     e = std::min(e, own_n);
     for (std::uint32_t i = a; i < e; ++i) {
-      if constexpr (Exact) loads_in_range &= load_in_range(gl[i], f_limit, t_limit);
-      kick_worst = std::max(kick_worst, kick_grain(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]));
+      if constexpr (Exact) load_magnitude.add(gl[i]);
+      const NextDrift d = kick_grain<Exact>(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]);
+      kick_worst = std::max(kick_worst, d.disp2);
+      if constexpr (Exact) kick_speed2 = std::max(kick_speed2, d.speed2);
     }
   };
 
@@ -710,6 +815,9 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
   if (tail_begin < b1) {
     for (int u = t + 1; u < T && part_begin_[static_cast<std::size_t>(u)] < touch_hi_[ts]; ++u)
       wait_for(head_ready_[u].value);
+    // Not before: the threads those heads belong to read the rows of the last step until they
+    // start this one.
+    std::fill(spill_rows.begin(), spill_rows.end(), 0.0);
     contacts(tail_begin, b1, wc_tail);
   }
   spill_ready_[t].value.store(epoch, std::memory_order_release);
@@ -760,8 +868,9 @@ void Engine::sweep(const int t, const std::uint64_t epoch, double& worst) {
     }
     kick(b0, head_end);
   }
-  worst = std::max(worst, kick_worst);
-  if (!loads_in_range) load_out_of_range_[ts] = 1;
+  next.disp2 = std::max(next.disp2, kick_worst);
+  next.speed2 = std::max(next.speed2, kick_speed2);
+  if (Exact && !load_magnitude.within(f_limit, t_limit)) load_out_of_range_[ts] = 1;
   if (timed) {
     ThreadClock& clock = thread_clock_[ts];
     clock.busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start - waited).count();
@@ -1153,6 +1262,7 @@ void Engine::split_work() {
   if (flag_count_ != T) {
     head_ready_ = std::make_unique<EpochFlag[]>(static_cast<std::size_t>(T));
     spill_ready_ = std::make_unique<EpochFlag[]>(static_cast<std::size_t>(T));
+    reports_ = std::make_unique<StepReport[]>(static_cast<std::size_t>(T));
     flag_count_ = T;
   }
 }

@@ -73,6 +73,13 @@ struct EngineState {
   std::int64_t rebuilds = 0;
 };
 
+// What a sweep's kicks tell of its grains' next drift: the largest squared displacement from the
+// neighbour list's reference positions after it [m^2], and the largest squared velocity of it
+// [m^2/s^2] (on several threads only).
+struct NextDrift {
+  double disp2 = 0.0, speed2 = 0.0;
+};
+
 class Engine {
  public:
   explicit Engine(EngineSettings settings);
@@ -116,6 +123,9 @@ class Engine {
   double rotational_energy() const;
   double elastic_energy() const;  // springs of current contacts (normal and tangential)
   std::size_t contact_count() const;
+  // How far the farthest grain is from where it was at the last list rebuild [m]: the list holds
+  // every contact while this is below skin / 2 (run() keeps it there).
+  double largest_list_offset() const;
   // Number of touching partners (pairs and walls) per particle index.
   void contacts_per_particle(std::vector<std::uint32_t>& out) const;
 
@@ -149,9 +159,9 @@ class Engine {
   // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the head
   // and spill flags, `worst` collects the next step's largest squared displacement.
   template <bool Record, bool Drift, bool Exact>
-  void sweep(int t, std::uint64_t epoch, double& worst);
+  void sweep(int t, std::uint64_t epoch, NextDrift& next);
   // The sweep instance for a step's flags (Exact: on several threads).
-  using SweepFn = void (*)(Engine*, int, std::uint64_t, double&);
+  using SweepFn = void (*)(Engine*, int, std::uint64_t, NextDrift&);
   static SweepFn sweep_of(bool record, bool drift, bool exact);
   // First half kick and drift of every grain at once (before a list rebuild).
   void drift_all();
@@ -220,9 +230,13 @@ class Engine {
   std::unique_ptr<EpochFlag[]> head_ready_, spill_ready_;
   int flag_count_ = 0;
   std::uint64_t epoch_ = 0;
-  // Per step parity and thread: the next step's largest squared displacement (two sets, so that a
-  // thread may start the next step while a slower one still reads this one's).
-  std::vector<double> worst_slots_;
+  // Per thread, what its sweeps of the last four steps told (slot epoch % 4) and the epoch of the
+  // newest: threads read each other's without waiting at a barrier (run()).
+  struct alignas(64) StepReport {
+    NextDrift step[4];
+    std::atomic<std::uint64_t> epoch{0};
+  };
+  std::unique_ptr<StepReport[]> reports_;
 
   // Recorded contacts per thread, of its range's body and of its tail (snapshot() puts them in
   // owner order).
