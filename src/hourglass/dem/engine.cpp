@@ -1014,39 +1014,74 @@ void Engine::rebuild() {
   for (std::size_t c = 0; c < ncell; ++c)
     for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) cell_of_[k] = static_cast<std::uint32_t>(c);
 
+  // The list in chunks of rows, each a task: on several threads the others, waiting at the end
+  // of the `single` that runs this, take them. Joined in row order, so that the list is the same
+  // whoever built which chunk.
+  const std::size_t chunks = std::clamp<std::size_t>(n / 2048, 1, 16);
+  auto chunk_begin = [&](std::size_t c) { return c * n / chunks; };
+  chunk_partners_.resize(chunks);
   offsets_.assign(n + 1, 0);
-  partners_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = cell_of_[i];
-    int ci[3];
-    ci[axis[2]] = static_cast<int>(c % dims[axis[2]]);
-    ci[axis[1]] = static_cast<int>((c / dims[axis[2]]) % dims[axis[1]]);
-    ci[axis[0]] = static_cast<int>(c / (static_cast<std::size_t>(dims[axis[2]]) * dims[axis[1]]));
-    const int cx = ci[0], cy = ci[1], cz = ci[2];
-    const double xi = p.x(i), yi = p.y(i), zi = p.z(i), ri = p.radius(i);
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int zz = cz + dz;
-      if (zz < 0 || zz >= dims[2]) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int yy = cy + dy;
-        if (yy < 0 || yy >= dims[1]) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = cx + dx;
-          if (xx < 0 || xx >= dims[0]) continue;
-          const std::size_t cc = cell_key(xx, yy, zz);
-          for (std::uint32_t j = std::max<std::uint32_t>(cell_start_[cc], static_cast<std::uint32_t>(i + 1));
-               j < cell_start_[cc + 1]; ++j) {
-            const double ex = xi - p.x(j), ey = yi - p.y(j), ez = zi - p.z(j);
-            const double cut = ri + p.radius(j) + settings.skin;
-            if (ex * ex + ey * ey + ez * ez < cut * cut) partners_.push_back(j);
+  auto build_rows = [&](std::size_t c) {
+    std::vector<std::uint32_t>& out = chunk_partners_[c];
+    out.clear();
+    for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+      const std::size_t row_start = out.size();
+      const std::uint32_t cl = cell_of_[i];
+      int ci[3];
+      ci[axis[2]] = static_cast<int>(cl % dims[axis[2]]);
+      ci[axis[1]] = static_cast<int>((cl / dims[axis[2]]) % dims[axis[1]]);
+      ci[axis[0]] = static_cast<int>(cl / (static_cast<std::size_t>(dims[axis[2]]) * dims[axis[1]]));
+      const double xi = p.x(i), yi = p.y(i), zi = p.z(i), ri = p.radius(i);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int zz = ci[2] + dz;
+        if (zz < 0 || zz >= dims[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int yy = ci[1] + dy;
+          if (yy < 0 || yy >= dims[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = ci[0] + dx;
+            if (xx < 0 || xx >= dims[0]) continue;
+            const std::size_t cc = cell_key(xx, yy, zz);
+            for (std::uint32_t j = std::max<std::uint32_t>(cell_start_[cc], static_cast<std::uint32_t>(i + 1));
+                 j < cell_start_[cc + 1]; ++j) {
+              const double ex = xi - p.x(j), ey = yi - p.y(j), ez = zi - p.z(j);
+              const double cut = ri + p.radius(j) + settings.skin;
+              if (ex * ex + ey * ey + ez * ez < cut * cut) out.push_back(j);
+            }
           }
         }
       }
+      // Keep partners ascending so memory access walks forward.
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(row_start), out.end());
+      offsets_[i + 1] = static_cast<std::uint32_t>(out.size() - row_start);  // the row's length, for now
     }
-    // Keep partners ascending so memory access walks forward.
-    std::sort(partners_.begin() + offsets_[i], partners_.end());
-    offsets_[i + 1] = static_cast<std::uint32_t>(partners_.size());
+  };
+  // Wall candidates, ordered by particle index: the same chunks, in the same tasks' wave.
+  chunk_walls_.resize(chunks);
+  auto wall_rows = [&](std::size_t c) {
+    std::vector<std::pair<std::uint32_t, std::int32_t>>& out = chunk_walls_[c];
+    out.clear();
+    for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        double qx, qy, qz;
+        if (!walls[w].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
+        const double ex = p.x(i) - qx, ey = p.y(i) - qy, ez = p.z(i) - qz;
+        const double cut = p.radius(i) + settings.skin;
+        if (ex * ex + ey * ey + ez * ez < cut * cut) out.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::int32_t>(w));
+      }
+    }
+  };
+  for (std::size_t c = 0; c < chunks; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+    build_rows(c);
+#pragma omp task default(shared) firstprivate(c)
+    wall_rows(c);
   }
+#pragma omp taskwait
+  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
+  partners_.resize(offsets_[n]);
+  for (std::size_t c = 0; c < chunks; ++c)
+    std::copy(chunk_partners_[c].begin(), chunk_partners_[c].end(), partners_.begin() + offsets_[chunk_begin(c)]);
   set_owners();
   pair_shear_.assign(3 * partners_.size(), 0.0);
   if (carry_by_index_) {
@@ -1054,55 +1089,62 @@ void Engine::rebuild() {
     auto old_index = [&](std::int64_t pid) {
       return static_cast<std::size_t>(pid) < ids ? old_index_of_id_[static_cast<std::size_t>(pid)] : kNoIndex;
     };
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t oi = old_index(p.id[i]);
-      if (oi == kNoIndex) continue;
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t oj = old_index(p.id[partners_[k]]);
-        if (oj == kNoIndex) continue;
-        const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);
-        for (std::uint32_t q = old_offsets_[lo]; q < old_offsets_[lo + 1]; ++q) {
-          if (old_partners_[q] != hi) continue;
-          const double* s = &old_shear_[3 * static_cast<std::size_t>(q)];
-          if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) break;  // as if not carried: +0, not -0
-          // The old entry's spring points from its row's grain to its partner's.
-          const double sign = oi < oj ? 1.0 : -1.0;
-          for (int c = 0; c < 3; ++c) pair_shear_[3 * static_cast<std::size_t>(k) + c] = sign * s[c];
-          break;
+    // Rows are independent: the same chunks as the list, as tasks.
+    auto carry_rows = [&](std::size_t c) {
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        const std::uint32_t oi = old_index(p.id[i]);
+        if (oi == kNoIndex) continue;
+        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+          const std::uint32_t oj = old_index(p.id[partners_[k]]);
+          if (oj == kNoIndex) continue;
+          const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);
+          for (std::uint32_t q = old_offsets_[lo]; q < old_offsets_[lo + 1]; ++q) {
+            if (old_partners_[q] != hi) continue;
+            const double* s = &old_shear_[3 * static_cast<std::size_t>(q)];
+            if (s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0) break;  // as if not carried: +0, not -0
+            // The old entry's spring points from its row's grain to its partner's.
+            const double sign = oi < oj ? 1.0 : -1.0;
+            for (int q3 = 0; q3 < 3; ++q3) pair_shear_[3 * static_cast<std::size_t>(k) + q3] = sign * s[q3];
+            break;
+          }
         }
       }
+    };
+    for (std::size_t c = 0; c < chunks; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+      carry_rows(c);
     }
+#pragma omp taskwait
     old_offsets_.clear();
     old_partners_.clear();
     old_shear_.clear();
   } else if (!carried_pairs_.empty()) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::int64_t a = p.id[i], b = p.id[partners_[k]];
-        const PairKey probe{std::min(a, b), std::max(a, b), {0, 0, 0}};
-        auto it = std::lower_bound(carried_pairs_.begin(), carried_pairs_.end(), probe,
-                                   [](const PairKey& l, const PairKey& r) { return l.lo != r.lo ? l.lo < r.lo : l.hi < r.hi; });
-        if (it == carried_pairs_.end() || it->lo != probe.lo || it->hi != probe.hi) continue;
-        const double sign = a < b ? 1.0 : -1.0;
-        for (int q = 0; q < 3; ++q) pair_shear_[3 * static_cast<std::size_t>(k) + q] = sign * it->s[q];
+    auto carry_rows = [&](std::size_t c) {
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+          const std::int64_t a = p.id[i], b = p.id[partners_[k]];
+          const PairKey probe{std::min(a, b), std::max(a, b), {0, 0, 0}};
+          auto it = std::lower_bound(carried_pairs_.begin(), carried_pairs_.end(), probe,
+                                     [](const PairKey& l, const PairKey& r) { return l.lo != r.lo ? l.lo < r.lo : l.hi < r.hi; });
+          if (it == carried_pairs_.end() || it->lo != probe.lo || it->hi != probe.hi) continue;
+          const double sign = a < b ? 1.0 : -1.0;
+          for (int q = 0; q < 3; ++q) pair_shear_[3 * static_cast<std::size_t>(k) + q] = sign * it->s[q];
+        }
       }
+    };
+    for (std::size_t c = 0; c < chunks; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+      carry_rows(c);
     }
+#pragma omp taskwait
   }
-  // Wall candidates, ordered by particle index.
   wall_particle_.clear();
   wall_index_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      double qx, qy, qz;
-      if (!walls[w].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
-      const double ex = p.x(i) - qx, ey = p.y(i) - qy, ez = p.z(i) - qz;
-      const double cut = p.radius(i) + settings.skin;
-      if (ex * ex + ey * ey + ez * ez < cut * cut) {
-        wall_particle_.push_back(static_cast<std::uint32_t>(i));
-        wall_index_.push_back(static_cast<std::int32_t>(w));
-      }
+  for (const auto& out : chunk_walls_)
+    for (const auto& [i, w] : out) {
+      wall_particle_.push_back(i);
+      wall_index_.push_back(w);
     }
-  }
   wall_shear_.assign(3 * wall_particle_.size(), 0.0);
   if (!carried_walls_.empty()) {
     for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
@@ -1178,9 +1220,16 @@ void Engine::partition() {
     double* work = work_prefix_.data() + 1;
     for (std::size_t i = 0; i < n; ++i) work[i] = kGrainWeight;
     for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
-    for (std::uint32_t i = 0; i < n && i + 1 < offsets_.size(); ++i)
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
-        work[i] += 1.0 + (touched_at_build(i, partners_[k]) ? kTouchWeight : 0.0);
+    // Rows in chunks, as tasks (see rebuild()).
+    const std::size_t rows = std::min(n, offsets_.size() > 0 ? offsets_.size() - 1 : 0);
+    const std::size_t chunks = std::clamp<std::size_t>(rows / 2048, 1, 16);
+    for (std::size_t c = 0; c < chunks; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+      for (std::size_t i = c * rows / chunks; i < (c + 1) * rows / chunks; ++i)
+        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
+          work[i] += 1.0 + (touched_at_build(static_cast<std::uint32_t>(i), partners_[k]) ? kTouchWeight : 0.0);
+    }
+#pragma omp taskwait
     for (std::size_t i = 0; i < n; ++i) work_prefix_[i + 1] += work_prefix_[i];
   }
   if (share_.size() != static_cast<std::size_t>(T)) {

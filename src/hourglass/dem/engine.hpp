@@ -33,6 +33,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "hourglass/core/snapshot.hpp"
@@ -200,8 +201,10 @@ class Engine {
   std::vector<WallKey> carried_walls_;
   bool history_captured_ = false;
 
-  // Cell grid scratch.
+  // Cell grid scratch, and the list's rows built chunk by chunk.
   std::vector<std::uint32_t> cell_of_, cell_start_, order_, fill_;
+  std::vector<std::vector<std::uint32_t>> chunk_partners_;
+  std::vector<std::vector<std::pair<std::uint32_t, std::int32_t>>> chunk_walls_;
   ParticleStore permute_scratch_;
 
   // Thread partition: particle ranges, wall-candidate ranges, the end of the index window each
