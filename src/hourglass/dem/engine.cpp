@@ -482,8 +482,8 @@ inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz =
 // The largest magnitudes of the forces and torques of the grains seen, for the check that their
 // sums stayed in the range where they are exact. As bit patterns: for doubles without sign the
 // integer order is the order of the values, with infinity and NaN above all finite ones (so they
-// fail the check too); 4 vector operations per grain where 6 compares and branches cost 3 % of a
-// step.
+// fail the check too); 4 vector operations per grain, where 6 compares and branches cost 3-3.5 %
+// of a one-thread step with exact sums forced on.
 class LoadMagnitude {
  public:
   void add(const GrainLoad& l) {
@@ -543,34 +543,36 @@ inline void prepare_grains(GrainMotion* gm, GrainSpin* gs, GrainLoad* gl, std::u
   for (std::uint32_t i = std::max(a, own_n); i < e; ++i) clear_load(gl[i]);
 }
 
-// Squared distance from (rx, ry, rz) of the position drift_grain will give the grain: the same
-// operations in the same order, so the rebuild decision is the one the drift itself would take.
-inline double next_offset2(const GrainMotion& m, const GrainLoad& l, double h, double dt, const double (&g)[3],
-                           double rx, double ry, double rz) {
-  const double vx = m.vx + h * (l.fx * l.inv_mass + g[0]);
-  const double vy = m.vy + h * (l.fy * l.inv_mass + g[1]);
-  const double vz = m.vz + h * (l.fz * l.inv_mass + g[2]);
-  const double dx = (m.x + dt * vx) - rx, dy = (m.y + dt * vy) - ry, dz = (m.z + dt * vz) - rz;
-  return dx * dx + dy * dy + dz * dz;
+// What drift_grain will do to the grain: its drift velocity (the same operations in the same
+// order as the drift's, so that the rebuild decision is the one the drift itself would take) and
+// the squared distance of its new position from (rx, ry, rz).
+struct DriftAhead {
+  double v[3];
+  double offset2;
+};
+inline DriftAhead drift_ahead(const GrainMotion& m, const GrainLoad& l, double h, double dt, const double (&g)[3],
+                              double rx, double ry, double rz) {
+  DriftAhead a;
+  a.v[0] = m.vx + h * (l.fx * l.inv_mass + g[0]);
+  a.v[1] = m.vy + h * (l.fy * l.inv_mass + g[1]);
+  a.v[2] = m.vz + h * (l.fz * l.inv_mass + g[2]);
+  const double dx = (m.x + dt * a.v[0]) - rx, dy = (m.y + dt * a.v[1]) - ry, dz = (m.z + dt * a.v[2]) - rz;
+  a.offset2 = dx * dx + dy * dy + dz * dz;
+  return a;
 }
 
-// Second half kick from the grain's complete force; returns next_offset2 and, With_speed, the
-// squared velocity of the next drift.
-template <bool With_speed>
-inline NextDrift kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt,
-                                    const double (&g)[3], double rx, double ry, double rz) {
+// Second half kick from the grain's complete force; returns what its next drift will do (the
+// squared speed only WithSpeed).
+template <bool WithSpeed>
+inline NextDrift kick_grain(GrainMotion& m, GrainSpin& w, const GrainLoad& l, double h, double dt, const double (&g)[3],
+                            double rx, double ry, double rz) {
   half_kick(m, w, l, h, g);
+  const DriftAhead a = drift_ahead(m, l, h, dt, g, rx, ry, rz);
   NextDrift d;
-  d.disp2 = next_offset2(m, l, h, dt, g, rx, ry, rz);
-  if constexpr (With_speed) {
-    const double vx = m.vx + h * (l.fx * l.inv_mass + g[0]);
-    const double vy = m.vy + h * (l.fy * l.inv_mass + g[1]);
-    const double vz = m.vz + h * (l.fz * l.inv_mass + g[2]);
-    d.speed2 = vx * vx + vy * vy + vz * vz;
-  }
+  d.disp2 = a.offset2;
+  if constexpr (WithSpeed) d.speed2 = a.v[0] * a.v[0] + a.v[1] * a.v[1] + a.v[2] * a.v[2];
   return d;
 }
-
 
 }  // namespace
 
@@ -600,7 +602,7 @@ double Engine::predicted_displacement() const {
   const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
   double worst = 0.0;
   for (std::size_t i = 0; i < p.n_owned; ++i)
-    worst = std::max(worst, next_offset2(p.motion[i], p.load[i], h, dt, g, ref_x_[i], ref_y_[i], ref_z_[i]));
+    worst = std::max(worst, drift_ahead(p.motion[i], p.load[i], h, dt, g, ref_x_[i], ref_y_[i], ref_z_[i]).offset2);
   return worst;
 }
 
