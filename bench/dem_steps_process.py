@@ -1,6 +1,6 @@
 """A resident bench_dem_steps process, for the scripts that time DEM runs in turns (ab_steps.py,
-scan_steps.py, speedup_steps.py): start one on a state, then advance it a number of steps at a
-time and read back its particle-steps per second."""
+scan_steps.py, speedup_steps.py, speedup_ab.py, together_steps.py): start one on a state, then
+advance it a number of steps at a time and read back its particle-steps per second."""
 import subprocess
 
 
@@ -20,6 +20,14 @@ def step(p, n):
     p.stdin.write(f"{n}\n")
     p.stdin.flush()
     return float(p.stdout.readline().split()[2])
+
+
+def step_together(processes, n):
+    """Advances every process n steps at the same time; returns their particle-steps per second."""
+    for p in processes:
+        p.stdin.write(f"{n}\n")
+        p.stdin.flush()
+    return [float(p.stdout.readline().split()[2]) for p in processes]
 
 
 def stop(processes):

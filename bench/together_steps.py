@@ -11,7 +11,7 @@ work over its rate alone. Below 1.00 is what the machine itself takes from a two
 import argparse
 import statistics
 
-from dem_steps_process import start, step, stop
+from dem_steps_process import start, step, step_together, stop
 
 
 def main():
@@ -27,10 +27,7 @@ def main():
     ratios = [[], []]
     for _ in range(a.rounds):
         alone = [step(p, a.steps) for p in procs]
-        for p in procs:
-            p.stdin.write(f"{a.steps}\n")
-            p.stdin.flush()
-        together = [float(p.stdout.readline().split()[2]) for p in procs]
+        together = step_together(procs, a.steps)
         for k in range(2):
             ratios[k].append(together[k] / alone[k])
     stop(procs)

@@ -952,6 +952,28 @@ void Engine::invalidate_forces() {
   rebuild_pending_ = true;
 }
 
+namespace {
+
+// Rows [0, n) in chunks, for work shared among the threads as OpenMP tasks: inside the `single`
+// of a parallel region the other threads, waiting at its end, take them; elsewhere the one thread
+// runs them all. Chunk c is rows [begin(c), begin(c + 1)).
+struct RowChunks {
+  std::size_t n, count;
+  explicit RowChunks(std::size_t rows) : n(rows), count(std::clamp<std::size_t>(rows / 2048, 1, 16)) {}
+  std::size_t begin(std::size_t c) const { return c * n / count; }
+  // body(c, first row, end row) for every chunk, a task each; returns once all are done.
+  template <class Body>
+  void each(const Body& body) const {
+    for (std::size_t c = 0; c < count; ++c) {
+#pragma omp task default(shared) firstprivate(c)
+      body(c, begin(c), begin(c + 1));
+    }
+#pragma omp taskwait
+  }
+};
+
+}  // namespace
+
 void Engine::rebuild() {
   capture_history();
   ParticleStore& p = particles;
@@ -1019,14 +1041,13 @@ void Engine::rebuild() {
   // The list in chunks of rows, each a task: on several threads the others, waiting at the end
   // of the `single` that runs this, take them. Joined in row order, so that the list is the same
   // whoever built which chunk.
-  const std::size_t chunks = std::clamp<std::size_t>(n / 2048, 1, 16);
-  auto chunk_begin = [&](std::size_t c) { return c * n / chunks; };
-  chunk_partners_.resize(chunks);
+  const RowChunks chunks(n);
+  chunk_partners_.resize(chunks.count);
   offsets_.assign(n + 1, 0);
-  auto build_rows = [&](std::size_t c) {
+  auto build_rows = [&](std::size_t c, std::size_t a, std::size_t e) {
     std::vector<std::uint32_t>& out = chunk_partners_[c];
     out.clear();
-    for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+    for (std::size_t i = a; i < e; ++i) {
       const std::size_t row_start = out.size();
       const std::uint32_t cl = cell_of_[i];
       int ci[3];
@@ -1059,11 +1080,11 @@ void Engine::rebuild() {
     }
   };
   // Wall candidates, ordered by particle index: the same chunks, in the same tasks' wave.
-  chunk_walls_.resize(chunks);
-  auto wall_rows = [&](std::size_t c) {
+  chunk_walls_.resize(chunks.count);
+  auto wall_rows = [&](std::size_t c, std::size_t a, std::size_t e) {
     std::vector<std::pair<std::uint32_t, std::int32_t>>& out = chunk_walls_[c];
     out.clear();
-    for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+    for (std::size_t i = a; i < e; ++i) {
       for (std::size_t w = 0; w < walls.size(); ++w) {
         double qx, qy, qz;
         if (!walls[w].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
@@ -1073,17 +1094,14 @@ void Engine::rebuild() {
       }
     }
   };
-  for (std::size_t c = 0; c < chunks; ++c) {
-#pragma omp task default(shared) firstprivate(c)
-    build_rows(c);
-#pragma omp task default(shared) firstprivate(c)
-    wall_rows(c);
-  }
-#pragma omp taskwait
+  chunks.each([&](std::size_t c, std::size_t a, std::size_t e) {
+    build_rows(c, a, e);
+    wall_rows(c, a, e);
+  });
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
   partners_.resize(offsets_[n]);
-  for (std::size_t c = 0; c < chunks; ++c)
-    std::copy(chunk_partners_[c].begin(), chunk_partners_[c].end(), partners_.begin() + offsets_[chunk_begin(c)]);
+  for (std::size_t c = 0; c < chunks.count; ++c)
+    std::copy(chunk_partners_[c].begin(), chunk_partners_[c].end(), partners_.begin() + offsets_[chunks.begin(c)]);
   set_owners();
   pair_shear_.assign(3 * partners_.size(), 0.0);
   if (carry_by_index_) {
@@ -1092,8 +1110,8 @@ void Engine::rebuild() {
       return static_cast<std::size_t>(pid) < ids ? old_index_of_id_[static_cast<std::size_t>(pid)] : kNoIndex;
     };
     // Rows are independent: the same chunks as the list, as tasks.
-    auto carry_rows = [&](std::size_t c) {
-      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+    chunks.each([&](std::size_t, std::size_t a, std::size_t e) {
+      for (std::size_t i = a; i < e; ++i) {
         const std::uint32_t oi = old_index(p.id[i]);
         if (oi == kNoIndex) continue;
         for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
@@ -1111,18 +1129,13 @@ void Engine::rebuild() {
           }
         }
       }
-    };
-    for (std::size_t c = 0; c < chunks; ++c) {
-#pragma omp task default(shared) firstprivate(c)
-      carry_rows(c);
-    }
-#pragma omp taskwait
+    });
     old_offsets_.clear();
     old_partners_.clear();
     old_shear_.clear();
   } else if (!carried_pairs_.empty()) {
-    auto carry_rows = [&](std::size_t c) {
-      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+    chunks.each([&](std::size_t, std::size_t first, std::size_t end) {
+      for (std::size_t i = first; i < end; ++i) {
         for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
           const std::int64_t a = p.id[i], b = p.id[partners_[k]];
           const PairKey probe{std::min(a, b), std::max(a, b), {0, 0, 0}};
@@ -1133,12 +1146,7 @@ void Engine::rebuild() {
           for (int q = 0; q < 3; ++q) pair_shear_[3 * static_cast<std::size_t>(k) + q] = sign * it->s[q];
         }
       }
-    };
-    for (std::size_t c = 0; c < chunks; ++c) {
-#pragma omp task default(shared) firstprivate(c)
-      carry_rows(c);
-    }
-#pragma omp taskwait
+    });
   }
   wall_particle_.clear();
   wall_index_.clear();
@@ -1223,15 +1231,11 @@ void Engine::partition() {
     for (std::size_t i = 0; i < n; ++i) work[i] = kGrainWeight;
     for (std::uint32_t i : wall_particle_) work[i] += kWallWeight;
     // Rows in chunks, as tasks (see rebuild()).
-    const std::size_t rows = std::min(n, offsets_.size() > 0 ? offsets_.size() - 1 : 0);
-    const std::size_t chunks = std::clamp<std::size_t>(rows / 2048, 1, 16);
-    for (std::size_t c = 0; c < chunks; ++c) {
-#pragma omp task default(shared) firstprivate(c)
-      for (std::size_t i = c * rows / chunks; i < (c + 1) * rows / chunks; ++i)
+    RowChunks(std::min(n, offsets_.size() > 0 ? offsets_.size() - 1 : 0)).each([&](std::size_t, std::size_t a, std::size_t e) {
+      for (std::size_t i = a; i < e; ++i)
         for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
           work[i] += 1.0 + (touched_at_build(static_cast<std::uint32_t>(i), partners_[k]) ? kTouchWeight : 0.0);
-    }
-#pragma omp taskwait
+    });
     for (std::size_t i = 0; i < n; ++i) work_prefix_[i + 1] += work_prefix_[i];
   }
   if (share_.size() != static_cast<std::size_t>(T)) {

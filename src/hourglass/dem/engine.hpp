@@ -27,9 +27,10 @@
 // heads have drifted), then sweeps the rest; it kicks its head last, once the lower ranges' spill
 // rows are complete. On several threads every contribution to a force or torque is first rounded
 // to a multiple of a quantum (2^-51 of kn r_max), so that every sum is exact and a run is the same
-// bits whatever the split and the number of threads; one thread sums unrounded, in index order. Either way a run is bit-for-bit reproducible for a thread count, resumed or not. One
-// parallel region runs all the steps of a run() call, with one barrier per step (for the rebuild
-// decision).
+// bits whatever the split and the number of threads; one thread sums unrounded, in index order.
+// Either way a run is bit-for-bit reproducible for a thread count, resumed or not. One parallel
+// region runs all the steps of a run() call; the threads meet at a barrier only at list rebuilds
+// and rebalances, since the rebuild decision is taken from the reports of two steps back (run()).
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -158,7 +159,7 @@ class Engine {
   // split (the same model for a resumed run as for the uninterrupted one).
   bool touched_at_build(std::uint32_t i, std::uint32_t j) const;
   // Thread t's share of one step (see the header comment); `epoch` numbers the sweep for the head
-  // and spill flags, `worst` collects the next step's largest squared displacement.
+  // and spill flags, `next` collects what the kicks tell of the next drift.
   template <bool Record, bool Drift, bool Exact>
   void sweep(int t, std::uint64_t epoch, NextDrift& next);
   // The sweep instance for a step's flags (Exact: on several threads).
