@@ -35,6 +35,8 @@ constexpr std::uint32_t kBlock = 512;
 // Grains per chunk of the sweep: the drift runs ahead of the chunk to its partners' end, and the
 // chunk's grains are kicked behind it.
 constexpr std::uint32_t kChunk = 1024;
+// How many grains ahead the kick of a head asks for their records (sweep()).
+constexpr std::uint32_t kSharedKickAhead = 32;
 // Steps between two adjustments of the threads' ranges to their measured speeds.
 constexpr std::int64_t kBalanceSteps = 128;
 // On several threads the rebuild decision may look two steps back (run()) where the reach of
@@ -608,6 +610,36 @@ double Engine::predicted_displacement() const {
 
 namespace {
 
+// The second half kick of grains [a, e), and what it tells of their next drift (into `next`;
+// squared speeds WithSpeed) and of their loads' magnitudes (Exact). One out-of-line copy for every
+// sweep, as for the pair kernel: inlined copies may contract the arithmetic differently, and a
+// grain must get the same bits whichever part of a range it is in. The maxima are carried in
+// locals: through the caller's memory each grain's maximum waited for the store of the one
+// before (4-5 % of a one-thread step). `shared`: the records were read by other threads in this
+// step (a head, read by the lower ranges' tails), and each store would wait until their copies
+// are dropped; they are asked for ahead (a head's kick took 53 cycles a grain, ~30 with that).
+template <bool Exact>
+[[gnu::noinline]] void kick_grains(GrainMotion* __restrict gm, GrainSpin* __restrict gs, const GrainLoad* __restrict gl,
+                                   const double* rx, const double* ry, const double* rz, std::uint32_t a, std::uint32_t e,
+                                   double h, double dt, const double (&g)[3], bool shared, NextDrift& next,
+                                   LoadMagnitude& magnitude) {
+  double worst = next.disp2, speed2 = next.speed2;
+  LoadMagnitude m = magnitude;
+  for (std::uint32_t i = a; i < e; ++i) {
+    if (shared && i + kSharedKickAhead < e) {
+      __builtin_prefetch(&gm[i + kSharedKickAhead], 1, 3);
+      __builtin_prefetch(&gs[i + kSharedKickAhead], 1, 3);
+    }
+    if constexpr (Exact) m.add(gl[i]);
+    const NextDrift d = kick_grain<Exact>(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]);
+    worst = std::max(worst, d.disp2);
+    if constexpr (Exact) speed2 = std::max(speed2, d.speed2);
+  }
+  next.disp2 = worst;
+  next.speed2 = speed2;
+  magnitude = m;
+}
+
 // The wall contacts of candidates from wc on whose grain is below g1; returns the next candidate.
 // Out of line, so that every sweep runs the same machine code (see evaluate_pair_block).
 template <bool Exact>
@@ -711,17 +743,12 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
 
   // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
   auto prepare = [&](std::uint32_t a, std::uint32_t e) { prepare_grains<Drift>(gm, gs, gl, a, e, own_n, h, dt, g); };
-  double kick_worst = 0.0, kick_speed2 = 0.0;  // locals: through the reference, every kick would store them
+  NextDrift kicked;  // what the kicks tell of the next drift
   LoadMagnitude load_magnitude;
-  // Grains [a, e) have their complete force: the second half kick (not of the ghosts).
-  auto kick = [&](std::uint32_t a, std::uint32_t e) {
-    e = std::min(e, own_n);
-    for (std::uint32_t i = a; i < e; ++i) {
-      if constexpr (Exact) load_magnitude.add(gl[i]);
-      const NextDrift d = kick_grain<Exact>(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]);
-      kick_worst = std::max(kick_worst, d.disp2);
-      if constexpr (Exact) kick_speed2 = std::max(kick_speed2, d.speed2);
-    }
+  // Grains [a, e) have their complete force: the second half kick (not of the ghosts). `shared`:
+  // their records were read by other threads in this step (see kick_grains).
+  auto kick = [&](std::uint32_t a, std::uint32_t e, bool shared) {
+    kick_grains<Exact>(gm, gs, gl, rx, ry, rz, a, std::min(e, own_n), h, dt, g, shared, kicked, load_magnitude);
   };
 
   PairBlock blk;  // ~150 kB of the thread's stack
@@ -842,11 +869,11 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
       prepared = hi;
     }
     contacts(g0, g1, wc);
-    kick(std::max(g0, head_end), g1);
+    kick(std::max(g0, head_end), g1, false);
     g0 = g1;
   }
   // 4. The tail's forces are complete once the body has added to them.
-  kick(std::max(tail_begin, head_end), b1);
+  kick(std::max(tail_begin, head_end), b1, false);
   // 5. The head: the lower ranges' spill rows in thread order, then this range's own part.
   if (head_end > b0) {
     for (int u = 0; u < t; ++u) {
@@ -868,10 +895,10 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
       l.fx = f[0] + l.fx; l.fy = f[1] + l.fy; l.fz = f[2] + l.fz;
       l.tx = f[4] + l.tx; l.ty = f[5] + l.ty; l.tz = f[6] + l.tz;
     }
-    kick(b0, head_end);
+    kick(b0, head_end, true);
   }
-  next.disp2 = std::max(next.disp2, kick_worst);
-  next.speed2 = std::max(next.speed2, kick_speed2);
+  next.disp2 = std::max(next.disp2, kicked.disp2);
+  next.speed2 = std::max(next.speed2, kicked.speed2);
   if (Exact && !load_magnitude.within(f_limit, t_limit)) load_out_of_range_[ts] = 1;
   if (timed) {
     ThreadClock& clock = thread_clock_[ts];
