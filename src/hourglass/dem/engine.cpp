@@ -157,10 +157,11 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
 #endif
 }
 
-// The touch test of list entries [k0, k1) (of k_total): appends the touching ones (i, j, entry) to
-// the block at nb and returns the new count; zeroes the springs of the others (a contact that has
-// ended). The block needs room for k1 - k0 + 8 more entries.
-std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_total, const std::uint32_t* __restrict owner,
+// The touch test of list entries [k0, k1): appends the touching ones (i, j, entry) to the block at
+// nb and returns the new count; zeroes the springs of the others (a contact that has ended). The
+// block needs room for k1 - k0 + 8 more entries. It prefetches the entries ahead up to k_end (the
+// end of the thread's range: the springs beyond are the next thread's, which writes them).
+std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_end, const std::uint32_t* __restrict owner,
                          const std::uint32_t* __restrict nbr, const GrainMotion* __restrict motion,
                          double* __restrict S, PairBlock& blk, std::uint32_t nb) {
 #if HOURGLASS_DEM_AVX512 && defined(__BMI2__)
@@ -171,7 +172,7 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_tot
   const __m512d zero = _mm512_setzero_pd();
   alignas(32) std::uint32_t iv[8], jv[8];
   for (std::uint32_t k = k0; k < k1; k += 8) {
-    if (k + kListPrefetch < k_total) {
+    if (k + kListPrefetch < k_end) {
       const char* ps = reinterpret_cast<const char*>(S + 3 * static_cast<std::size_t>(k + kListPrefetch));
       _mm_prefetch(ps, _MM_HINT_T0);
       _mm_prefetch(ps + 64, _MM_HINT_T0);
@@ -204,7 +205,7 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_tot
       _mm512_mask_storeu_pd(S + 3 * static_cast<std::size_t>(k) + 8 * c, static_cast<__mmask8>(miss >> (8 * c)), zero);
   }
 #else
-  (void)k_total;  // no prefetch: the scalar path is not tuned
+  (void)k_end;  // no prefetch: the scalar path is not tuned
   for (std::uint32_t k = k0; k < k1; ++k) {
     const std::uint32_t i = owner[k], j = nbr[k];
     const GrainMotion &a = motion[i], &b = motion[j];
@@ -704,7 +705,6 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   const std::uint32_t* __restrict off = offsets_.data();
   const std::uint32_t* __restrict nbr = partners_.data();
   const std::uint32_t* __restrict owner = owner_.data();
-  const std::uint32_t k_total = static_cast<std::uint32_t>(partners_.size());
   double* __restrict S = pair_shear_.data();
   double* __restrict WS = wall_shear_.data();
   const double* __restrict rx = ref_x_.data();
@@ -825,7 +825,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
     for (std::uint32_t k0 = off[g0]; k0 < k_end; k0 += kMaxTouch) {
       const std::uint32_t k1 = std::min(k_end, k0 + kMaxTouch);
       if (nb + (k1 - k0) + 8 > kBlock) flush();
-      nb = touch_test(k0, k1, k_total, owner, nbr, gm, S, blk, nb);
+      nb = touch_test(k0, k1, off[b1], owner, nbr, gm, S, blk, nb);
     }
     flush();
     wc = wall_contacts<Exact>(wc, g1, wall_particle_, wall_index_.data(), walls.data(), gm, gs, gl, WS, pw, dt, magic_f,
