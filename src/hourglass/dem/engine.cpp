@@ -485,16 +485,16 @@ inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz =
 // The largest magnitudes of the forces and torques of the grains seen, for the check that their
 // sums stayed in the range where they are exact. As bit patterns: for doubles without sign the
 // integer order is the order of the values, with infinity and NaN above all finite ones (so they
-// fail the check too); 4 vector operations per grain, where 6 compares and branches cost 3-3.5 %
-// of a one-thread step with exact sums forced on.
+// fail the check too); 3 vector operations per grain on the whole 64-byte record (lane 3, 1/m, and
+// lane 7 are not checked), where 6 compares and branches cost 3-3.5 % of a one-thread step with
+// exact sums forced on.
 class LoadMagnitude {
  public:
   void add(const GrainLoad& l) {
 #if HOURGLASS_DEM_AVX512
-    const __m256i* r = reinterpret_cast<const __m256i*>(&l.fx);
-    const __m256i magnitude = _mm256_set1_epi64x(0x7fffffffffffffffLL);
-    force_ = _mm256_max_epu64(force_, _mm256_and_si256(_mm256_load_si256(r), magnitude));
-    torque_ = _mm256_max_epu64(torque_, _mm256_and_si256(_mm256_load_si256(r + 1), magnitude));
+    const __m512i magnitude = _mm512_set1_epi64(0x7fffffffffffffffLL);
+    // maskz (lanes 3 and 7 kept at zero): GCC 12 warns on the unmasked forms' pass-through.
+    max_ = _mm512_maskz_max_epu64(0x77, max_, _mm512_maskz_and_epi64(0x77, _mm512_load_si512(&l.fx), magnitude));
 #else
     const double f[6] = {l.fx, l.fy, l.fz, l.tx, l.ty, l.tz};
     for (int c = 0; c < 6; ++c) max_[c] = std::max(max_[c], std::bit_cast<std::uint64_t>(std::abs(f[c])));
@@ -504,10 +504,9 @@ class LoadMagnitude {
   bool within(double f_limit, double t_limit) const {
     std::uint64_t m[6];
 #if HOURGLASS_DEM_AVX512
-    alignas(32) std::uint64_t f[4], t[4];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(f), force_);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(t), torque_);
-    for (int c = 0; c < 3; ++c) { m[c] = f[c]; m[3 + c] = t[c]; }  // lane 3: 1/m, the spare
+    alignas(64) std::uint64_t lanes[8];
+    _mm512_store_si512(lanes, max_);
+    for (int c = 0; c < 3; ++c) { m[c] = lanes[c]; m[3 + c] = lanes[4 + c]; }  // lane 3: 1/m; lane 7: spare
 #else
     for (int c = 0; c < 6; ++c) m[c] = max_[c];
 #endif
@@ -517,7 +516,7 @@ class LoadMagnitude {
 
  private:
 #if HOURGLASS_DEM_AVX512
-  __m256i force_ = _mm256_setzero_si256(), torque_ = _mm256_setzero_si256();
+  __m512i max_ = _mm512_setzero_si512();
 #else
   std::uint64_t max_[6] = {0, 0, 0, 0, 0, 0};
 #endif
@@ -986,7 +985,7 @@ namespace {
 // runs them all. Chunk c is rows [begin(c), begin(c + 1)).
 struct RowChunks {
   std::size_t n, count;
-  explicit RowChunks(std::size_t rows) : n(rows), count(std::clamp<std::size_t>(rows / 2048, 1, 16)) {}
+  explicit RowChunks(std::size_t rows) : n(rows), count(std::clamp<std::size_t>(rows / 1024, 1, 32)) {}
   std::size_t begin(std::size_t c) const { return c * n / count; }
   // body(c, first row, end row) for every chunk, a task each; returns once all are done.
   template <class Body>
