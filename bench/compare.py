@@ -345,6 +345,16 @@ def liggghts_rate(R, window):
     left out because it starts from the main chain's state. The two are averaged with weights
     proportional to their window lengths (not 1/sigma^2: the sigmas are estimates themselves)."""
     res = HERE / "peer_results"
+    if not (SCRATCH / f"log.flowR{R}a").exists():
+        # A machine without the peer's discharge runs (peer_prepare.sh takes hours): the result
+        # they gave, as committed, so that a new hourglass build can still be checked against it.
+        for name in (f"flowrate_liggghts_R{R}_combined.json", f"flowrate_liggghts_R{R}.json"):
+            if (res / name).exists():
+                stored = json.loads((res / name).read_text())
+                print(f"LIGGGHTS R={R} r_p: no peer logs under {SCRATCH}; using the stored result "
+                      f"peer_results/{name}: {stored['rate_kg_s']:.2f} +- {stored['stderr_kg_s']:.2f} kg/s")
+                return dict(stored, source=f"stored peer_results/{name}")
+        raise SystemExit(f"LIGGGHTS R={R} r_p: no logs under {SCRATCH} and no stored result: run bench/peer_prepare.sh flow")
     main = flowrate_json("liggghts", [SCRATCH / f"log.flowR{R}{s}" for s in "bc"], window,
                          f"LIGGGHTS R={R} r_p", res / f"flowrate_liggghts_R{R}.json",
                          open_log=SCRATCH / f"log.flowR{R}a")
