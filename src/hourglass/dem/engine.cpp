@@ -610,8 +610,8 @@ double Engine::predicted_displacement() const {
 
 namespace {
 
-// The second half kick of grains [a, e), and what it tells of their next drift (into `next`;
-// squared speeds WithSpeed) and of their loads' magnitudes (Exact). One out-of-line copy for every
+// The second half kick of grains [a, e), and what it tells of their next drift (the largest into
+// `next`, the squared drift speed only with Exact) and of their loads' magnitudes (Exact). One out-of-line copy for every
 // sweep, as for the pair kernel: inlined copies may contract the arithmetic differently, and a
 // grain must get the same bits whichever part of a range it is in. The maxima are carried in
 // locals: through the caller's memory each grain's maximum waited for the store of the one
