@@ -351,8 +351,10 @@ def liggghts_rate(R, window):
         for name in (f"flowrate_liggghts_R{R}_combined.json", f"flowrate_liggghts_R{R}.json"):
             if (res / name).exists():
                 stored = json.loads((res / name).read_text())
+                span = stored.get("window_s")
                 print(f"LIGGGHTS R={R} r_p: no peer logs under {SCRATCH}; using the stored result "
-                      f"peer_results/{name}: {stored['rate_kg_s']:.2f} +- {stored['stderr_kg_s']:.2f} kg/s")
+                      f"peer_results/{name}: {stored['rate_kg_s']:.2f} +- {stored['stderr_kg_s']:.2f} kg/s "
+                      f"(its own window {span if span else 'per part'}; --window {window} does not apply)")
                 return dict(stored, source=f"stored peer_results/{name}")
         raise SystemExit(f"LIGGGHTS R={R} r_p: no logs under {SCRATCH} and no stored result: run bench/peer_prepare.sh flow")
     main = flowrate_json("liggghts", [SCRATCH / f"log.flowR{R}{s}" for s in "bc"], window,
