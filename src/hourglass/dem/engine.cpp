@@ -611,9 +611,9 @@ double Engine::predicted_displacement() const {
 namespace {
 
 // The second half kick of grains [a, e), and what it tells of their next drift (the largest into
-// `next`, the squared drift speed only with Exact) and of their loads' magnitudes (Exact). One out-of-line copy for every
-// sweep, as for the pair kernel: inlined copies may contract the arithmetic differently, and a
-// grain must get the same bits whichever part of a range it is in. The maxima are carried in
+// `next`, the squared drift speed only with Exact) and of their loads' magnitudes (Exact). One
+// out-of-line copy for every sweep, as for the pair kernel: inlined copies may contract the
+// arithmetic differently, and a grain must get the same bits whichever part of a range it is in. The maxima are carried in
 // locals: through the caller's memory each grain's maximum waited for the store of the one
 // before (4-5 % of a one-thread step). `shared`: the records were read by other threads in this
 // step (a head, read by the lower ranges' tails), and each store would wait until their copies
@@ -742,12 +742,11 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
 
   // Drift (or, without Drift, only clear the forces of) grains [a, e) of this range.
   auto prepare = [&](std::uint32_t a, std::uint32_t e) { prepare_grains<Drift>(gm, gs, gl, a, e, own_n, h, dt, g); };
-  NextDrift kicked;  // what the kicks tell of the next drift
   LoadMagnitude load_magnitude;
   // Grains [a, e) have their complete force: the second half kick (not of the ghosts). `shared`:
   // their records were read by other threads in this step (see kick_grains).
   auto kick = [&](std::uint32_t a, std::uint32_t e, bool shared) {
-    kick_grains<Exact>(gm, gs, gl, rx, ry, rz, a, std::min(e, own_n), h, dt, g, shared, kicked, load_magnitude);
+    kick_grains<Exact>(gm, gs, gl, rx, ry, rz, a, std::min(e, own_n), h, dt, g, shared, next, load_magnitude);
   };
 
   PairBlock blk;  // ~150 kB of the thread's stack
@@ -896,8 +895,6 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
     }
     kick(b0, head_end, true);
   }
-  next.disp2 = std::max(next.disp2, kicked.disp2);
-  next.speed2 = std::max(next.speed2, kicked.speed2);
   if (Exact && !load_magnitude.within(f_limit, t_limit)) load_out_of_range_[ts] = 1;
   if (timed) {
     ThreadClock& clock = thread_clock_[ts];
