@@ -31,6 +31,14 @@ void add_cg_command(CLI::App& app) {
     if (*threads >= 0) job.settings.threads = *threads;
     const auto start = std::chrono::steady_clock::now();
     auto last = start;
+    // The input's warnings go to stderr (the first few; all of them into the output's metadata).
+    constexpr std::size_t kShown = 20;
+    std::size_t warned = 0;
+    auto warn = [&](const std::string& w) {
+      if (warned == 0 && !*quiet) fmt::print(stderr, "\n");
+      if (warned < kShown) fmt::print(stderr, "cg: warning: {}\n", w);
+      ++warned;
+    };
     const cg::FieldSet fs = cg::run_job(job, [&](std::size_t done, std::size_t total, double t) {
       const auto now = std::chrono::steady_clock::now();
       if (*quiet || (now - last < std::chrono::seconds(1) && done != total)) return;
@@ -41,8 +49,11 @@ void add_cg_command(CLI::App& app) {
                    el / static_cast<double>(done) * static_cast<double>(total - done));
       else
         fmt::print(stderr, "\rcg: snapshot {} (t = {:.4f} s), {:.1f} s elapsed   ", done, t, el);
-    });
-    if (!*quiet) fmt::print(stderr, "\n");
+    }, warn);
+    if (!*quiet && warned == 0) fmt::print(stderr, "\n");
+    if (warned > kShown)
+      fmt::print(stderr, "cg: warning: ... and {} more (all {} in the output's input_warnings attribute)\n",
+                 warned - kShown, warned);
     fmt::print("cg: {} snapshots (t = {:g} .. {:g} s, {} blocks of {}) on {} grid points -> {}\n", fs.snapshots,
                fs.time_first, fs.time_last, fs.blocks, fs.settings.block_size, fs.grid().size(), job.output);
     if (!job.profile_csv.empty()) fmt::print("cg: profile -> {}\n", job.profile_csv);

@@ -1244,6 +1244,9 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
     p.volume[i] = kd == 2 ? pi * a * a : 4.0 / 3.0 * pi * a * a * a;
     if (!(snap.mass[i] >= 0.0) || !std::isfinite(snap.mass[i]))
       throw Error(fmt::format("{}: particle id {} has an invalid mass {:g}", where(), snap.id[i], snap.mass[i]));
+    if (!(a >= 0.0) || !std::isfinite(a))
+      throw Error(fmt::format("{}: particle id {} has an invalid radius {:g} m (must be finite and >= 0)", where(),
+                              snap.id[i], a));
     for (int a3 = 0; a3 < 3; ++a3)
       if (!std::isfinite(snap.position[3 * i + static_cast<std::size_t>(a3)]) ||
           !std::isfinite(snap.velocity[3 * i + static_cast<std::size_t>(a3)]))
@@ -1298,7 +1301,11 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
   // reach (most of a tall packing's contacts for an outlet-region grid).
   double box_lo[3], box_hi[3];
   reach_box(s.grid, s.cutoff * s.width, box_lo, box_hi);
-  auto store = [&](const double* a3, const double* b3, const double* f3, const double* br3) {
+  auto store = [&](const double* a3, const double* b3, const double* f3, const double* br3, const char* what,
+                   std::size_t k) {
+    for (int u = 0; u < 3; ++u)
+      if (!std::isfinite(f3[u]) || !std::isfinite(b3[u]) || !std::isfinite(br3[u]))
+        throw Error(fmt::format("{}: {} contact {} has a non-finite force, branch or contact point", where(), what, k));
     double a[3], b[3];
     frame(a3, a, true);
     frame(b3, b, true);
@@ -1319,14 +1326,14 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
     const double* a = &snap.position[3 * i];
     const double* br = &pc.branch[3 * k];
     const double b[3] = {a[0] - br[0], a[1] - br[1], a[2] - br[2]};
-    store(a, b, &pc.force[3 * k], br);
+    store(a, b, &pc.force[3 * k], br, "pair", k);
   }
   for (std::size_t k = 0; k < wc.size(); ++k) {
     const std::size_t i = lookup(wc.id[k], "wall", k);
     const double* a = &snap.position[3 * i];
     const double* pt = &wc.point[3 * k];
     const double br[3] = {a[0] - pt[0], a[1] - pt[1], a[2] - pt[2]};
-    store(a, pt, &wc.force[3 * k], br);
+    store(a, pt, &wc.force[3 * k], br, "wall", k);
   }
 }
 
@@ -1344,6 +1351,26 @@ void Accumulator::Impl::add(const Snapshot& snap) {
   }
   const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
   const int vd = lay.vd;
+  auto kinetic = [&](const double* r, int a, int b) {
+    const double rho = r[lay.rho];
+    return rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
+  };
+  // Finite inputs can still overflow (1e200 m/s squared): refuse the snapshot before it enters
+  // any sum, so that no field is NaN and the accumulator stays usable.
+  for (std::size_t k = 0; k < npts; ++k) {
+    const double* r = &raw[k * nraw];
+    bool finite = true;
+    for (std::size_t c = 0; c < nraw; ++c) finite = finite && std::isfinite(r[c]) && std::isfinite(total[k * nsum + c] + r[c]);
+    for (int a = 0; a < vd && finite; ++a)
+      for (int b = 0; b < vd; ++b) finite = finite && std::isfinite(total[k * nsum + lay.kin + a * vd + b] + kinetic(r, a, b));
+    if (!finite) {
+      const Vec3 x = s.grid.point(k);
+      throw Error(fmt::format("snapshot at t = {:g} s (step {}): the coarse-grained fields overflow at grid point ({:g}, "
+                              "{:g}, {:g}) m (not finite in double precision): the snapshot's velocities, masses or "
+                              "contact forces are out of any physical range",
+                              snap.time, snap.step, x.x, x.y, x.z));
+    }
+  }
   for (std::size_t k = 0; k < npts; ++k) {
     const double* r = &raw[k * nraw];
     double* tot = &total[k * nsum];
@@ -1352,10 +1379,9 @@ void Accumulator::Impl::add(const Snapshot& snap) {
       tot[c] += r[c];
       blk[c] += r[c];
     }
-    const double rho = r[lay.rho];
     for (int a = 0; a < vd; ++a)
       for (int b = 0; b < vd; ++b) {
-        const double kin = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
+        const double kin = kinetic(r, a, b);
         tot[lay.kin + a * vd + b] += kin;
         blk[lay.kin + a * vd + b] += kin;
       }
@@ -1407,6 +1433,19 @@ FieldSet Accumulator::result() const {
           const double mu = m.out_sum[src] / nb;
           const double var = std::max(0.0, (m.out_sumsq[src] - nb * mu * mu) / (nb - 1.0));
           f.stderr_[k * nc + c] = std::sqrt(var / nb);
+        }
+        // NaN means "undefined" only where documented: V where no mass reaches the point (its
+        // error also where some block had none), errors with fewer than two blocks. Anything else
+        // is an overflow and must not pass silently.
+        const bool velocity = o.name == "velocity";
+        const bool no_mass = !(m.total[k * nsum + static_cast<std::size_t>(m.lay.rho)] > 0.0);
+        const bool mean_ok = std::isfinite(f.mean[k * nc + c]) || (velocity && no_mass);
+        const bool err_ok = m.n_blocks < 2 || std::isfinite(f.stderr_[k * nc + c]) || velocity;
+        if (!mean_ok || !err_ok) {
+          const Vec3 x = m.s.grid.point(k);
+          throw Error(fmt::format("coarse-graining: the {} of field '{}' is not finite at grid point ({:g}, {:g}, {:g}) m "
+                                  "(the time average overflows double precision: inputs out of any physical range)",
+                                  mean_ok ? "standard error" : "mean", o.name, x.x, x.y, x.z));
         }
       }
     fs.fields.push_back(std::move(f));

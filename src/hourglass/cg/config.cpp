@@ -92,6 +92,8 @@ Settings settings_from_config(const ConfigSection& root, std::size_t n_snapshots
     s.block_size = std::max<std::size_t>(1, n_snapshots / blocks);
   }
   s.threads = static_cast<int>(root.integer("threads", 0, 0, 1024));
+  if (const std::string why = kernel_resolution_problem(s); !why.empty())
+    throw ConfigError(fmt::format("{}: {}", kernel.where("width"), why));
   s.validate();
   return s;
 }

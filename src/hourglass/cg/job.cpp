@@ -43,12 +43,26 @@ class LiggghtsSource : public SnapshotSource {
 
 class TrackingSource : public SnapshotSource {
  public:
-  explicit TrackingSource(const TrackingCsvOptions& o) : reader_(o) {}
-  bool next(Snapshot& out) override { return reader_.next(out); }
+  explicit TrackingSource(const TrackingCsvOptions& o) : options_(o), reader_(o) {}
+  bool next(Snapshot& out) override {
+    if (!reader_.next(out)) return false;
+    emitted_ += out.size();
+    return true;
+  }
   std::vector<std::string> warnings() const override { return reader_.warnings(); }
+  std::string no_velocity_reason() const override {
+    // Kept isolated detections are in the snapshots with a made-up velocity 0; dropped ones are not.
+    const std::size_t made_up = options_.isolated == IsolatedDetections::keep_at_rest ? reader_.isolated_count() : 0;
+    if (emitted_ > made_up || reader_.isolated_count() == 0) return {};
+    return fmt::format("{}: no velocity could be formed: each of its {} detection(s) is alone in its track (its id is "
+                       "in neither the frame before nor the frame after; are the ids tracked across frames?)",
+                       options_.path, reader_.isolated_count());
+  }
 
  private:
+  TrackingCsvOptions options_;
   TrackingCsvReader reader_;
+  std::size_t emitted_ = 0;
 };
 
 std::string resolve(const std::filesystem::path& base, const std::string& p) {
@@ -136,7 +150,8 @@ Job job_from_config(const ConfigFile& file, const std::string& output_override) 
   return job;
 }
 
-FieldSet run_job(const Job& job, const std::function<void(std::size_t, std::size_t, double)>& progress) {
+FieldSet run_job(const Job& job, const std::function<void(std::size_t, std::size_t, double)>& progress,
+                 const std::function<void(const std::string&)>& warn) {
   Settings settings = job.settings;
   Snapshot snap;
   auto in_window = [&](const Snapshot& s) { return s.time >= job.t_min && s.time <= job.t_max; };
@@ -151,18 +166,39 @@ FieldSet run_job(const Job& job, const std::function<void(std::size_t, std::size
   }
   Accumulator acc(settings);
   auto source = open_input(job.input);
-  std::size_t k = 0;
+  std::size_t k = 0, particles = 0;
   while (source->next(snap)) {
     if (!in_window(snap) || (k++ % job.every != 0)) continue;
     acc.add(snap);
+    particles += snap.size();
     if (progress) progress(acc.snapshots(), total, snap.time);
   }
-  if (acc.snapshots() == 0) throw Error(fmt::format("no snapshot in the time window [{:g}, {:g}] s", job.t_min, job.t_max));
-  FieldSet fs = acc.result();
-  fs.metadata["input_format"] = job.input.format;
-  fs.metadata["input"] = job.input.format == "liggghts" ? job.input.atoms : job.input.path;
-  fs.metadata["config"] = job.config_text;
   const auto warnings = source->warnings();
+  if (warn)
+    for (const auto& w : warnings) warn(w);
+  const std::string input_name = job.input.format == "liggghts" ? job.input.atoms : job.input.path;
+  if (acc.snapshots() == 0) throw Error(fmt::format("no snapshot in the time window [{:g}, {:g}] s", job.t_min, job.t_max));
+  // Fields without content are refused here, before any output is written.
+  const bool wants_velocity = job.settings.fields.momentum || job.settings.fields.kinetic_stress;
+  if (const std::string why = source->no_velocity_reason(); !why.empty() && (wants_velocity || particles == 0))
+    throw Error(why + (wants_velocity ? "; nothing written" : "; no particle is left to coarse-grain; nothing written"));
+  if (particles == 0)
+    throw Error(fmt::format("{}: the {} snapshot(s) in the time window hold no particle: the fields would be zero "
+                            "everywhere; nothing written", input_name, acc.snapshots()));
+  FieldSet fs = acc.result();
+  {
+    const Field& density = fs.field("density");
+    bool any = false;
+    for (double v : density.mean) any = any || v > 0.0;
+    if (!any)
+      throw Error(fmt::format("{}: the density is zero at every grid point: none of the {} particle(s) of the {} "
+                              "snapshot(s) comes within the kernel's reach ({:g} m) of the grid; check the grid's "
+                              "bounds against the data; nothing written",
+                              input_name, particles, acc.snapshots(), job.settings.cutoff * job.settings.width));
+  }
+  fs.metadata["input_format"] = job.input.format;
+  fs.metadata["input"] = input_name;
+  fs.metadata["config"] = job.config_text;
   if (!warnings.empty()) {
     std::string all;
     for (const auto& w : warnings) all += w + "\n";

@@ -42,6 +42,8 @@ class SnapshotSource {
   virtual ~SnapshotSource() = default;
   virtual bool next(Snapshot& out) = 0;  // false at the end
   virtual std::vector<std::string> warnings() const { return {}; }
+  // After the last snapshot: why the data give no usable velocity at all ("" when they do).
+  virtual std::string no_velocity_reason() const { return {}; }
 };
 
 std::unique_ptr<SnapshotSource> open_input(const InputSpec& spec);
@@ -64,7 +66,12 @@ Job job_from_config(const ConfigFile& file, const std::string& output_override =
 
 // Streams the input through an Accumulator (two passes when statistics.blocks is used: one to
 // count the snapshots in the window), writes the outputs, returns the fields. `progress` is
-// called after each snapshot with (done, total or 0, time).
-FieldSet run_job(const Job& job, const std::function<void(std::size_t, std::size_t, double)>& progress = {});
+// called after each snapshot with (done, total or 0, time); `warn` with each of the input's
+// warnings (also kept in the output's metadata, input_warnings). Refuses, before anything is
+// written, inputs that would give fields without content: no particle in any snapshot, a density
+// of zero at every grid point, or (when momentum or kinetic stress is asked for) tracking data in
+// which no velocity could be formed.
+FieldSet run_job(const Job& job, const std::function<void(std::size_t, std::size_t, double)>& progress = {},
+                 const std::function<void(const std::string&)>& warn = {});
 
 }  // namespace hourglass::cg

@@ -1,5 +1,6 @@
 #include "hourglass/cg/settings.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -20,6 +21,31 @@ void Settings::validate() const {
     throw ConfigError(fmt::format("segment quadrature order must be in [2, 32] ([1, 32] for contact_integral = nodes) (got {})", segment_order));
   if (threads < 0) throw ConfigError("threads must be >= 0 (0: OpenMP default)");
   grid.validate();
+  if (const std::string why = kernel_resolution_problem(*this); !why.empty()) throw ConfigError(why);
+}
+
+std::string kernel_resolution_problem(const Settings& st) {
+  const GridSpec& g = st.grid;
+  double half_diagonal = 0.0;
+  if (g.kind == GridKind::points) {
+    // Only a line (evenly spaced points) has a spacing; a free list of probes has none.
+    double widest = 0.0;
+    for (std::size_t k = 1; k < g.points.size(); ++k) widest = std::max(widest, norm(g.points[k] - g.points[k - 1]));
+    half_diagonal = 0.5 * widest;
+  } else {
+    double sq = 0.0;
+    for (int a = 0; a < g.regular_axes(); ++a) {
+      const double h = g.axes[static_cast<std::size_t>(a)].spacing();
+      sq += h * h;
+    }
+    half_diagonal = 0.5 * std::sqrt(sq);
+  }
+  const double reach = st.cutoff * st.width;
+  if (!(reach < half_diagonal * (1.0 - 1e-12))) return {};  // round-off in the spacing is no reason
+  return fmt::format("kernel width {:g} m with cut-off {:g} reaches {:g} m, less than half a grid cell's diagonal "
+                     "({:g} m): grains between the grid points would reach none of them and the fields would be "
+                     "mostly zeros; use a width of at least {:g} m or a finer grid",
+                     st.width, st.cutoff, reach, half_diagonal, half_diagonal / st.cutoff);
 }
 
 }  // namespace hourglass::cg

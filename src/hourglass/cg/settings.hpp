@@ -48,4 +48,10 @@ struct Settings {
   void validate() const;  // throws ConfigError naming the bad setting
 };
 
+// Why the kernel cannot resolve the grid, or "" when it can: the support c w must reach a grid
+// point from anywhere inside a grid cell (half the cell's diagonal over the regular axes with more
+// than one point, or half the largest gap between consecutive points of a line), or some grains
+// touch no field point and the fields are mostly zeros (a width of 1e-9 m on a mm grid).
+std::string kernel_resolution_problem(const Settings& settings);
+
 }  // namespace hourglass::cg
