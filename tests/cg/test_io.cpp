@@ -165,9 +165,12 @@ TEST(Output, ProfileCsvHasEveryComponentAndError) {
       std::stringstream ss(line);
       std::string cell;
       std::vector<double> v;
-      while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+      // An empty cell is an undefined value (one snapshot: no standard error), never "nan".
+      EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+      while (std::getline(ss, cell, ',')) v.push_back(cell.empty() ? std::nan("") : std::stod(cell));
       EXPECT_DOUBLE_EQ(v[1], 2.5);
       EXPECT_NEAR(v[2], f.field("density").at(5), 1e-11 * f.field("density").at(5));
+      EXPECT_TRUE(std::isnan(v[3]));  // density_stderr of a single snapshot
     }
   }
   EXPECT_EQ(rows, 11);

@@ -454,8 +454,17 @@ void write_profile_csv(const FieldSet& fs, const std::string& path) {
     else if (g.kind == GridKind::cartesian) out << x.x << "," << x.y << "," << x.z;
     else if (g.kind == GridKind::axisymmetric) out << x.x - g.axis_x << "," << x.z;
     else out << x.x << "," << (g.plane == Plane::xz ? x.z : x.y);
+    // An undefined value (NaN: V where no mass, an error from fewer than two blocks) is an empty
+    // cell, CSV's null, never the text "nan".
+    auto cell = [&](double v) {
+      out << ",";
+      if (std::isfinite(v)) out << v;
+    };
     for (const Field& f : fs.fields)
-      for (std::size_t c = 0; c < f.ncomp(); ++c) out << "," << f.at(p, c) << "," << f.err(p, c);
+      for (std::size_t c = 0; c < f.ncomp(); ++c) {
+        cell(f.at(p, c));
+        cell(f.err(p, c));
+      }
     out << "\n";
   }
   out.close();
