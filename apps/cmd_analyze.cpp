@@ -5,6 +5,7 @@
 // subdirectory holding run_info.json except fill/ counts) or a run directory; several sweep
 // directories are analysed one after the other, several run directories form one sweep.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -28,6 +29,7 @@ struct AnalyzeOptions {
   std::string out;
   analysis::AnalysisSettings settings;
   bool quiet = false;
+  bool t_begin_given = false, acceleration_dt_given = false;
 };
 
 bool is_run(const fs::path& p) { return fs::exists(p / "run_info.json"); }
@@ -53,26 +55,42 @@ std::vector<std::string> runs_of_sweep(const fs::path& dir) {
   return runs;
 }
 
+// "1.2345 +- 0.0012", or "null (why)" for a number that could not be computed.
+std::string value_and_error(const analysis::Json& obj, const char* value, const char* error, int digits) {
+  const double v = obj.number_or(value, std::nan("")), e = obj.number_or(error, std::nan(""));
+  if (std::isfinite(v))
+    return std::isfinite(e) ? fmt::format("{:.{}f} +- {:.{}f}", v, digits, e, digits) : fmt::format("{:.{}f} +- null", v, digits);
+  return "null (" + obj.string_or("failure", "see the warnings in the JSON") + ")";
+}
+
 void analyze_to(const std::vector<std::string>& runs, const std::string& out, const AnalyzeOptions& opt) {
   analysis::ProgressFn progress;
   if (!opt.quiet) progress = [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); };
-  const auto doc = analysis::analyze_sweep(runs, opt.settings, progress);
+  // Warnings are printed even with --quiet.
+  const analysis::ProgressFn warn = [](const std::string& m) { fmt::print(stderr, "hourglass analyze: warning: {}\n", m); };
+  const auto doc = analysis::analyze_sweep(runs, opt.settings, progress, warn);
   const fs::path parent = fs::absolute(out).parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw IoError(fmt::format("analyze: cannot create '{}' for {}: {}", parent.string(), out, ec.message()));
   analysis::write_json_file(out, doc);
   const auto& s = doc.at("sweep");
-  const auto& g = s.at("gamma");
   const auto& b = s.at("beverloo");
-  fmt::print("{}: {} runs; gamma = {:.4f} +- {:.4f}; z_c(0)/R = {:.3f} +- {:.3f}; Beverloo C = {:.3f} +- {:.3f}, "
-             "k = {:.2f} +- {:.2f}\n",
-             out, doc.at("runs").items().size(), g.at("mean").number(), g.at("error").number(),
-             s.at("z_c0_over_R").at("mean").number(), s.at("z_c0_over_R").at("error").number(), b.at("C").number(),
-             b.at("C_error").number(), b.at("k").number(), b.at("k_error").number());
+  fmt::print("{}: {} runs; gamma = {}; z_c(0)/R = {}; Beverloo C = {}, k = {}\n", out, doc.at("runs").items().size(),
+             value_and_error(s.at("gamma"), "mean", "error", 4), value_and_error(s.at("z_c0_over_R"), "mean", "error", 3),
+             value_and_error(b, "C", "C_error", 3), value_and_error(b, "k", "k_error", 2));
+  const auto warnings = doc.at("warnings").items().size();
+  if (warnings > 0) fmt::print(stderr, "hourglass analyze: {} warning(s), also in {} (\"warnings\")\n", warnings, out);
 }
 
 void run_analyze(const AnalyzeOptions& opt) {
+  // NaN is the library's "default" for these two: a NaN given on the command line is an error,
+  // not silently the default. The other numbers are checked by analyze_sweep, by option name.
+  if (opt.t_begin_given && !std::isfinite(opt.settings.t_begin))
+    throw Error(fmt::format("analyze: --t-begin must be a finite time in s, got {}", opt.settings.t_begin));
+  if (opt.acceleration_dt_given && !std::isfinite(opt.settings.acceleration_dt))
+    throw Error(fmt::format("analyze: --acceleration-dt must be a positive, finite time in s, got {}",
+                            opt.settings.acceleration_dt));
   std::vector<std::string> run_dirs, sweep_dirs;
   for (const auto& d : opt.dirs) {
     if (!fs::is_directory(d)) throw IoError(fmt::format("analyze: '{}' is not a directory", d));
@@ -109,7 +127,7 @@ void add_analyze_command(CLI::App& app) {
   sub->add_option("--out", opt->out, "output JSON (default: SWEEP/analysis.json, or next to the run directories)");
   sub->add_option("--blocks", s.blocks, "consecutive snapshot blocks behind every error bar [1]")
       ->check(CLI::Range(2, 1000))->capture_default_str();
-  sub->add_option("--t-begin", s.t_begin, "start of the steady window [s, absolute] (default: t_open + snapshot_start)");
+  auto* t_begin = sub->add_option("--t-begin", s.t_begin, "start of the steady window [s, absolute] (default: t_open + snapshot_start)");
   sub->add_option("--max-snapshots", s.max_snapshots, "use at most this many snapshots per run (0: all)")
       ->capture_default_str();
   sub->add_option("--width", s.cg_width_rp, "CG Gaussian width w [particle radii]")
@@ -136,14 +154,19 @@ void add_analyze_command(CLI::App& app) {
   sub->add_option("--segment-order", s.segment_order, "points per branch of the contact integral (0: default, 6 exact / 3 nodes)")
       ->check(CLI::Range(0, 32))
       ->capture_default_str();
-  sub->add_option("--acceleration-dt", s.acceleration_dt, "snapshot separation of the acceleration [s] (default t_d/8)");
+  auto* acceleration_dt =
+      sub->add_option("--acceleration-dt", s.acceleration_dt, "snapshot separation of the acceleration [s] (default t_d/8)");
   sub->add_option("--maps-radius", s.maps_radius_rp, "write full maps for the run with R nearest this [particle radii]")
       ->capture_default_str();
   sub->add_flag("--maps-all", s.maps_for_all, "write full maps for every run");
   sub->add_option("--threads", s.threads, "OpenMP threads for the coarse-graining (0: default)")
       ->check(CLI::Range(0, 1024));
   sub->add_flag("--quiet", opt->quiet, "no progress messages");
-  sub->callback([opt] { run_analyze(*opt); });
+  sub->callback([opt, t_begin, acceleration_dt] {
+    opt->t_begin_given = t_begin->count() > 0;
+    opt->acceleration_dt_given = acceleration_dt->count() > 0;
+    run_analyze(*opt);
+  });
 }
 
 }  // namespace hourglass::cli

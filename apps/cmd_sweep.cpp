@@ -258,8 +258,9 @@ void run_sweep(SweepOptions opt) {
   if (opt.analyze) {
     std::vector<std::string> run_dirs;
     for (double r : radii) run_dirs.push_back((dir / run_name(r, rp)).string());
-    const auto doc = analysis::analyze_sweep(run_dirs, analysis::AnalysisSettings{},
-                                             [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); });
+    const auto doc = analysis::analyze_sweep(
+        run_dirs, analysis::AnalysisSettings{}, [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); },
+        [](const std::string& m) { fmt::print(stderr, "hourglass analyze: warning: {}\n", m); });
     analysis::write_json_file((dir / "analysis.json").string(), doc);
     fmt::print("{}\n", (dir / "analysis.json").string());
   }

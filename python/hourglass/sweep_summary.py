@@ -24,7 +24,8 @@ def weighted_mean(values, errors):
     ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
     v, e = v[ok], e[ok]
     if v.size == 0:
-        return {"mean": math.nan, "error": math.nan, "reduced_chi2": math.nan, "n": 0}
+        return {"mean": math.nan, "error": math.nan, "reduced_chi2": math.nan, "n": 0,
+                "failure": "no run has this number with a positive, finite error (see the runs' failures)"}
     w = 1.0 / e**2
     mean = float(np.sum(w * v) / np.sum(w))
     error = float(math.sqrt(1.0 / np.sum(w)))

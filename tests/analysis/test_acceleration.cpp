@@ -83,6 +83,27 @@ TEST(Gamma, HeavisideGivesOne) {
   EXPECT_NEAR(r.h_cut, 1.025, 1e-12);
 }
 
+// Issue 22: bins out of height order were sorted silently (here h reversed but a/g not would give
+// 2.0 for a profile whose integral is 2.4); now they are an error naming the offending bin.
+TEST(Gamma, BinsOutOfOrderAreAnError) {
+  const std::vector<double> h = {0.5, 1.5, 2.5, 3.5}, f = {1.0, 0.8, 0.5, 0.2}, s(4, 0.01);
+  GammaOptions all;
+  all.n_sigma = 0.0;  // no cut: the whole profile
+  EXPECT_NEAR(integrate_gamma(h, f, s, all).gamma, 0.5 + 0.9 + 0.65 + 0.35, 1e-12);
+  auto message = [&](std::vector<double> hh) {
+    try {
+      integrate_gamma(hh, f, s, all);
+    } catch (const hourglass::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({3.5, 2.5, 1.5, 0.5}).find("h must increase strictly (h[1] = 2.5 after h[0] = 3.5)"), std::string::npos);
+  EXPECT_NE(message({0.5, 2.5, 1.5, 3.5}).find("h[2] = 1.5"), std::string::npos);
+  EXPECT_NE(message({0.5, 1.5, 1.5, 3.5}).find("increase strictly"), std::string::npos);
+  EXPECT_NE(message({0.5, std::nan(""), 2.5, 3.5}).find("h[1] = nan is not finite"), std::string::npos);
+}
+
 TEST(Gamma, NoiseTailIsCut) {
   std::vector<double> h, f, s;
   std::mt19937_64 gen(1);

@@ -6,7 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <random>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "hourglass/analysis/json.hpp"
 #include "hourglass/analysis/run_analysis.hpp"
@@ -54,9 +60,13 @@ void write_run(const fs::path& dir, double R, int n_snapshots, std::uint64_t see
   {
     std::ofstream log(dir / "discharge.csv");
     log << "time,step,discharged_mass,discharged_count,column_height,kinetic_energy,contacts\n";
-    for (double t = t_open; t <= t_end + 1e-9; t += 0.005) {
+    // Every 5 ms, and (as `hourglass run` does) a last row at t_end: the run is finished.
+    for (int k = 0;; ++k) {
+      const double t = std::min(t_open + 0.005 * k, t_end);
       const double m = kRate * R / (5 * kRp) * (t - t_open) + 0.002 * std::sin(977.0 * t);
-      log << t << ',' << static_cast<long>(std::llround(t / dt)) << ',' << m << ",0," << kHeight << ",1,0\n";
+      log << std::setprecision(17) << t << ',' << static_cast<long>(std::llround(t / dt)) << ',' << m << ",0,"
+          << kHeight << ",1,0\n";
+      if (t == t_end) break;
     }
   }
   std::mt19937_64 gen(seed);
@@ -225,4 +235,189 @@ TEST(RunAnalysis, BadInputsNameTheProblem) {
                                           " \"t_open\": null}";
   EXPECT_NE(message({bad.string()}).find("never opened"), std::string::npos);
   fs::remove_all(bad);
+}
+
+// ---- issue 22: what analyze refuses, warns about, and explains ----------------------------------
+
+namespace {
+
+struct SmallSweep {
+  fs::path root;
+  explicit SmallSweep(const std::string& name) {
+    root = fs::temp_directory_path() / ("hourglass_analysis_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    write_run(root / "R04", 4 * kRp, 16, 1);
+    write_run(root / "R05", 5 * kRp, 16, 2);
+  }
+  ~SmallSweep() { fs::remove_all(root); }
+  std::vector<std::string> dirs() const { return {(root / "R04").string(), (root / "R05").string()}; }
+};
+
+AnalysisSettings small_settings() {
+  AnalysisSettings st;
+  st.blocks = 4;
+  st.maps_radius_rp = 5;
+  return st;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Null members of objects with no `failure` in that object or above it.
+void unexplained_nulls(const Json& j, const std::string& path, bool explained, std::vector<std::string>& out) {
+  if (j.is_object()) {
+    const bool here = explained || j.contains("failure");
+    for (const auto& [k, v] : j.members()) {
+      if (v.is_null() && !here) out.push_back(path + "." + k);
+      unexplained_nulls(v, path + "." + k, here, out);
+    }
+  } else if (j.is_array()) {
+    for (std::size_t k = 0; k < j.items().size(); ++k) unexplained_nulls(j.items()[k], path + "[]", explained, out);
+  }
+}
+
+bool has_line(const Json& list, const std::string& fragment) {
+  for (const auto& w : list.items())
+    if (w.string().find(fragment) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(RunAnalysis, RefusesToMergeRunsOfDifferentConfigs) {
+  SmallSweep sweep("merge");
+  const fs::path r5 = sweep.root / "R05";
+  // Other gravity and re-insertion: both keys named, with both values.
+  std::ofstream(r5 / "config.toml") << "[outlet]\nradius = 0.05\n[run]\ngravity = 5.0\n[reinsert]\nvelocity = -1\n";
+  const std::string msg = error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); });
+  EXPECT_NE(msg.find("not runs of one sweep"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("run.gravity (absent in"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("5 in"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("reinsert.velocity"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("outlet.radius"), msg.rfind("outlet.radius")) << "the swept key is not a difference: " << msg;
+  // The same decks, but one run resumed with another gravity: run_info.json tells.
+  std::ofstream(r5 / "config.toml") << "[outlet]\nradius = 0.05\n";
+  {
+    std::string info = [&] {
+      std::ifstream in(r5 / "run_info.json");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      return ss.str();
+    }();
+    info.replace(info.find("\"gravity\": 9.81"), 15, "\"gravity\": 9.8");
+    std::ofstream(r5 / "run_info.json") << info;
+  }
+  const std::string msg2 = error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); });
+  EXPECT_NE(msg2.find("run_info.json gravity (9.81"), std::string::npos) << msg2;
+}
+
+TEST(RunAnalysis, OutletAndInitialStateMayDifferAndNumbersAgree) {
+  SmallSweep sweep("swept");
+  // 9.81 and 9.810 are one value; initial.state and the outlet are what a sweep varies.
+  std::ofstream(sweep.root / "R04" / "config.toml") << "[outlet]\nradius = 0.04\n[run]\ngravity = 9.81\n[initial]\nstate = \"a.h5\"\n";
+  std::ofstream(sweep.root / "R05" / "config.toml") << "[outlet]\nradius = 0.05\n[run]\ngravity = 9.810\n[initial]\nstate = \"b.h5\"\n";
+  const Json doc = analyze_sweep(sweep.dirs(), small_settings());
+  EXPECT_EQ(doc.at("runs").items().size(), 2u);
+  // No warning about the runs themselves (the synthetic snapshots have no contacts: that one is expected).
+  for (const auto& w : doc.at("warnings").items())
+    EXPECT_EQ(w.string().rfind("sweep.contact_pressure_gradient", 0), 0u) << w.string();
+}
+
+TEST(RunAnalysis, UnfinishedRunsAreAnalysedWithAWarning) {
+  SmallSweep sweep("unfinished");
+  // R05 killed early: its log stops before t_end.
+  const fs::path log = sweep.root / "R05" / "discharge.csv";
+  std::string kept;
+  double t_cut = 0;
+  {
+    std::ifstream in(log);
+    std::string line;
+    int rows = 0;
+    while (std::getline(in, line)) {
+      if (rows++ > 0 && rows > 40) break;
+      kept += line + "\n";
+      if (rows > 1) t_cut = std::stod(line.substr(0, line.find(',')));
+    }
+  }
+  std::ofstream(log) << kept;
+  // In a sweep directory, R04 has its end marker and R05 has none.
+  std::ofstream(sweep.root / "sweep.json") << "{}";
+  std::ofstream(sweep.root / "R04" / ".sweep_done") << "finished\n";
+  std::vector<std::string> warned;
+  const Json doc = analyze_sweep(sweep.dirs(), small_settings(), {}, [&](const std::string& w) { warned.push_back(w); });
+  EXPECT_TRUE(has_line(doc.at("warnings"), "R05: unfinished: discharge.csv ends at t = ")) << doc.at("warnings").dump();
+  EXPECT_TRUE(has_line(doc.at("warnings"), "R05: no end marker"));
+  EXPECT_FALSE(has_line(doc.at("warnings"), "R04: no end marker"));
+  EXPECT_FALSE(has_line(doc.at("warnings"), "R04: unfinished"));
+  ASSERT_GE(warned.size(), 2u);
+  EXPECT_NE(warned[0].find("R05: unfinished"), std::string::npos) << warned[0];
+  const Json& r5 = doc.at("runs").items()[1];
+  EXPECT_TRUE(has_line(r5.at("warnings"), "unfinished"));
+  EXPECT_EQ(r5.at("steady_window").numbers()[1], t_cut);  // analysed up to where the log ends
+  EXPECT_LE(r5.at("flow_rate").at("t_end").number(), t_cut);
+}
+
+TEST(RunAnalysis, NumbersThatCannotBeComputedSayWhy) {
+  SmallSweep sweep("why");
+  AnalysisSettings st = small_settings();
+  // No snapshot pair matches an acceleration step 3.5 snapshot intervals long: no gamma.
+  const double dt_s = std::sqrt(2 * 2 * kRp / kG) / 8;
+  st.acceleration_dt = 3.5 * dt_s;
+  std::vector<std::string> warned;
+  const Json doc = analyze_sweep(sweep.dirs(), st, {}, [&](const std::string& w) { warned.push_back(w); });
+  const Json back = Json::parse(doc.dump());  // nulls as written
+  for (const auto& run : back.at("runs").items()) {
+    const Json& gam = run.at("gamma");
+    EXPECT_TRUE(gam.at("value").is_null());
+    EXPECT_TRUE(gam.at("error").is_null());
+    const std::string why = gam.at("failure").string();
+    EXPECT_NE(why.find("no snapshot pair"), std::string::npos) << why;
+    EXPECT_NE(why.find("--acceleration-dt"), std::string::npos) << why;
+    EXPECT_NE(run.at("outlet_velocity").at("failure").string().find("no gamma"), std::string::npos);
+  }
+  EXPECT_TRUE(back.at("sweep").at("gamma").at("mean").is_null());
+  EXPECT_TRUE(back.at("sweep").at("gamma").contains("failure"));
+  EXPECT_TRUE(has_line(back.at("warnings"), "R04: gamma: no snapshot pair"));
+  EXPECT_TRUE(has_line(back.at("warnings"), "sweep.gamma: "));
+  EXPECT_GE(warned.size(), 3u);
+  // Every number is finite or null, and every null says why (slab_depth: not a slab).
+  const std::string text = doc.dump();
+  EXPECT_EQ(text.find("nan"), std::string::npos);
+  EXPECT_EQ(text.find("inf"), std::string::npos);
+  std::vector<std::string> nulls;
+  unexplained_nulls(back, "", false, nulls);
+  EXPECT_EQ(nulls, std::vector<std::string>{".sweep.beverloo.slab_depth"});
+}
+
+TEST(RunAnalysis, SettingsOutOfRangeNameTheOption) {
+  struct Case {
+    std::function<void(AnalysisSettings&)> set;
+    std::string expected;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<Case> cases = {
+      {[&](AnalysisSettings& s) { s.t_begin = inf; }, "--t-begin"},
+      {[](AnalysisSettings& s) { s.t_begin = -1; }, "--t-begin"},
+      {[](AnalysisSettings& s) { s.acceleration_dt = -0.01; }, "--acceleration-dt"},
+      {[&](AnalysisSettings& s) { s.acceleration_dt = inf; }, "--acceleration-dt"},
+      {[](AnalysisSettings& s) { s.cg_width_rp = std::nan(""); }, "--width"},
+      {[](AnalysisSettings& s) { s.grid_spacing_rp = std::nan(""); }, "--spacing"},
+      {[](AnalysisSettings& s) { s.cg_cutoff = 0.5; }, "--cutoff"},
+      {[](AnalysisSettings& s) { s.maps_radius_rp = -2; }, "--maps-radius"},
+      {[](AnalysisSettings& s) { s.maxima_z_hi_over_R = std::nan(""); }, "--maxima-window"},
+      {[](AnalysisSettings& s) { s.cg_width_rp = 0.1; s.cg_cutoff = 1; s.grid_spacing_rp = 10; }, "half a cell"},
+  };
+  for (const auto& c : cases) {
+    AnalysisSettings st;
+    c.set(st);
+    // Refused before any run directory is read.
+    const std::string msg = error_of([&] { analyze_sweep({"/nonexistent/run"}, st); });
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.expected << ": " << msg;
+  }
 }

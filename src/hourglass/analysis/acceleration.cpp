@@ -6,6 +6,8 @@
 #include <string>
 #include <unordered_map>
 
+#include <fmt/format.h>
+
 #include "hourglass/analysis/least_squares.hpp"
 #include "hourglass/core/error.hpp"
 
@@ -89,11 +91,18 @@ GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f
                             const GammaOptions& options) {
   if (h.size() != f.size() || sigma.size() != f.size())
     throw Error("integrate_gamma: h, a/g and errors differ in length");
+  // Bins come in height order; anything else is a mix-up of arrays (e.g. h reversed, a/g not),
+  // which sorting would hide.
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (!std::isfinite(h[i])) throw Error(fmt::format("integrate_gamma: h[{}] = {:g} is not finite", i, h[i]));
+    if (i > 0 && !(h[i] > h[i - 1]))
+      throw Error(fmt::format("integrate_gamma: h must increase strictly (h[{}] = {:g} after h[{}] = {:g}); give the "
+                              "bins in height order", i, h[i], i - 1, h[i - 1]));
+  }
   std::vector<std::size_t> usable;
   for (std::size_t i = 0; i < h.size(); ++i)
     if (std::isfinite(h[i]) && std::isfinite(f[i]) && std::isfinite(sigma[i]) && sigma[i] >= 0.0 && h[i] >= 0.0)
       usable.push_back(i);
-  std::sort(usable.begin(), usable.end(), [&](std::size_t a, std::size_t b) { return h[a] < h[b]; });
   if (usable.size() < 2) throw Error("integrate_gamma: fewer than two bins hold a measured acceleration");
 
   // Cut: the first bin from which `consecutive` bins in a row are below noise.

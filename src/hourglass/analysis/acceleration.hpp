@@ -71,6 +71,7 @@ struct GammaResult {
 // gamma = ∫ F dh over h in [0, h_cut] by the trapezoid rule through the bin centres, with F held at
 // its first bin value between h = 0 and the first centre. h, F = a/g and sigma_F as from an
 // AccelerationProfile scaled by 1/R and 1/g; bins with non-finite values or errors are skipped.
+// h must be finite and increase strictly (Error otherwise: reversed or shuffled bins are a mix-up).
 GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f, std::span<const double> sigma,
                             const GammaOptions& options = {});
 

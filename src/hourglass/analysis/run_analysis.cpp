@@ -7,7 +7,10 @@
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "hourglass/analysis/acceleration.hpp"
 #include "hourglass/analysis/beverloo.hpp"
@@ -18,6 +21,7 @@
 #include "hourglass/analysis/statistics.hpp"
 #include "hourglass/cg/accumulator.hpp"
 #include "hourglass/core/error.hpp"
+#include "hourglass/io/config.hpp"
 #include "hourglass/io/snapshot_file.hpp"
 
 namespace hourglass::analysis {
@@ -32,6 +36,11 @@ struct RunInfo {
   double rp = 0, density = 0, mass = 0, g = 0, silo = 0, gap = 0, outlet = 0, dt = 0;
   double t_open = kNaN, t_end = kNaN, snapshot_start = 0, snapshot_interval = 0;
   std::string config_text;
+  bool has_config = false;
+  std::map<std::string, std::string> config_values;  // config.toml, key -> canonical value
+  Json info;                                          // run_info.json as read
+  double log_end = kNaN;                              // last time in discharge.csv
+  std::vector<std::string> warnings;                  // for stderr and analysis.json
 };
 
 RunInfo read_run_info(const std::string& dir) {
@@ -71,13 +80,69 @@ RunInfo read_run_info(const std::string& dir) {
   }
   if (!std::isfinite(r.t_open)) throw IoError(path + ": t_open is null: the outlet never opened (run unfinished?)");
   if (!(r.outlet > 0.0)) throw IoError(path + ": the outlet is closed (zero size); nothing to analyse");
+  r.info = j;
   std::ifstream cfg(dir + "/config.toml");
   if (cfg) {
     std::stringstream s;
     s << cfg.rdbuf();
     r.config_text = s.str();
+    r.config_values = ConfigFile::parse(r.config_text, dir + "/config.toml").values();
+    r.has_config = true;
+  } else {
+    r.warnings.push_back("no config.toml: its run could be compared with the others through run_info.json only");
   }
+  // Unfinished: the log of a finished run ends with a row at t_end (the run's discharge_time).
+  const DischargeLog log = read_discharge_log(dir + "/discharge.csv");
+  if (log.size() == 0) throw IoError(dir + "/discharge.csv: no rows (the run never logged)");
+  r.log_end = log.time.back();
+  if (std::isfinite(r.t_end) && r.log_end < r.t_end - 0.5 * r.dt)
+    r.warnings.push_back(fmt::format("unfinished: discharge.csv ends at t = {:.6g} s, before the run's end t_end = "
+                                     "{:.6g} s (run.discharge_time not reached; resume it to finish); analysed up to "
+                                     "t = {:.6g} s", r.log_end, r.t_end, r.log_end));
+  // A run of `hourglass sweep` gets its end marker when `hourglass run` exits 0.
+  const fs::path parent = fs::absolute(dir).lexically_normal().parent_path();
+  if (fs::exists(parent / "sweep.json") && !fs::exists(fs::path(dir) / ".sweep_done"))
+    r.warnings.push_back("no end marker (.sweep_done): 'hourglass sweep' did not see this run finish");
   return r;
+}
+
+// Runs of one sweep may differ in the outlet size and the state they start from, nothing else.
+// Throws Error naming every differing key and both values.
+void check_one_sweep(const std::vector<RunInfo>& infos) {
+  static const std::set<std::string> swept = {"outlet.radius", "outlet.half_width", "initial.state"};
+  // run_info.json's record of the settings (a resume with other --set changes it, not config.toml).
+  static const char* const info_keys[] = {"geometry", "particle_radius", "particle_density", "particle_mass",
+                                          "gravity", "silo_radius", "silo_half_width", "slab_gap", "silo_height",
+                                          "dt", "n_particles", "reinsertion", "snapshot_interval", "snapshot_start"};
+  const RunInfo& a = infos.front();
+  for (std::size_t k = 1; k < infos.size(); ++k) {
+    const RunInfo& b = infos[k];
+    std::vector<std::string> diffs;
+    auto differ = [&](const std::string& key, const std::string* va, const std::string* vb) {
+      if ((!va && !vb) || (va && vb && *va == *vb)) return;
+      diffs.push_back(fmt::format("{} ({} in {}, {} in {})", key, va ? *va : "absent", a.dir, vb ? *vb : "absent", b.dir));
+    };
+    if (a.has_config && b.has_config) {
+      std::set<std::string> keys;
+      for (const auto& [key, v] : a.config_values) keys.insert(key);
+      for (const auto& [key, v] : b.config_values) keys.insert(key);
+      for (const auto& key : keys) {
+        if (swept.count(key)) continue;
+        const auto ia = a.config_values.find(key), ib = b.config_values.find(key);
+        differ(key, ia == a.config_values.end() ? nullptr : &ia->second, ib == b.config_values.end() ? nullptr : &ib->second);
+      }
+    }
+    if (diffs.empty())
+      for (const char* key : info_keys) {
+        const std::string va = a.info.contains(key) ? a.info.at(key).dump(-1) : std::string();
+        const std::string vb = b.info.contains(key) ? b.info.at(key).dump(-1) : std::string();
+        differ(std::string("run_info.json ") + key, a.info.contains(key) ? &va : nullptr, b.info.contains(key) ? &vb : nullptr);
+      }
+    if (!diffs.empty())
+      throw Error(fmt::format("analyze: {} and {} are not runs of one sweep: they differ in {}; a sweep varies only the "
+                              "outlet (outlet.radius / outlet.half_width) and initial.state",
+                              a.dir, b.dir, fmt::join(diffs, ", ")));
+  }
 }
 
 // Step number of a snapshot file name (snap_<12 digits>.h5).
@@ -177,14 +242,22 @@ struct SweepContext {
   double gradient_lo = 0, gradient_hi = 0;  // window of the contact-pressure gradient [m]
 };
 
+// A number analyze could not compute: null in the JSON with a `failure` string beside it, and the
+// same reason in the run's warnings.
+void explain(Json& obj, const std::string& what, const std::string& why, std::vector<std::string>& warnings) {
+  obj.set("failure", why);
+  warnings.push_back(what + ": " + why);
+}
+
 Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepContext& ctx, bool with_maps,
                  const ProgressFn& progress) {
   const double rp = info.rp, R = info.outlet, g = info.g;
   const std::string where = info.dir;
+  std::vector<std::string> warnings = info.warnings;
   // --- the discharge log and the steady window
   const DischargeLog log = read_discharge_log(info.dir + "/discharge.csv");
   const double t_begin = std::isfinite(st.t_begin) ? st.t_begin : info.t_open + info.snapshot_start;
-  const double t_end = std::isfinite(info.t_end) ? info.t_end : log.time.back();
+  const double t_end = std::isfinite(info.t_end) ? std::min(info.t_end, log.time.back()) : log.time.back();
   const FlowRate flow = steady_flow_rate(log.time, log.discharged_mass, t_begin, t_end, st.blocks);
   double column = 0;
   std::size_t column_n = 0;
@@ -258,6 +331,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
 
   // --- stream the snapshots through one CG accumulator per block
   std::vector<BlockFields> blocks(nb);
+  std::vector<double> snapshot_times;
   bool contacts = true;
   std::size_t next_file = 0;
   for (std::size_t b = 0; b < nb; ++b) {
@@ -273,6 +347,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
       if (contacts && !snap.has_contacts)
         throw IoError(files[next_file] + ": snapshot without contacts in a run whose first snapshot has them");
       acc->add(snap);
+      snapshot_times.push_back(snap.time);
       // Acceleration: pair with the earlier snapshot closest to dt_s before this one.
       const Kept* partner = nullptr;
       for (const auto& k : recent)
@@ -325,6 +400,9 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   fl.set("t_begin", flow.t_begin);
   fl.set("t_end", flow.t_end);
   fl.set("block_rates", Json(flow.block_rates));
+  if (!std::isfinite(flow.rate) || !std::isfinite(flow.error))
+    explain(fl, "flow_rate", fmt::format("too few discharge.csv rows in the steady window [{:.6g}, {:.6g}] s for a rate "
+                                         "and its block error", t_begin, t_end), warnings);
   run.set("flow_rate", fl);
 
   // --- bulk density: away from the walls, the outlet region and the free surface
@@ -353,6 +431,8 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     bulk.set("error", m.error * to_volume);
     bulk.set("solid_fraction", m.mean * to_volume / info.density);
     bulk.set("z_window", Json(std::vector<double>{z_lo, z_hi}));
+    if (!std::isfinite(m.mean) || !std::isfinite(m.error))
+      explain(bulk, "bulk_density", "no grid point in the bulk window (column too short or too narrow)", warnings);
     run.set("bulk_density", bulk);
   }
 
@@ -438,9 +518,12 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
             if (grid.z[iz] >= z_lo && grid.z[iz] <= z_hi) pb.push_back(bb[iz]);
           slopes.push_back(ramp_fit_at(zs, pb, break_z).gradient);
         }
-      } catch (const Error&) {
-        slopes.clear();  // column too short for the model: reported as NaN
+      } catch (const Error& e) {
+        slopes.clear();  // column too short for the model: reported as null
+        explain(grad, "contact_pressure_gradient", std::string("the ramp-plateau fit failed: ") + e.what(), warnings);
       }
+    } else {
+      grad.set("failure", "the snapshots hold no contacts (output.snapshot_contacts = false)");
     }
     const auto m = mean_with_error(slopes);
     grad.set("value", slopes.empty() ? kNaN : m.mean);
@@ -505,6 +588,10 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     km.set("z_over_R", on_axis ? locus.z.front() / R : kNaN);
     km.set("z_over_R_error", on_axis ? locus.z_error.front() / R : kNaN);
     km.set("value", on_axis ? locus.value.front() : kNaN);
+    if (!on_axis)
+      explain(km, "kinetic_pressure_maximum",
+              fmt::format("the kinetic pressure on the axis has no interior maximum for {:.4g} m <= z <= {:.4g} m", z_lo, z_hi),
+              warnings);
     run.set("kinetic_pressure_maximum", km);
     std::vector<double> x, y, s;
     for (std::size_t k = 0; k < locus.r.size(); ++k) {
@@ -554,7 +641,19 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     gam.set("bins_used", static_cast<double>(gr.bins_used));
     gam.set("tail_beyond_cut", gr.tail_beyond_cut);
   } catch (const Error& e) {
-    gam.set("failure", std::string(e.what()));
+    std::string why = e.what();
+    if (acceleration.pairs() == 0) {
+      // The usual cause: snapshots written further apart than the acceleration step.
+      std::vector<double> gaps;
+      for (std::size_t k = 1; k < snapshot_times.size(); ++k) gaps.push_back(snapshot_times[k] - snapshot_times[k - 1]);
+      std::sort(gaps.begin(), gaps.end());
+      const double gap = gaps.empty() ? kNaN : gaps[gaps.size() / 2];
+      why = fmt::format("no snapshot pair is {:.4g} s apart (the acceleration step, within 10%): the snapshots are "
+                        "{:.4g} s apart; write snapshots at most {:.4g} s apart (output.snapshot_interval) or give "
+                        "--acceleration-dt {:.4g}",
+                        dt_s, gap, dt_s, gap);
+    }
+    explain(gam, "gamma", why, warnings);
   }
   gam.set("value", gamma);
   gam.set("error", gamma_err);
@@ -581,7 +680,10 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
       ov.set("predicted_error", kNaN);
       ov.set("ratio", kNaN);
       ov.set("ratio_error", kNaN);
+      explain(ov, "outlet_velocity.predicted", std::isfinite(gamma) ? fmt::format("gamma = {:g} is not positive", gamma)
+                                                                    : "no gamma (see gamma.failure)", warnings);
     }
+    if (!std::isfinite(measured)) explain(ov, "outlet_velocity.measured", "no mass reaches the outlet centre (r, z) = (0, 0)", warnings);
     run.set("outlet_velocity", ov);
   }
 
@@ -595,6 +697,9 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     maps.set("kinetic_pressure", map_2d(kinetic.mean, nr, nz));
     run.set("maps", maps);
   }
+  Json w = Json::array();
+  for (const auto& x : warnings) w.push_back(x);
+  run.set("warnings", w);
   return run;
 }
 
@@ -622,6 +727,7 @@ Json weighted_mean(const std::vector<double>& values, const std::vector<double>&
   out.set("error", ok.empty() ? kNaN : std::sqrt(1.0 / sw));
   out.set("reduced_chi2", ok.size() > 1 ? chi2 / static_cast<double>(ok.size() - 1) : kNaN);
   out.set("n", static_cast<double>(ok.size()));
+  if (ok.empty()) out.set("failure", "no run has this number with a positive, finite error (see the runs' failures)");
   return out;
 }
 
@@ -748,8 +854,38 @@ Json summarize_sweep(const Json& doc) {
   return s;
 }
 
-Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings& st, const ProgressFn& progress) {
+void check_settings(const AnalysisSettings& st) {
+  // NaN in t_begin and acceleration_dt means "the default"; the command line refuses a NaN given.
+  auto in = [](const char* option, double v, double lo, double hi, const char* unit) {
+    if (!(std::isfinite(v) && v >= lo && v <= hi))
+      throw Error(fmt::format("analyze: {} = {:g} is out of range: allowed [{:g}, {:g}] {}", option, v, lo, hi, unit));
+  };
+  if (!std::isnan(st.t_begin)) in("--t-begin", st.t_begin, 0.0, 1e300, "s");
+  if (!std::isnan(st.acceleration_dt) && !(std::isfinite(st.acceleration_dt) && st.acceleration_dt > 0.0))
+    throw Error(fmt::format("analyze: --acceleration-dt = {:g} must be a positive, finite time in s", st.acceleration_dt));
+  in("--width", st.cg_width_rp, 0.1, 20.0, "particle radii");
+  in("--cutoff", st.cg_cutoff, 1.0, 10.0, "widths");
+  in("--spacing", st.grid_spacing_rp, 0.05, 10.0, "particle radii");
+  in("--maxima-window", st.maxima_z_hi_over_R, 0.5, 20.0, "R");
+  in("--gradient-band", st.contact_gradient_band_rp, 0.0, 64.0, "particle radii");
+  in("--gradient-z-lo", st.contact_gradient_z_lo_rp, 0.0, 64.0, "particle radii");
+  in("--maps-radius", st.maps_radius_rp, 0.0, 1e6, "particle radii");
+  if (st.segment_order < 0 || st.segment_order > 32)
+    throw Error(fmt::format("analyze: --segment-order = {} is out of range: allowed [0, 32]", st.segment_order));
+  if (st.threads < 0) throw Error(fmt::format("analyze: --threads = {} must be >= 0", st.threads));
+  // The kernel must reach a grid point from anywhere in a cell of the (r, z) grid.
+  const double half_diagonal = 0.5 * std::sqrt(2.0) * st.grid_spacing_rp;
+  if (st.cg_cutoff * st.cg_width_rp < half_diagonal)
+    throw Error(fmt::format("analyze: --width {:g} with --cutoff {:g} reaches {:g} r_p, less than half a cell's "
+                            "diagonal at --spacing {:g} ({:g} r_p): the maps would be mostly zeros",
+                            st.cg_width_rp, st.cg_cutoff, st.cg_cutoff * st.cg_width_rp, st.grid_spacing_rp,
+                            half_diagonal));
+}
+
+Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings& st, const ProgressFn& progress,
+                   const ProgressFn& warn) {
   if (dirs.empty()) throw Error("analyze: no run directories given");
+  check_settings(st);
   if (st.blocks < 2) throw Error("analyze: blocks must be at least 2 (the error bars come from their scatter)");
   if (st.contact_integral != "exact" && st.contact_integral != "nodes")
     throw Error("analyze: contact integral must be 'exact' or 'nodes', not '" + st.contact_integral + "'");
@@ -759,11 +895,11 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   for (const auto& d : dirs) infos.push_back(read_run_info(d));
   std::sort(infos.begin(), infos.end(), [](const RunInfo& a, const RunInfo& b) { return a.outlet < b.outlet; });
   const RunInfo& first = infos.front();
-  for (const auto& i : infos) {
-    if (i.slab != first.slab || std::abs(i.rp - first.rp) > 1e-12 * first.rp || std::abs(i.silo - first.silo) > 1e-12 * first.silo)
-      throw Error("analyze: " + i.dir + " and " + first.dir + " differ in geometry, grain size or silo size; "
-                  "a sweep varies the outlet only");
-  }
+  check_one_sweep(infos);
+  // Unfinished runs are analysed, but not without a word.
+  for (const auto& i : infos)
+    for (const auto& w : i.warnings)
+      if (warn) warn(i.name + ": " + w);
   SweepContext ctx;
   for (const auto& i : infos) ctx.outlet_max = std::max(ctx.outlet_max, i.outlet);
   ctx.gradient_lo = 0.5 * ctx.outlet_max;
@@ -816,10 +952,18 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   doc.set("settings", set);
 
   Json runs = Json::array();
+  Json warnings = Json::array();
   std::vector<double> bulk, bulk_err;
   for (std::size_t k = 0; k < infos.size(); ++k) {
     if (progress) progress(infos[k].name + ": analysing (R = " + std::to_string(infos[k].outlet / rp) + " r_p)");
     Json run = analyze_run(infos[k], st, ctx, st.maps_for_all || k == maps_index, progress);
+    const auto& run_warnings = run.at("warnings").items();
+    for (std::size_t w = 0; w < run_warnings.size(); ++w) {
+      const std::string line = infos[k].name + ": " + run_warnings[w].string();
+      warnings.push_back(line);
+      // The run-directory warnings were given before the analysis began.
+      if (warn && w >= infos[k].warnings.size()) warn(line);
+    }
     bulk.push_back(run.at("bulk_density").at("value").number());
     bulk_err.push_back(run.at("bulk_density").at("error").number());
     runs.push_back(std::move(run));
@@ -840,7 +984,15 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
     b.set("per_run", Json(bulk));
     doc.set("bulk_density", b);
   }
-  doc.set("sweep", summarize_sweep(doc));
+  Json summary = summarize_sweep(doc);
+  for (const auto& [key, value] : summary.members())
+    if (value.is_object() && value.contains("failure")) {
+      const std::string line = "sweep." + key + ": " + value.at("failure").string();
+      warnings.push_back(line);
+      if (warn) warn(line);
+    }
+  doc.set("sweep", summary);
+  doc.set("warnings", warnings);
   return doc;
 }
 

@@ -58,10 +58,14 @@ struct AnalysisSettings {
 // Progress messages ("R08: 40/96 snapshots"), or an empty function for silence.
 using ProgressFn = std::function<void(const std::string&)>;
 
-// Analyses the run directories of one sweep (same geometry and grains, different outlets).
-// Throws Error/IoError naming the directory and file at fault.
+// Analyses the run directories of one sweep. Throws Error/IoError naming the directory and file at
+// fault: runs whose config.toml (or run_info.json) differ in any key but outlet.radius,
+// outlet.half_width and initial.state are refused, naming the keys; so are settings out of range
+// (naming the option). `warn` gets each warning (also in the document's `warnings`): unfinished runs
+// (discharge.csv short of t_end, or no .sweep_done in a sweep) and every number that could not be
+// computed, with the reason (null in the JSON with a `failure` string beside it).
 Json analyze_sweep(const std::vector<std::string>& run_directories, const AnalysisSettings& settings,
-                   const ProgressFn& progress = {});
+                   const ProgressFn& progress = {}, const ProgressFn& warn = {});
 
 // The `sweep` block from the `runs` of a document (also used on documents read back from disk).
 Json summarize_sweep(const Json& document);

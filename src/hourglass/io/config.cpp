@@ -273,4 +273,48 @@ void find_unknown(const toml::table& table, const std::string& prefix, const std
 
 void ConfigFile::reject_unknown_keys() const { find_unknown(*table_, "", used_, name_); }
 
+namespace {
+std::string canonical(const toml::node& v) {
+  if (auto i = v.as_integer()) return fmt::format("{}", i->get());
+  if (auto d = v.as_floating_point()) {
+    const double x = d->get();
+    if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 9007199254740992.0)
+      return fmt::format("{}", static_cast<long long>(x));
+    return fmt::format("{:.17g}", x);
+  }
+  if (auto b = v.as_boolean()) return b->get() ? "true" : "false";
+  if (auto s = v.as_string()) return "\"" + s->get() + "\"";
+  if (auto a = v.as_array()) {
+    std::string out = "[";
+    for (std::size_t n = 0; n < a->size(); ++n) out += (n ? ", " : "") + canonical(*a->get(n));
+    return out + "]";
+  }
+  std::ostringstream ss;  // dates and times: as TOML writes them
+  v.visit([&](auto&& x) { ss << x; });
+  return ss.str();
+}
+
+void collect(const toml::table& table, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (auto&& [k, v] : table) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (auto t = v.as_table()) {
+      collect(*t, key, out);
+      continue;
+    }
+    auto a = v.as_array();
+    if (a && !a->empty() && a->is_array_of_tables()) {
+      for (std::size_t n = 0; n < a->size(); ++n) collect(*a->get(n)->as_table(), fmt::format("{}[{}]", key, n), out);
+      continue;
+    }
+    out[key] = canonical(v);
+  }
+}
+}  // namespace
+
+std::map<std::string, std::string> ConfigFile::values() const {
+  std::map<std::string, std::string> out;
+  collect(*table_, "", out);
+  return out;
+}
+
 }  // namespace hourglass
