@@ -22,17 +22,22 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include "commands.hpp"
 #include "hourglass/analysis/json.hpp"
 #include "hourglass/analysis/run_analysis.hpp"
 #include "hourglass/core/error.hpp"
+#include "hourglass/dem/silo_config.hpp"
 #include "hourglass/io/config.hpp"
 
 namespace hourglass::cli {
@@ -74,6 +79,48 @@ std::string run_name(double radius, double rp) {
 }
 
 bool finished(const fs::path& dir) { return fs::exists(dir / ".sweep_done"); }
+
+// Validates the deck one job's `hourglass run` will see (the overrides applied as `--set` applies
+// them: a value that does not parse as TOML is a string), so that a bad outlet size fails before
+// any run starts. Throws the run's own ConfigError, prefixed with `label`.
+void check_run_deck(const std::string& text, const std::vector<std::string>& sets, const std::string& label) {
+  toml::table deck;
+  try {
+    deck = toml::parse(text);
+  } catch (const toml::parse_error&) {
+    return;  // syntax errors were reported against the file by ConfigFile::load
+  }
+  for (const auto& set : sets) {
+    const auto eq = set.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError(fmt::format("--set '{}': expected key=value", set));
+    const std::string key = set.substr(0, eq), value = set.substr(eq + 1);
+    toml::table* table = &deck;
+    std::string_view rest = key;
+    for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+      const std::string part(rest.substr(0, dot));
+      rest.remove_prefix(dot + 1);
+      auto* node = table->get(part);
+      if (!node) node = &table->insert_or_assign(part, toml::table{}).first->second;
+      table = node->as_table();
+      if (!table) throw ConfigError(fmt::format("--set '{}': '{}' is not a table", set, part));
+    }
+    try {
+      const toml::table one = toml::parse("v = " + value);
+      table->insert_or_assign(std::string(rest), *one.get("v"));
+    } catch (const toml::parse_error&) {
+      table->insert_or_assign(std::string(rest), value);
+    }
+  }
+  std::ostringstream out;
+  out << deck;
+  try {
+    (void)dem::parse_silo_config(ConfigFile::parse(out.str(), label));
+  } catch (const ConfigError& e) {
+    // Line numbers would point into the rewritten deck, not the user's file: drop them.
+    static const std::regex line(R"( \(line \d+\))");
+    throw ConfigError(fmt::format("sweep: {}; nothing was run", std::regex_replace(e.what(), line, "")));
+  }
+}
 
 // The `hourglass run` arguments that start or continue the run in `dir`.
 std::vector<std::string> run_arguments(const SweepOptions& opt, const fs::path& dir,
@@ -179,6 +226,20 @@ void run_sweep(SweepOptions opt) {
   for (const auto& o : opt.overrides)
     if (o.rfind(outlet_key + "=", 0) == 0 || o.rfind("initial.state=", 0) == 0)
       throw Error(fmt::format("sweep: --set {} conflicts with what the sweep sets itself", o));
+  // Every run's deck is checked before the first one starts (initial.state is the fill's
+  // checkpoint, which does not exist yet).
+  {
+    std::vector<std::string> fill = opt.overrides;
+    fill.push_back("run.discharge_time=0");
+    check_run_deck(file.text(), fill, opt.config + " (the fill)");
+    for (double r : radii) {
+      std::vector<std::string> sets = opt.overrides;
+      sets.push_back(fmt::format("{}={:.17g}", outlet_key, r));
+      sets.push_back("fill.settle_min_time=0");
+      check_run_deck(file.text(), sets,
+                     fmt::format("{} with {} = {:g} m ({:g} r_p)", opt.config, outlet_key, r, r / rp));
+    }
+  }
 
   const fs::path dir = fs::absolute(opt.out);
   fs::create_directories(dir / "logs");

@@ -126,8 +126,23 @@ TEST(AnalyzeCommand, SweepToJsonAndFigures) {
   const fs::path dir = scratch("analyze");
   const auto sweep = run(sweep_command(dir));
   ASSERT_EQ(sweep.status, 0) << sweep.output;
-  const auto analyze = run(std::string(HOURGLASS_BINARY) + " analyze " + dir.string() + " --blocks 3 --threads 1 --quiet");
+  const std::string analyze_command = std::string(HOURGLASS_BINARY) + " analyze " + dir.string() + " --blocks 3 --threads 1 --quiet";
+  const auto analyze = run(analyze_command);
   ASSERT_EQ(analyze.status, 0) << analyze.output;
+  // Finished runs of a sweep: no warning about either of them, no nan anywhere.
+  EXPECT_EQ(analyze.output.find("warning: R0"), std::string::npos) << analyze.output;
+  EXPECT_EQ(analyze.output.find("nan"), std::string::npos) << analyze.output;
+  {
+    // Snapshots 0.00998 s apart and an acceleration step of 3.5 of them: no gamma, and it says why.
+    const auto far = run(analyze_command + " --acceleration-dt 0.035 --out " + (dir / "far.json").string());
+    ASSERT_EQ(far.status, 0) << far.output;
+    EXPECT_NE(far.output.find("gamma = null ("), std::string::npos) << far.output;
+    EXPECT_NE(far.output.find("warning: R04: gamma: no snapshot pair is 0.035 s apart"), std::string::npos) << far.output;
+    EXPECT_EQ(far.output.find("nan"), std::string::npos) << far.output;
+    const Json doc = hourglass::analysis::read_json_file((dir / "far.json").string());
+    EXPECT_TRUE(doc.at("runs").items()[0].at("gamma").at("value").is_null());
+    EXPECT_GE(doc.at("warnings").items().size(), 2u);
+  }
   const Json doc = hourglass::analysis::read_json_file((dir / "analysis.json").string());
   ASSERT_EQ(doc.at("runs").items().size(), 2u);
   const double w4 = doc.at("runs").items()[0].at("flow_rate").at("value").number();

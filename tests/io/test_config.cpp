@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/config.hpp"
 
@@ -56,4 +59,18 @@ TEST(Config, ArraysOfTablesAreCheckedForUnknownKeys) {
   walls[1].string("type", "");
   const auto msg = message_of([&] { file.reject_unknown_keys(); });
   EXPECT_NE(msg.find("'wall[1].radius'"), std::string::npos) << msg;
+}
+
+// Issue 22: the canonical values behind `analyze`'s comparison of two runs' decks.
+TEST(Config, ValuesAreCanonicalForComparison) {
+  const auto a = hourglass::ConfigFile::parse("seed = 2\n[run]\ngravity = 9.810\nname = \"x\"\nlist = [1, 2.5]\n"
+                                              "[[walls]]\nkind = \"plane\"\n[[walls]]\nz = 1e-3\n", "a.toml").values();
+  const std::map<std::string, std::string> expected = {{"seed", "2"},         {"run.gravity", "9.81"},
+                                                       {"run.name", "\"x\""}, {"run.list", "[1, 2.5]"},
+                                                       {"walls[0].kind", "\"plane\""}, {"walls[1].z", "0.001"}};
+  EXPECT_EQ(a, expected);
+  // 2 and 2.0 are one number; 0.1 + 0.2 is not 0.3.
+  EXPECT_EQ(hourglass::ConfigFile::parse("seed = 2.0", "b").values().at("seed"), "2");
+  EXPECT_NE(hourglass::ConfigFile::parse("x = 0.30000000000000004", "c").values().at("x"),
+            hourglass::ConfigFile::parse("x = 0.3", "d").values().at("x"));
 }

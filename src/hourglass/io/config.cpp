@@ -280,7 +280,7 @@ std::string canonical(const toml::node& v) {
     const double x = d->get();
     if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 9007199254740992.0)
       return fmt::format("{}", static_cast<long long>(x));
-    return fmt::format("{:.17g}", x);
+    return fmt::format("{}", x);  // the shortest text that reads back as x
   }
   if (auto b = v.as_boolean()) return b->get() ? "true" : "false";
   if (auto s = v.as_string()) return "\"" + s->get() + "\"";

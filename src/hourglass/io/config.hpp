@@ -91,9 +91,9 @@ class ConfigFile {
   const std::string& name() const { return name_; }
   // The file's text, kept so outputs can embed the exact input deck.
   const std::string& text() const { return text_; }
-  // Every value as dotted key -> canonical text, for comparing two decks: numbers to 17 digits
-  // (9.81 and 9.810 agree, so do 2 and 2.0), strings quoted, arrays in brackets, elements of
-  // arrays of tables as key[n].sub.
+  // Every value as dotted key -> canonical text, for comparing two decks: numbers as the shortest
+  // text that reads back exactly (9.81 and 9.810 agree, so do 2 and 2.0), strings quoted, arrays in
+  // brackets, elements of arrays of tables as key[n].sub.
   std::map<std::string, std::string> values() const;
 
  private:
