@@ -87,49 +87,134 @@ def read_snapshot(path: str, contacts: bool = True) -> dict:
     Returns ``time``, ``step``, ``id`` (N,), ``position``, ``velocity``, ``angular_velocity`` (N, 3),
     ``radius``, ``mass`` (N,), and, when present and asked for, ``pair_contacts`` (dict with ``i``,
     ``j``, ``force``, ``branch``) and ``wall_contacts`` (``id``, ``wall``, ``force``, ``point``).
+
+    Every dataset that carries a ``crc32c`` attribute (all of ours do) is verified against it, as
+    the C++ reader does: a damaged file raises :class:`ReadError` ("checksum mismatch") instead of
+    returning altered numbers. Files of other H5MD writers, without checksums, are read as they are.
     """
     import h5py  # imported here so JSON-only users need no HDF5
 
-    out: dict = {}
     try:
         f = h5py.File(path, "r")
     except OSError as e:
         raise ReadError(f"{path}: cannot open snapshot ({e})") from e
-    with f:
-        try:
-            group = f["particles/all"]
-            for name in ("position", "velocity", "angular_velocity"):
-                if name in group:
-                    out[name] = np.asarray(group[name]["value"][0], dtype=float).reshape(-1, 3)
-            for name in ("id", "radius", "mass"):
-                out[name] = np.asarray(group[name]["value"][0]).reshape(-1)
-            out["id"] = out["id"].astype(np.int64)
-            out["time"] = float(np.asarray(group["position"]["time"]).reshape(-1)[0])
-            out["step"] = int(np.asarray(group["position"]["step"]).reshape(-1)[0])
-        except KeyError as e:
-            raise ReadError(f"{path}: missing dataset {e}") from e
-        if "parameters" in f:
-            attrs = f["parameters"].attrs
-            out["dim"] = int(attrs["dim"]) if "dim" in attrs else 3
-        if contacts and "contacts" in f:
-            c = f["contacts"]
-            if "pair" in c:
-                p = c["pair"]
-                out["pair_contacts"] = {
-                    "i": np.asarray(p["i"], dtype=np.int64),
-                    "j": np.asarray(p["j"], dtype=np.int64),
-                    "force": np.asarray(p["force"], dtype=float).reshape(-1, 3),
-                    "branch": np.asarray(p["branch"], dtype=float).reshape(-1, 3),
-                }
-            if "wall" in c:
-                w = c["wall"]
-                out["wall_contacts"] = {
-                    "id": np.asarray(w["id"], dtype=np.int64),
-                    "wall": np.asarray(w["wall"], dtype=np.int32),
-                    "force": np.asarray(w["force"], dtype=float).reshape(-1, 3),
-                    "point": np.asarray(w["point"], dtype=float).reshape(-1, 3),
-                }
+    try:
+        with f:
+            read: set = set()
+            out = _snapshot_contents(f, path, contacts, read)
+            _verify_rest(f, path, read, contacts)
+            return out
+    except ReadError:
+        raise
+    except Exception as e:  # HDF5 reports damaged metadata in many ways: all of them are a bad file
+        raise ReadError(f"{path}: cannot read snapshot ({type(e).__name__}: {e})") from e
+
+
+def _verify_rest(f, path: str, read: set, contacts: bool) -> None:
+    """Verifies the datasets not returned (the box, ...): a damaged file is refused as a whole."""
+    import h5py
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and "/" + name not in read and (contacts or not name.startswith("contacts/")):
+            _checked(obj, path)
+
+    f.visititems(visit)
+
+
+def _checked(ds, path: str, read: Optional[set] = None) -> np.ndarray:
+    """A dataset's values, verified against its ``crc32c`` attribute when it has one."""
+    if read is not None:
+        read.add(ds.name)
+    data = np.ascontiguousarray(ds[()])
+    if "crc32c" in ds.attrs:
+        want = int(np.asarray(ds.attrs["crc32c"]).reshape(-1)[0])
+        got = crc32c(data)
+        if got != want:
+            raise ReadError(
+                f"{path}: checksum mismatch in dataset '{ds.name}' (stored crc32c {want:08x}, computed {got:08x}): "
+                "the file is corrupt"
+            )
+    return data
+
+
+def _snapshot_contents(f, path: str, contacts: bool, read: set) -> dict:
+    out: dict = {}
+
+    def checked(ds):
+        return _checked(ds, path, read)
+
+    try:
+        group = f["particles/all"]
+        for name in ("position", "velocity", "angular_velocity"):
+            if name in group:
+                out[name] = np.asarray(checked(group[name]["value"])[0], dtype=float).reshape(-1, 3)
+        for name in ("id", "radius", "mass"):
+            out[name] = np.asarray(checked(group[name]["value"])[0]).reshape(-1)
+        out["id"] = out["id"].astype(np.int64)
+        out["time"] = float(checked(group["position"]["time"]).reshape(-1)[0])
+        out["step"] = int(checked(group["position"]["step"]).reshape(-1)[0])
+    except KeyError as e:
+        raise ReadError(f"{path}: missing dataset {e}") from e
+    n = out["id"].shape[0]
+    for name in ("position", "velocity", "angular_velocity", "radius", "mass"):
+        if name in out and out[name].shape[0] != n:
+            raise ReadError(f"{path}: '{name}' has {out[name].shape[0]} rows for {n} particle ids")
+    if "parameters" in f:
+        attrs = f["parameters"].attrs
+        out["dim"] = int(np.asarray(attrs["dim"]).reshape(-1)[0]) if "dim" in attrs else 3
+        if out["dim"] not in (2, 3):
+            raise ReadError(f"{path}: /parameters dim = {out['dim']}, not 2 or 3")
+    if contacts and "contacts" in f:
+        c = f["contacts"]
+        if "pair" in c:
+            p = c["pair"]
+            out["pair_contacts"] = {
+                "i": checked(p["i"]).astype(np.int64),
+                "j": checked(p["j"]).astype(np.int64),
+                "force": checked(p["force"]).astype(float).reshape(-1, 3),
+                "branch": checked(p["branch"]).astype(float).reshape(-1, 3),
+            }
+        if "wall" in c:
+            w = c["wall"]
+            out["wall_contacts"] = {
+                "id": checked(w["id"]).astype(np.int64),
+                "wall": checked(w["wall"]).astype(np.int32),
+                "force": checked(w["force"]).astype(float).reshape(-1, 3),
+                "point": checked(w["point"]).astype(float).reshape(-1, 3),
+            }
+        for kind, arrays in (("pair_contacts", ("i", "j", "force", "branch")), ("wall_contacts", ("id", "wall", "force", "point"))):
+            if kind in out:
+                rows = {name: out[kind][name].shape[0] for name in arrays}
+                if len(set(rows.values())) > 1:
+                    raise ReadError(f"{path}: {kind} arrays differ in length ({rows})")
     return out
+
+
+_CRC32C_TABLE: List[int] = []
+
+
+def crc32c(data) -> int:
+    """CRC-32C (Castagnoli) of a buffer's bytes (a C-contiguous numpy array or bytes): the
+    ``crc32c`` attribute of every numeric dataset in our HDF5 files. Uses the compiled module when
+    it is there; otherwise a table-driven loop in Python (correct, about a megabyte per second)."""
+    try:
+        from . import _core
+    except ImportError:  # pragma: no cover - depends on the build
+        return _crc32c_python(data)
+    return int(_core.crc32c(data))
+
+
+def _crc32c_python(data) -> int:
+    if not _CRC32C_TABLE:
+        for n in range(256):
+            c = n
+            for _ in range(8):
+                c = (c >> 1) ^ 0x82F63B78 if c & 1 else c >> 1
+            _CRC32C_TABLE.append(c)
+    c = 0xFFFFFFFF
+    for byte in memoryview(data).cast("B"):
+        c = _CRC32C_TABLE[(c ^ byte) & 0xFF] ^ (c >> 8)
+    return c ^ 0xFFFFFFFF
 
 
 def read_cg_fields(path: str) -> dict:
@@ -174,8 +259,8 @@ def _attr(value):
 
 def read_archive(path: str) -> Dict[str, object]:
     """An hourglass archive (io/archive.hpp), e.g. ``DIR/checkpoint.h5``: {name: value} with
-    arrays as numpy arrays, scalars as Python numbers and strings decoded. Checksums are checked
-    by the C++ reader, not here; this is for looking inside."""
+    arrays as numpy arrays, scalars as Python numbers and strings decoded. Every dataset's
+    ``crc32c`` is verified, as by the C++ reader (a mismatch raises :class:`ReadError`)."""
     import h5py
 
     try:
@@ -183,22 +268,43 @@ def read_archive(path: str) -> Dict[str, object]:
     except OSError as e:
         raise ReadError(f"{path}: cannot open archive ({e})") from e
     out: Dict[str, object] = {}
-    with f:
-        if _attr(f.attrs.get("format", b"")) != "hourglass archive":
-            raise ReadError(f"{path}: not an hourglass archive (no 'format' attribute 'hourglass archive')")
-
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                value = obj[()]
-                if isinstance(value, bytes):
-                    out[name] = value.decode("utf-8", "replace")
-                elif np.ndim(value) == 0:
-                    out[name] = value.item()
-                else:
-                    out[name] = np.asarray(value)
-
-        f.visititems(visit)
+    try:
+        with f:
+            _archive_contents(f, path, out)
+    except ReadError:
+        raise
+    except Exception as e:  # damaged metadata surfaces in many ways
+        raise ReadError(f"{path}: cannot read archive ({type(e).__name__}: {e})") from e
     return out
+
+
+def _archive_contents(f, path: str, out: Dict[str, object]) -> None:
+    import h5py
+
+    if _attr(f.attrs.get("format", b"")) != "hourglass archive":
+        raise ReadError(f"{path}: not an hourglass archive (no 'format' attribute 'hourglass archive')")
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            value = obj[()]
+            if "crc32c" in obj.attrs:
+                if isinstance(value, bytes):
+                    # Fixed-length strings: h5py drops trailing NULs, the recorded length keeps them.
+                    n = int(np.asarray(obj.attrs.get("length", len(value))).reshape(-1)[0])
+                    raw = value[:n] + b"\0" * max(0, n - len(value))
+                else:
+                    raw = np.ascontiguousarray(value)
+                want = int(np.asarray(obj.attrs["crc32c"]).reshape(-1)[0])
+                if crc32c(raw) != want:
+                    raise ReadError(f"{path}: checksum mismatch in dataset '/{name}': the file is corrupt")
+            if isinstance(value, bytes):
+                out[name] = value.decode("utf-8", "replace")
+            elif np.ndim(value) == 0:
+                out[name] = value.item()
+            else:
+                out[name] = np.asarray(value)
+
+    f.visititems(visit)
 
 
 def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:

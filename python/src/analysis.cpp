@@ -3,10 +3,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "hourglass/analysis/acceleration.hpp"
 #include "hourglass/analysis/beverloo.hpp"
@@ -22,21 +24,16 @@ using namespace pybind11::literals;
 namespace hourglass::python {
 namespace {
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-
 std::vector<double> to_vector(const Doubles& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
 std::vector<double> to_vector(const std::optional<Doubles>& a) { return a ? to_vector(*a) : std::vector<double>{}; }
-std::span<const double> view(const Doubles& a) { return {a.data(), static_cast<std::size_t>(a.size())}; }
+// A one-dimensional argument: a 2-D array would be flattened into nonsense without a word.
+std::span<const double> view(const Doubles& a, const char* what) {
+  if (a.ndim() != 1) throw Error(std::string(what) + ": expected a one-dimensional array, got shape " + shape_of(a));
+  return {a.data(), static_cast<std::size_t>(a.size())};
+}
 
 py::array_t<double> to_array(const std::vector<double>& v) { return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data()); }
 
-// (N, 3) or flat 3N arrays of vectors.
-std::span<const double> vectors(const Doubles& a, std::size_t n, const char* what) {
-  if (static_cast<std::size_t>(a.size()) != 3 * n)
-    throw Error(std::string(what) + ": expected " + std::to_string(n) + " x 3 values, got " + std::to_string(a.size()));
-  return view(a);
-}
 
 py::dict fit_to_dict(const analysis::FitResult& f) {
   return py::dict("parameters"_a = f.parameters, "errors"_a = f.errors, "covariance"_a = f.covariance,
@@ -56,7 +53,7 @@ void bind_analysis(py::module_& m) {
   m.def(
       "block_average",
       [](const Doubles& series, std::size_t n_blocks) {
-        const auto r = analysis::block_average(view(series), n_blocks);
+        const auto r = analysis::block_average(view(series, "series"), n_blocks);
         return py::dict("mean"_a = r.mean, "error"_a = r.error, "blocks"_a = r.count);
       },
       "series"_a, "n_blocks"_a, "Mean of a correlated series with the standard error of its block means.");
@@ -67,7 +64,7 @@ void bind_analysis(py::module_& m) {
         analysis::FitOptions o;
         o.scale_by_reduced_chi2 = scale;
         const auto s = to_vector(sigma);
-        return fit_to_dict(analysis::straight_line_fit(view(x), view(y), s, o));
+        return fit_to_dict(analysis::straight_line_fit(view(x, "x"), view(y, "y"), s, o));
       },
       "x"_a, "y"_a, "sigma"_a = py::none(), "scale_by_reduced_chi2"_a = false,
       "y = p[0] + p[1] x by weighted least squares; errors from the covariance.");
@@ -76,7 +73,7 @@ void bind_analysis(py::module_& m) {
       "refined_maximum",
       [](const Doubles& z, const Doubles& f, double lo, double hi, std::optional<Doubles> errors) -> py::object {
         const auto e = to_vector(errors);
-        const auto r = analysis::refined_maximum(view(z), view(f), lo, hi, e);
+        const auto r = analysis::refined_maximum(view(z, "coordinate"), view(f, "values"), lo, hi, e);
         if (!r) return py::none();
         return py::dict("position"_a = r->position, "value"_a = r->value, "error"_a = r->error, "index"_a = r->index);
       },
@@ -103,7 +100,7 @@ void bind_analysis(py::module_& m) {
       "fit_dome",
       [](const Doubles& x, const Doubles& y, std::optional<Doubles> sigma, double x_max) {
         const auto s = to_vector(sigma);
-        const auto d = analysis::fit_dome(view(x), view(y), s, x_max);
+        const auto d = analysis::fit_dome(view(x, "x"), view(y, "y"), s, x_max);
         return py::dict("a"_a = d.a, "a_error"_a = d.a_error, "b"_a = d.b, "b_error"_a = d.b_error,
                         "covariance_ab"_a = d.covariance_ab, "reduced_chi2"_a = d.reduced_chi2, "points"_a = d.points);
       },
@@ -124,12 +121,19 @@ void bind_analysis(py::module_& m) {
            "bin_width"_a, "n_bins"_a, "z_bottom"_a = 0.0, "axis_x"_a = 0.0, "axis_y"_a = 0.0, "dim"_a = 3)
       .def(
           "add_pair",
-          [](analysis::AxialAccelerationAccumulator& acc, const Ids& id_a, const Doubles& pos_a,
-             const Doubles& vel_a, const Ids& id_b, const Doubles& pos_b, const Doubles& vel_b, double dt) {
-            const auto na = static_cast<std::size_t>(id_a.size()), nb = static_cast<std::size_t>(id_b.size());
-            return acc.add_pair({id_a.data(), na}, vectors(pos_a, na, "position_a"), vectors(vel_a, na, "velocity_a"),
-                                {id_b.data(), nb}, vectors(pos_b, nb, "position_b"), vectors(vel_b, nb, "velocity_b"),
-                                dt);
+          [](analysis::AxialAccelerationAccumulator& acc, const py::object& id_a, const py::object& pos_a,
+             const py::object& vel_a, const py::object& id_b, const py::object& pos_b, const py::object& vel_b,
+             double dt) {
+            // Positions and velocities (N, 3), ids integers (N,): checked before any sample is taken.
+            const Int64s ia = integers(id_a, -1, "id_a"), ib = integers(id_b, -1, "id_b");
+            const py::ssize_t na = ia.shape(0), nb = ib.shape(0);
+            const Doubles pa = vector_rows(pos_a, na, "position_a"), va = vector_rows(vel_a, na, "velocity_a");
+            const Doubles pb = vector_rows(pos_b, nb, "position_b"), vb = vector_rows(vel_b, nb, "velocity_b");
+            if (!std::isfinite(dt) || !(dt > 0.0)) throw Error("add_pair: dt must be a positive, finite time in s");
+            for (const Doubles* a : {&pa, &va, &pb, &vb})
+              for (double x : span_of(*a))
+                if (!std::isfinite(x)) throw Error("add_pair: positions and velocities must be finite");
+            return acc.add_pair(span_of(ia), span_of(pa), span_of(va), span_of(ib), span_of(pb), span_of(vb), dt);
           },
           "id_a"_a, "position_a"_a, "velocity_a"_a, "id_b"_a, "position_b"_a, "velocity_b"_a, "dt"_a)
       .def("profile", [](const analysis::AxialAccelerationAccumulator& acc) { return profile_to_dict(acc.profile()); })
@@ -142,7 +146,7 @@ void bind_analysis(py::module_& m) {
         analysis::GammaOptions o;
         o.n_sigma = n_sigma;
         o.consecutive = consecutive;
-        const auto g = analysis::integrate_gamma(view(h), view(f), view(sigma), o);
+        const auto g = analysis::integrate_gamma(view(h, "h"), view(f, "a_over_g"), view(sigma, "error"), o);
         return py::dict("gamma"_a = g.gamma, "error"_a = g.error, "h_cut"_a = g.h_cut, "bins_used"_a = g.bins_used,
                         "tail_beyond_cut"_a = g.tail_beyond_cut);
       },
@@ -161,7 +165,7 @@ void bind_analysis(py::module_& m) {
       "gamma_from_outlet_velocities",
       [](const Doubles& radius, const Doubles& v, std::optional<Doubles> v_error, double g) {
         const auto e = to_vector(v_error);
-        const auto r = analysis::gamma_from_outlet_velocities(view(radius), view(v), e, g);
+        const auto r = analysis::gamma_from_outlet_velocities(view(radius, "outlet_radius"), view(v, "v_c"), e, g);
         return py::dict("gamma"_a = r.gamma, "error"_a = r.error, "reduced_chi2"_a = r.reduced_chi2);
       },
       "outlet_radius"_a, "v_c"_a, "v_c_error"_a = py::none(), "g"_a = 9.81);
@@ -182,7 +186,7 @@ void bind_analysis(py::module_& m) {
   m.def(
       "steady_flow_rate",
       [](const Doubles& t, const Doubles& mass, double t_begin, double t_end, std::size_t n_blocks) {
-        const auto w = analysis::steady_flow_rate(view(t), view(mass), t_begin, t_end, n_blocks);
+        const auto w = analysis::steady_flow_rate(view(t, "time"), view(mass, "cumulative_mass"), t_begin, t_end, n_blocks);
         return py::dict("rate"_a = w.rate, "error"_a = w.error, "regression_error"_a = w.regression_error,
                         "block_rates"_a = to_array(w.block_rates), "t_begin"_a = w.t_begin, "t_end"_a = w.t_end,
                         "samples"_a = w.samples);
@@ -196,7 +200,7 @@ void bind_analysis(py::module_& m) {
          double gravity, double grain_diameter, int dim, double slab_depth) {
         analysis::BeverlooSetup s{bulk_density, gravity, grain_diameter, dim, slab_depth};
         const auto e = to_vector(rate_error);
-        const auto f = analysis::fit_beverloo(s, view(width), view(rate), e);
+        const auto f = analysis::fit_beverloo(s, view(width, "orifice_width"), view(rate, "rate"), e);
         return py::dict("C"_a = f.c, "C_error"_a = f.c_error, "k"_a = f.k, "k_error"_a = f.k_error,
                         "covariance_Ck"_a = f.covariance_ck, "reduced_chi2"_a = f.reduced_chi2);
       },
@@ -210,7 +214,7 @@ void bind_analysis(py::module_& m) {
          double slab_depth) {
         analysis::BeverlooSetup s{bulk_density, gravity, grain_diameter, dim, slab_depth};
         std::vector<double> out;
-        for (double w : view(width)) out.push_back(analysis::beverloo_rate(s, w, c, k));
+        for (double w : view(width, "orifice_width")) out.push_back(analysis::beverloo_rate(s, w, c, k));
         return to_array(out);
       },
       "orifice_width"_a, "C"_a, "k"_a, "bulk_density"_a, "gravity"_a = 9.81, "grain_diameter"_a, "dim"_a = 3,

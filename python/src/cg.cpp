@@ -6,10 +6,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "hourglass/cg/accumulator.hpp"
 #include "hourglass/core/error.hpp"
@@ -21,8 +23,11 @@ using namespace pybind11::literals;
 namespace hourglass::python {
 namespace {
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+
+py::object required(const py::dict& d, const char* key, const char* what) {
+  if (!d.contains(key)) throw Error(std::string(what) + ": '" + key + "' is required");
+  return d[key];
+}
 
 cg::Axis axis_of(const py::handle& spec, const char* name) {
   // (lo, hi, n) or a single number (one coordinate).
@@ -56,7 +61,7 @@ cg::GridSpec grid_of(const py::dict& g) {
     throw Error("planar grid: plane must be 'xz' or 'xy', not '" + plane + "'");
   }
   if (kind == "points") {
-    const Doubles pts = g["points"].cast<Doubles>();
+    const Doubles pts = vector_rows(required(g, "points", "points grid"), -1, "grid 'points'");
     std::vector<Vec3> v;
     for (py::ssize_t k = 0; k + 2 < pts.size(); k += 3) v.emplace_back(pts.data()[k], pts.data()[k + 1], pts.data()[k + 2]);
     const int dim = g.contains("dim") ? g["dim"].cast<int>() : 3;
@@ -65,55 +70,58 @@ cg::GridSpec grid_of(const py::dict& g) {
   throw Error("grid: 'kind' must be cartesian, axisymmetric, planar or points, not '" + kind + "'");
 }
 
-std::vector<double> flat(const py::handle& a, std::size_t expected, const char* what) {
-  const Doubles arr = py::reinterpret_borrow<py::object>(a).cast<Doubles>();
-  if (static_cast<std::size_t>(arr.size()) != expected)
-    throw Error(std::string(what) + ": expected " + std::to_string(expected) + " values, got " + std::to_string(arr.size()));
-  return std::vector<double>(arr.data(), arr.data() + arr.size());
+template <class T>
+std::vector<T> copy_of(const py::array_t<T, py::array::c_style | py::array::forcecast>& a) {
+  return std::vector<T>(a.data(), a.data() + a.size());
 }
 
-std::vector<std::int64_t> flat_ids(const py::handle& a, std::size_t expected, const char* what) {
-  const Ints arr = py::reinterpret_borrow<py::object>(a).cast<Ints>();
-  if (static_cast<std::size_t>(arr.size()) != expected)
-    throw Error(std::string(what) + ": expected " + std::to_string(expected) + " values, got " + std::to_string(arr.size()));
-  return std::vector<std::int64_t>(arr.data(), arr.data() + arr.size());
-}
+}  // namespace
 
+// Shapes and dtypes are checked here (positions (N, 3), never (3, N)); finiteness and signs of the
+// values by the engine, as for any snapshot.
 Snapshot snapshot_of(const py::dict& d) {
   Snapshot s;
-  if (!d.contains("position")) throw Error("snapshot: 'position' (N, 3) is required");
-  const Doubles pos = d["position"].cast<Doubles>();
-  const std::size_t n = static_cast<std::size_t>(pos.size()) / 3;
-  s.position = flat(d["position"], 3 * n, "position");
-  s.velocity = d.contains("velocity") ? flat(d["velocity"], 3 * n, "velocity") : std::vector<double>(3 * n, 0.0);
-  s.radius = flat(d["radius"], n, "radius");
-  s.mass = flat(d["mass"], n, "mass");
-  if (d.contains("id")) s.id = flat_ids(d["id"], n, "id");
-  else for (std::size_t k = 0; k < n; ++k) s.id.push_back(static_cast<std::int64_t>(k));
+  const Doubles pos = vector_rows(required(d, "position", "snapshot"), -1, "snapshot 'position'");
+  const py::ssize_t n = pos.shape(0);
+  s.position = copy_of(pos);
+  s.velocity = d.contains("velocity") ? copy_of(vector_rows(d["velocity"], n, "snapshot 'velocity'"))
+                                      : std::vector<double>(3 * static_cast<std::size_t>(n), 0.0);
+  if (d.contains("angular_velocity"))
+    s.angular_velocity = copy_of(vector_rows(d["angular_velocity"], n, "snapshot 'angular_velocity'"));
+  s.radius = copy_of(values(required(d, "radius", "snapshot"), n, "snapshot 'radius'"));
+  s.mass = copy_of(values(required(d, "mass", "snapshot"), n, "snapshot 'mass'"));
+  if (d.contains("id")) s.id = copy_of(integers(d["id"], n, "snapshot 'id'"));
+  else for (py::ssize_t k = 0; k < n; ++k) s.id.push_back(static_cast<std::int64_t>(k));
   s.time = d.contains("time") ? d["time"].cast<double>() : 0.0;
+  if (!std::isfinite(s.time)) throw Error("snapshot 'time' must be finite");
   s.step = d.contains("step") ? d["step"].cast<std::int64_t>() : 0;
   s.dim = d.contains("dim") ? d["dim"].cast<int>() : 3;
+  if (s.dim != 2 && s.dim != 3) throw Error("snapshot 'dim' must be 2 or 3, not " + std::to_string(s.dim));
   if (d.contains("pair_contacts")) {
     const py::dict c = d["pair_contacts"].cast<py::dict>();
-    const std::size_t m = static_cast<std::size_t>(c["i"].cast<Ints>().size());
-    s.pair_contacts.i = flat_ids(c["i"], m, "pair_contacts.i");
-    s.pair_contacts.j = flat_ids(c["j"], m, "pair_contacts.j");
-    s.pair_contacts.force = flat(c["force"], 3 * m, "pair_contacts.force");
-    s.pair_contacts.branch = flat(c["branch"], 3 * m, "pair_contacts.branch");
+    const Int64s i = integers(required(c, "i", "pair_contacts"), -1, "pair_contacts 'i'");
+    const py::ssize_t m = i.shape(0);
+    s.pair_contacts.i = copy_of(i);
+    s.pair_contacts.j = copy_of(integers(required(c, "j", "pair_contacts"), m, "pair_contacts 'j'"));
+    s.pair_contacts.force = copy_of(vector_rows(required(c, "force", "pair_contacts"), m, "pair_contacts 'force'"));
+    s.pair_contacts.branch = copy_of(vector_rows(required(c, "branch", "pair_contacts"), m, "pair_contacts 'branch'"));
     s.has_contacts = true;
   }
   if (d.contains("wall_contacts")) {
     const py::dict c = d["wall_contacts"].cast<py::dict>();
-    const std::size_t m = static_cast<std::size_t>(c["id"].cast<Ints>().size());
-    s.wall_contacts.id = flat_ids(c["id"], m, "wall_contacts.id");
-    const auto walls = flat_ids(c["wall"], m, "wall_contacts.wall");
+    const Int64s id = integers(required(c, "id", "wall_contacts"), -1, "wall_contacts 'id'");
+    const py::ssize_t m = id.shape(0);
+    s.wall_contacts.id = copy_of(id);
+    const auto walls = copy_of(integers(required(c, "wall", "wall_contacts"), m, "wall_contacts 'wall'"));
     s.wall_contacts.wall.assign(walls.begin(), walls.end());
-    s.wall_contacts.force = flat(c["force"], 3 * m, "wall_contacts.force");
-    s.wall_contacts.point = flat(c["point"], 3 * m, "wall_contacts.point");
+    s.wall_contacts.force = copy_of(vector_rows(required(c, "force", "wall_contacts"), m, "wall_contacts 'force'"));
+    s.wall_contacts.point = copy_of(vector_rows(required(c, "point", "wall_contacts"), m, "wall_contacts 'point'"));
     s.has_contacts = true;
   }
   return s;
 }
+
+namespace {
 
 cg::Settings settings_of(const py::dict& grid, double width, double cutoff, const std::string& kernel, bool momentum,
                          bool kinetic, bool contact, int threads) {

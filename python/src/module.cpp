@@ -18,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<hourglass::IoError>(m, "IoError", error.ptr());
   hourglass::python::bind_analysis(m);
   hourglass::python::bind_cg(m);
+  hourglass::python::bind_io(m);
 }
