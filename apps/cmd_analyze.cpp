@@ -129,6 +129,7 @@ void add_analyze_command(CLI::App& app) {
       ->check(CLI::Range(2, 1000))->capture_default_str();
   auto* t_begin = sub->add_option("--t-begin", s.t_begin, "start of the steady window [s, absolute] (default: t_open + snapshot_start)");
   sub->add_option("--max-snapshots", s.max_snapshots, "use at most this many snapshots per run (0: all)")
+      ->check(CLI::Range(0, 100'000'000))  // a negative count would wrap to "all" silently
       ->capture_default_str();
   sub->add_option("--width", s.cg_width_rp, "CG Gaussian width w [particle radii]")
       ->check(CLI::Range(0.1, 20.0))->capture_default_str();

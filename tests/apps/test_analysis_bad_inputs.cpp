@@ -85,6 +85,7 @@ struct BadInput {
   std::string args;                   // after `hourglass`
   std::vector<std::string> expected;  // fragments of stderr
   std::string must_not_exist;         // an output that must not appear ("" for none)
+  bool by_parser = false;             // refused by the option parser (its own message and status)
 };
 
 }  // namespace
@@ -158,6 +159,8 @@ TEST(AnalysisBadInputs, EachIsRefusedClearlyAndWritesNothing) {
       {"analyze --width nan", "analyze " + s + " --width nan", {"--width"}, ""},
       {"analyze --spacing nan", "analyze " + s + " --spacing nan", {"--spacing"}, ""},
       {"analyze --maps-radius -1", "analyze " + s + " --maps-radius -1", {"--maps-radius"}, ""},
+      {"analyze --max-snapshots -1", "analyze " + s + " --max-snapshots -1", {"--max-snapshots", "not in range"}, "", true},
+      {"analyze --blocks nan", "analyze " + s + " --blocks nan", {"--blocks"}, "", true},
       {"analyze kernel below the grid", "analyze " + s + " --width 0.1 --cutoff 1 --spacing 10", {"--width", "half a cell"}, ""},
       {"analyze --out with a bad option", "analyze " + s + " --t-begin nan --out " + (root / "x.json").string(),
        {"--t-begin"}, (root / "x.json").string()},
@@ -179,8 +182,12 @@ TEST(AnalysisBadInputs, EachIsRefusedClearlyAndWritesNothing) {
   const auto before = tree(scratch);
   for (const auto& c : cases) {
     const Result r = run_cli(c.args, err);
-    EXPECT_EQ(r.status, 2) << c.what << ": " << r.err;
-    EXPECT_NE(r.err.find("hourglass: error:"), std::string::npos) << c.what << ": " << r.err;
+    if (c.by_parser) {
+      EXPECT_NE(r.status, 0) << c.what << ": " << r.err;
+    } else {
+      EXPECT_EQ(r.status, 2) << c.what << ": " << r.err;
+      EXPECT_NE(r.err.find("hourglass: error:"), std::string::npos) << c.what << ": " << r.err;
+    }
     for (const auto& f : c.expected)
       EXPECT_NE(r.err.find(f), std::string::npos) << c.what << ": '" << f << "' not in: " << r.err;
     EXPECT_EQ(tree(scratch), before) << c.what << " changed or added files";
