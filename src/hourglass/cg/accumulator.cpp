@@ -1172,7 +1172,8 @@ struct Accumulator::Impl {
   Prepared prep;  // reused between snapshots: no reallocation once warm
   Scratch scratch;
   void prepare(const Snapshot& snap);
-  void add(const Snapshot& snap);
+  void compute(const Snapshot& snap);  // one snapshot's raw sums into `raw`
+  void accumulate(const double* r, double time);
 };
 
 // The grid's bounding box in its frame (see prepare), widened by the kernel's reach h; the third
@@ -1330,7 +1331,7 @@ void Accumulator::Impl::prepare(const Snapshot& snap) {
   }
 }
 
-void Accumulator::Impl::add(const Snapshot& snap) {
+void Accumulator::Impl::compute(const Snapshot& snap) {
   prepare(snap);
   const Prepared& p = prep;
   std::fill(raw.begin(), raw.end(), 0.0);
@@ -1342,10 +1343,13 @@ void Accumulator::Impl::add(const Snapshot& snap) {
     const LucyKernel k(s.width, s.cutoff, s.grid.kernel_dim());
     Engine<LucyKernel>(s, k, lay).run(p, scratch, raw, threads);
   }
+}
+
+void Accumulator::Impl::accumulate(const double* all, double time) {
   const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
   const int vd = lay.vd;
   for (std::size_t k = 0; k < npts; ++k) {
-    const double* r = &raw[k * nraw];
+    const double* r = &all[k * nraw];
     double* tot = &total[k * nsum];
     double* blk = &block[k * nsum];
     for (std::size_t c = 0; c < nraw; ++c) {
@@ -1360,8 +1364,8 @@ void Accumulator::Impl::add(const Snapshot& snap) {
         blk[lay.kin + a * vd + b] += kin;
       }
   }
-  if (n_snap == 0) t_first = snap.time;
-  t_last = snap.time;
+  if (n_snap == 0) t_first = time;
+  t_last = time;
   ++n_snap;
   if (++n_in_block == s.block_size) close_block();
 }
@@ -1371,7 +1375,53 @@ Accumulator::~Accumulator() = default;
 Accumulator::Accumulator(Accumulator&&) noexcept = default;
 Accumulator& Accumulator::operator=(Accumulator&&) noexcept = default;
 
-void Accumulator::add(const Snapshot& snap) { impl_->add(snap); }
+void Accumulator::add(const Snapshot& snap) {
+  impl_->compute(snap);
+  impl_->accumulate(impl_->raw.data(), snap.time);
+}
+
+Accumulator::Sample Accumulator::sample(const Snapshot& snap) {
+  impl_->compute(snap);
+  return {snap.time, impl_->raw};
+}
+
+void Accumulator::add(const Sample& sample) {
+  if (sample.raw.size() != impl_->raw.size())
+    throw Error(fmt::format("coarse-graining: a sample of {} values does not fit this grid ({} values)", sample.raw.size(),
+                            impl_->raw.size()));
+  impl_->accumulate(sample.raw.data(), sample.time);
+}
+
+Accumulator::State Accumulator::state() const {
+  const Impl& m = *impl_;
+  return {m.n_snap, m.n_in_block, m.n_blocks, m.t_first, m.t_last, m.total, m.block, m.out_sum, m.out_sumsq};
+}
+
+void Accumulator::restore(const State& st) {
+  Impl& m = *impl_;
+  auto take = [&](const std::vector<double>& from, std::vector<double>& to, const char* name) {
+    if (from.empty()) {
+      std::fill(to.begin(), to.end(), 0.0);
+    } else if (from.size() != to.size()) {
+      throw Error(fmt::format("coarse-graining state: '{}' holds {} values, these settings need {}", name, from.size(),
+                              to.size()));
+    } else {
+      to = from;
+    }
+  };
+  if (st.in_block >= m.s.block_size || st.in_block > st.snapshots || st.blocks * m.s.block_size + st.in_block != st.snapshots)
+    throw Error(fmt::format("coarse-graining state: {} snapshots do not make {} blocks of {} and {} in the open block",
+                            st.snapshots, st.blocks, m.s.block_size, st.in_block));
+  take(st.total, m.total, "total");
+  take(st.block, m.block, "block");
+  take(st.block_sum, m.out_sum, "block_sum");
+  take(st.block_sumsq, m.out_sumsq, "block_sumsq");
+  m.n_snap = st.snapshots;
+  m.n_in_block = st.in_block;
+  m.n_blocks = st.blocks;
+  m.t_first = st.time_first;
+  m.t_last = st.time_last;
+}
 std::size_t Accumulator::snapshots() const { return impl_->n_snap; }
 const Settings& Accumulator::settings() const { return impl_->s; }
 

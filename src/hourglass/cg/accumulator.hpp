@@ -12,6 +12,7 @@
 // absent from the snapshot is an error.
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 #include "hourglass/cg/fieldset.hpp"
 #include "hourglass/cg/settings.hpp"
@@ -27,6 +28,28 @@ class Accumulator {
   Accumulator& operator=(Accumulator&&) noexcept;
 
   void add(const Snapshot& snap);
+
+  // One snapshot's contribution, computed once and added to several accumulators whose settings
+  // differ at most in block_size (a whole-run average and per-block ones): add(sample(s)) is
+  // add(s). sample() does not add anything itself.
+  struct Sample {
+    double time = 0.0;
+    std::vector<double> raw;  // per point, per raw channel
+  };
+  Sample sample(const Snapshot& snap);
+  void add(const Sample& sample);
+
+  // Everything added so far, for checkpoints: an accumulator of the same settings that restores
+  // it continues bit for bit. An empty vector restores as zeros.
+  struct State {
+    std::size_t snapshots = 0, in_block = 0, blocks = 0;  // added; in the open block; complete blocks
+    double time_first = 0.0, time_last = 0.0;
+    std::vector<double> total, block;           // raw sums over all snapshots, over the open block
+    std::vector<double> block_sum, block_sumsq;  // sums of the complete blocks' derived values and squares
+  };
+  State state() const;
+  void restore(const State& state);  // throws Error when the sizes or counts do not fit the settings
+
   std::size_t snapshots() const;
   const Settings& settings() const;
   // Time averages and standard errors of everything added so far (callable repeatedly).
