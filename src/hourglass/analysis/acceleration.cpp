@@ -15,9 +15,20 @@ AxialAccelerationAccumulator::AxialAccelerationAccumulator(AxialBinning binning)
   if (!(binning_.bin_width > 0.0)) throw Error("acceleration bins: bin width must be positive");
   if (binning_.n_bins == 0) throw Error("acceleration bins: need at least one bin");
   if (binning_.dim != 2 && binning_.dim != 3) throw Error("acceleration bins: dim must be 2 or 3");
-  sum_.assign(binning_.n_bins, 0.0);
-  sum_sq_.assign(binning_.n_bins, 0.0);
-  count_.assign(binning_.n_bins, 0);
+  sums_.sum.assign(binning_.n_bins, 0.0);
+  sums_.sum_sq.assign(binning_.n_bins, 0.0);
+  sums_.count.assign(binning_.n_bins, 0);
+}
+
+void AxialAccelerationAccumulator::restore(const Sums& s) {
+  const std::size_t nb = binning_.n_bins;
+  if (s.sum.size() < nb || s.sum_sq.size() < nb || s.count.size() < nb)
+    throw Error("acceleration sums: " + std::to_string(s.count.size()) + " bins stored, " + std::to_string(nb) + " needed");
+  sums_.sum.assign(s.sum.begin(), s.sum.begin() + static_cast<std::ptrdiff_t>(nb));
+  sums_.sum_sq.assign(s.sum_sq.begin(), s.sum_sq.begin() + static_cast<std::ptrdiff_t>(nb));
+  sums_.count.assign(s.count.begin(), s.count.begin() + static_cast<std::ptrdiff_t>(nb));
+  sums_.pairs = s.pairs;
+  sums_.rejected = s.rejected;
 }
 
 std::size_t AxialAccelerationAccumulator::add_pair(std::span<const std::int64_t> id_a,
@@ -46,7 +57,7 @@ std::size_t AxialAccelerationAccumulator::add_pair(std::span<const std::int64_t>
     // bin means the grain left and came back in between.
     const double expected = 0.5 * (vza + vzb) * dt;
     if (std::abs((zb - za) - expected) > w) {
-      ++rejected_;
+      ++sums_.rejected;
       continue;
     }
     const double x = 0.5 * (xa + xb), y = 0.5 * (ya + yb), z = 0.5 * (za + zb);
@@ -56,12 +67,12 @@ std::size_t AxialAccelerationAccumulator::add_pair(std::span<const std::int64_t>
     if (level < 0.0 || level >= static_cast<double>(binning_.n_bins)) continue;
     const auto bin = static_cast<std::size_t>(level);
     const double a = -(vzb - vza) / dt;
-    sum_[bin] += a;
-    sum_sq_[bin] += a * a;
-    ++count_[bin];
+    sums_.sum[bin] += a;
+    sums_.sum_sq[bin] += a * a;
+    ++sums_.count[bin];
     ++added;
   }
-  ++pairs_;
+  ++sums_.pairs;
   return added;
 }
 
@@ -72,17 +83,31 @@ AccelerationProfile AxialAccelerationAccumulator::profile() const {
   p.z.resize(nb);
   p.mean.assign(nb, nan);
   p.error.assign(nb, nan);
-  p.count = count_;
+  p.count = sums_.count;
   for (std::size_t b = 0; b < nb; ++b) {
     p.z[b] = binning_.z_bottom + (static_cast<double>(b) + 0.5) * binning_.bin_width;
-    const auto n = static_cast<double>(count_[b]);
-    if (count_[b] == 0) continue;
-    p.mean[b] = sum_[b] / n;
-    if (count_[b] < 2) continue;
-    const double variance = std::max(0.0, (sum_sq_[b] - n * p.mean[b] * p.mean[b]) / (n - 1.0));
+    const auto n = static_cast<double>(sums_.count[b]);
+    if (sums_.count[b] == 0) continue;
+    p.mean[b] = sums_.sum[b] / n;
+    if (sums_.count[b] < 2) continue;
+    const double variance = std::max(0.0, (sums_.sum_sq[b] - n * p.mean[b] * p.mean[b]) / (n - 1.0));
     p.error[b] = std::sqrt(variance / n);
   }
   return p;
+}
+
+const SnapshotPairing::Kept* SnapshotPairing::partner(double time) const {
+  const Kept* best = nullptr;
+  for (const auto& k : kept_)
+    if (std::abs(time - k.time - dt_) < 0.1 * dt_ &&
+        (!best || std::abs(time - k.time - dt_) < std::abs(time - best->time - dt_)))
+      best = &k;
+  return best;
+}
+
+void SnapshotPairing::keep(Kept snapshot) {
+  kept_.push_back(std::move(snapshot));
+  while (!kept_.empty() && kept_.front().time < kept_.back().time - 1.5 * dt_) kept_.pop_front();
 }
 
 GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f, std::span<const double> sigma,

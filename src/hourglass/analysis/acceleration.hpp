@@ -5,6 +5,7 @@
 // paper) stacked along the axis from the outlet plane up. gamma = ∫_0^∞ a/g dh with h = z/R.
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <span>
 #include <vector>
 
@@ -40,15 +41,45 @@ class AxialAccelerationAccumulator {
                        std::span<const double> position_b, std::span<const double> velocity_b, double dt);
 
   AccelerationProfile profile() const;
-  std::size_t pairs() const { return pairs_; }
-  std::size_t rejected() const { return rejected_; }  // grains skipped as re-inserted (anywhere)
+  std::size_t pairs() const { return sums_.pairs; }
+  std::size_t rejected() const { return sums_.rejected; }  // grains skipped as re-inserted (anywhere)
   const AxialBinning& binning() const { return binning_; }
+
+  // The per-bin sums behind profile(), for checkpoints and for in-situ sampling (analysis/insitu).
+  struct Sums {
+    std::vector<double> sum, sum_sq;  // of a, a^2 per bin [m/s^2, m^2/s^4]
+    std::vector<std::size_t> count;
+    std::size_t pairs = 0, rejected = 0;
+  };
+  const Sums& sums() const { return sums_; }
+  // Takes the sums of the first n_bins bins of `s` (which may hold more bins: the lower bins of a
+  // taller stack are the same bins). Throws Error when `s` holds fewer.
+  void restore(const Sums& s);
 
  private:
   AxialBinning binning_;
-  std::vector<double> sum_, sum_sq_;
-  std::vector<std::size_t> count_;
-  std::size_t pairs_ = 0, rejected_ = 0;
+  Sums sums_;
+};
+
+// The snapshot pairs of the acceleration, for a stream of snapshots: each is paired with the
+// earlier one closest to dt_s before it (within 10 %). Only the snapshots of the last 1.5 dt_s
+// are kept. `hourglass analyze` and the in-situ sampling both pair through this.
+class SnapshotPairing {
+ public:
+  struct Kept {
+    double time = 0.0;
+    std::vector<std::int64_t> id;
+    std::vector<double> position, velocity;  // 3 per grain
+  };
+  explicit SnapshotPairing(double dt_s) : dt_(dt_s) {}
+  double dt() const { return dt_; }
+  const Kept* partner(double time) const;  // nullptr when none is within 10 % of dt_s
+  void keep(Kept snapshot);                // then drops the ones older than 1.5 dt_s
+  const std::deque<Kept>& kept() const { return kept_; }
+
+ private:
+  double dt_;
+  std::deque<Kept> kept_;
 };
 
 struct GammaOptions {

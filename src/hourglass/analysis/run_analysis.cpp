@@ -249,12 +249,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   bins.n_bins = static_cast<std::size_t>(std::ceil(st.acceleration_height_over_R * R / bins.bin_width));
   bins.dim = info.slab ? 2 : 3;
   AxialAccelerationAccumulator acceleration(bins);
-  struct Kept {
-    double time;
-    std::vector<std::int64_t> id;
-    std::vector<double> position, velocity;
-  };
-  std::deque<Kept> recent;
+  SnapshotPairing pairing(dt_s);
 
   // --- stream the snapshots through one CG accumulator per block
   std::vector<BlockFields> blocks(nb);
@@ -274,16 +269,10 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
         throw IoError(files[next_file] + ": snapshot without contacts in a run whose first snapshot has them");
       acc->add(snap);
       // Acceleration: pair with the earlier snapshot closest to dt_s before this one.
-      const Kept* partner = nullptr;
-      for (const auto& k : recent)
-        if (std::abs(snap.time - k.time - dt_s) < 0.1 * dt_s &&
-            (!partner || std::abs(snap.time - k.time - dt_s) < std::abs(snap.time - partner->time - dt_s)))
-          partner = &k;
-      if (partner)
+      if (const auto* partner = pairing.partner(snap.time))
         acceleration.add_pair(partner->id, partner->position, partner->velocity, snap.id, snap.position, snap.velocity,
                               snap.time - partner->time);
-      recent.push_back({snap.time, std::move(snap.id), std::move(snap.position), std::move(snap.velocity)});
-      while (!recent.empty() && recent.front().time < recent.back().time - 1.5 * dt_s) recent.pop_front();
+      pairing.keep({snap.time, std::move(snap.id), std::move(snap.position), std::move(snap.velocity)});
       if (progress && (next_file + 1) % 10 == 0)
         progress(info.name + ": " + std::to_string(next_file + 1) + "/" + std::to_string(files.size()) + " snapshots");
     }
