@@ -19,6 +19,7 @@
 #include <toml++/toml.h>
 
 #include "commands.hpp"
+#include "hourglass/analysis/insitu.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/run_directory.hpp"
 #include "hourglass/dem/silo_config.hpp"
@@ -147,10 +148,35 @@ std::string human_seconds(double s) {
   return fmt::format("{}s", t);
 }
 
+// What the in-situ sampling ([cg], [acceleration]; analysis/insitu.hpp) needs of the run.
+analysis::InSituRun insitu_run_of(const dem::SiloConfig& c, const dem::SiloSimulation& sim, const std::string& dir,
+                                  const std::string& deck, int threads) {
+  analysis::InSituRun r;
+  r.directory = dir;
+  r.deck = deck;
+  r.slab = c.geometry == dem::Geometry::slab;
+  r.particle_radius = c.radius;
+  r.gravity = c.gravity;
+  r.outlet = c.outlet;
+  r.dt = c.dt;
+  r.snapshot_interval = c.snapshot_interval;
+  r.snapshot_files = c.snapshot_files;
+  r.snapshot_contacts = c.snapshot_contacts;
+  r.planned = static_cast<std::size_t>(sim.snapshots_planned());
+  r.threads = threads;
+  return r;
+}
+
+// A checkpoint at or after the first snapshot time holds sampled snapshots.
+bool sampling_started(const dem::SiloConfig& c, const dem::SiloSimulation& sim) {
+  return sim.phase() != dem::Phase::settle && sim.engine().time() >= sim.t_open() + c.snapshot_start - 0.5 * c.dt;
+}
+
 int run_simulation(const RunOptions& opt) {
   // 1. Everything that can fail on bad input, before the output directory is touched.
   const std::string deck = deck_with_overrides(opt.config, opt.overrides);
   const ConfigFile file = ConfigFile::parse(deck, opt.config);
+  const analysis::InSituConfig insitu_config = analysis::read_insitu_config(file);  // before the unknown-key check
   dem::SiloConfig config = dem::parse_silo_config(file);
   if (!config.initial_state.empty() && !opt.resume.empty())
     throw ConfigError(fmt::format("{}: initial.state and --resume both given; a resumed run continues its own state",
@@ -176,11 +202,15 @@ int run_simulation(const RunOptions& opt) {
   dem::SiloSimulation sim(config, threads);
   if (!opt.resume.empty()) sim.restore_checkpoint(opt.resume);
   else sim.initialize();
+  analysis::InSitu insitu(insitu_config, insitu_run_of(config, sim, out_dir, deck, threads));
+  if (!opt.resume.empty()) insitu.restore(opt.resume, sampling_started(config, sim));
 
   // 2. Outputs.
   const bool resume = !opt.resume.empty();
-  if (!resume) dir.prepare(deck);
-  else {
+  if (!resume) {
+    dir.prepare(deck);
+    insitu.clear_outputs();
+  } else {
     std::error_code ec;
     std::filesystem::create_directories(out_dir + "/snapshots", ec);
     if (ec) throw IoError(fmt::format("cannot create output directory '{}': {}", out_dir, ec.message()));
@@ -204,8 +234,16 @@ int run_simulation(const RunOptions& opt) {
     last_mass = r.discharged_mass;
     last_mass_time = r.time;
   };
-  hooks.on_snapshot = [&](const Snapshot& s) { dir.write_snapshot(s, sim); };
-  hooks.on_checkpoint = [&] { dir.write_checkpoint(sim); };
+  hooks.on_snapshot = [&](const Snapshot& s) {
+    if (config.snapshot_files) dir.write_snapshot(s, sim);
+    insitu.add(s);
+  };
+  // The sampling's state is committed with the checkpoint; its outputs are rewritten after it.
+  const auto checkpoint = [&] {
+    dir.write_checkpoint(sim, [&](ArchiveWriter& w) { insitu.save(w); });
+    insitu.write_outputs();
+  };
+  hooks.on_checkpoint = checkpoint;
   hooks.on_outlet_open = [&] {
     dir.write_run_info(sim, threads);
     fmt::print(stderr, "hourglass run: settled at t = {:.4f} s, outlet open; discharging until t = {:.4f} s\n",
@@ -235,7 +273,7 @@ int run_simulation(const RunOptions& opt) {
   // The stepping loop's time, without the final checkpoint (a few hundred MB at 1e6 grains).
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  dir.write_checkpoint(sim);
+  checkpoint();
   dir.write_run_info(sim, threads);
   const double particle_steps = static_cast<double>(sim.engine().step_count() - step0) * static_cast<double>(n);
   const double rate = particle_steps / std::max(wall, 1e-9);

@@ -135,6 +135,8 @@ void RunDirectory::write_snapshot(const Snapshot& snap, const SiloSimulation& si
   write_xdmf_index(dir_, snapshots_);
 }
 
-void RunDirectory::write_checkpoint(const SiloSimulation& sim) const { sim.write_checkpoint(checkpoint_path()); }
+void RunDirectory::write_checkpoint(const SiloSimulation& sim, const std::function<void(ArchiveWriter&)>& extra) const {
+  sim.write_checkpoint(checkpoint_path(), extra);
+}
 
 }  // namespace hourglass::dem

@@ -6,6 +6,7 @@
 // line by line and flushed, so a crash loses at most the line or snapshot being written.
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,7 @@ class RunDirectory {
   void open_discharge_log(bool resume, std::int64_t step);
   void append(const DischargeRecord& rec);
   void write_snapshot(const Snapshot& snap, const SiloSimulation& sim);
-  void write_checkpoint(const SiloSimulation& sim) const;
+  void write_checkpoint(const SiloSimulation& sim, const std::function<void(ArchiveWriter&)>& extra = {}) const;
 
  private:
   std::string dir_;

@@ -99,6 +99,7 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.snapshot_interval = output.number("snapshot_interval", 0.0, nonneg, "s");
   c.snapshot_start = output.number("snapshot_start", 0.0, nonneg, "s");
   c.snapshot_contacts = output.boolean("snapshot_contacts", true);
+  c.snapshot_files = output.boolean("snapshot_files", true);
   c.checkpoint_interval = output.number("checkpoint_interval", 0.1, nonneg, "s");
 
   const ConfigSection initial = root.section("initial");

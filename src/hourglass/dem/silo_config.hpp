@@ -53,6 +53,7 @@ struct SiloConfig {
   double snapshot_interval = 0.0;    // [s]; 0 = none
   double snapshot_start = 0.0;       // [s] after the outlet opens
   bool snapshot_contacts = true;
+  bool snapshot_files = true;        // false: sample at the snapshot times for in-situ only
   double checkpoint_interval = 0.1;  // [s] simulated; 0 = only at the end
   // [initial]
   std::string initial_state;     // checkpoint of another run to start from

@@ -353,6 +353,18 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
   }
 }
 
+std::int64_t SiloSimulation::snapshots_planned() const {
+  if (!(config_.snapshot_interval > 0.0)) return 0;
+  const std::int64_t every = steps_of(config_.snapshot_interval);
+  const std::int64_t first = std::llround(config_.snapshot_start / config_.dt);
+  const std::int64_t last = std::llround(config_.discharge_time / config_.dt);
+  // As in run(): a snapshot due at the opening step itself is not taken (the loop first looks
+  // from that step onwards), one due at the last step is.
+  const std::int64_t skip = first > 0 ? 0 : 1;
+  if (first + skip * every > last) return 0;
+  return (last - first) / every + 1 - skip;
+}
+
 // ---- checkpoints ---------------------------------------------------------------------------
 
 namespace {
@@ -372,7 +384,7 @@ std::vector<std::uint32_t> narrow(const std::vector<std::int64_t>& v, const std:
 
 }  // namespace
 
-void SiloSimulation::write_checkpoint(const std::string& path) const {
+void SiloSimulation::write_checkpoint(const std::string& path, const std::function<void(ArchiveWriter&)>& extra) const {
   const EngineState st = engine_.export_state();
   ArchiveWriter w(path);
   w.put_string("format", kCheckpointFormat);
@@ -405,6 +417,7 @@ void SiloSimulation::write_checkpoint(const std::string& path) const {
   w.put("wall_particle", std::span<const std::int64_t>(wall_particle));
   w.put("wall_index", std::span<const std::int32_t>(st.wall_index));
   w.put("wall_shear", std::span<const double>(st.wall_shear));
+  if (extra) extra(w);
   w.commit();
 }
 

@@ -13,6 +13,10 @@
 #include "hourglass/dem/engine.hpp"
 #include "hourglass/dem/silo_config.hpp"
 
+namespace hourglass {
+class ArchiveWriter;
+}
+
 namespace hourglass::dem {
 
 enum class Phase : std::int32_t { settle = 0, discharge = 1, done = 2 };
@@ -36,7 +40,9 @@ class SiloSimulation {
   void initialize();
   // Continue from a checkpoint written by write_checkpoint().
   void restore_checkpoint(const std::string& path);
-  void write_checkpoint(const std::string& path) const;
+  // `extra` adds entries of other modules (in-situ sampling) to the same file, so that they are
+  // committed together with the state (one rename).
+  void write_checkpoint(const std::string& path, const std::function<void(ArchiveWriter&)>& extra = {}) const;
 
   // Steps until the run ends or `stop` becomes non-zero; callbacks fire at their events.
   // Returns true when the run completed, false when stopped.
@@ -56,6 +62,8 @@ class SiloSimulation {
   Phase phase() const { return phase_; }
   double t_open() const { return t_open_; }
   double t_end() const { return t_open_ + config_.discharge_time; }
+  // Snapshots run() takes during a whole discharge (output.snapshot_*; run.discharge_time).
+  std::int64_t snapshots_planned() const;
   double discharged_mass() const { return discharged_mass_; }
   std::int64_t discharged_count() const { return discharged_count_; }
   std::vector<std::string> wall_names() const;
