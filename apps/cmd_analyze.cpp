@@ -142,6 +142,11 @@ void add_analyze_command(CLI::App& app) {
   sub->add_flag("--maps-all", s.maps_for_all, "write full maps for every run");
   sub->add_option("--threads", s.threads, "OpenMP threads for the coarse-graining (0: default)")
       ->check(CLI::Range(0, 1024));
+  sub->add_option("--source", s.source,
+                  "fields and acceleration from: auto (a run's in-situ outputs when they fit these settings, else its "
+                  "snapshots), snapshots, insitu")
+      ->check(CLI::IsMember({"auto", "snapshots", "insitu"}))
+      ->capture_default_str();
   sub->add_flag("--quiet", opt->quiet, "no progress messages");
   sub->callback([opt] { run_analyze(*opt); });
 }

@@ -2,16 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "hourglass/analysis/acceleration.hpp"
 #include "hourglass/analysis/beverloo.hpp"
 #include "hourglass/analysis/flow_rate.hpp"
+#include "hourglass/analysis/insitu.hpp"
 #include "hourglass/analysis/least_squares.hpp"
 #include "hourglass/analysis/maxima.hpp"
 #include "hourglass/analysis/ramp_fit.hpp"
@@ -95,6 +97,11 @@ struct Grids {
   bool slab = false;
   int nx = 0, nz = 0;  // CG grid points along axis 0 (r or x) and z
   int x_mid = 0;       // slab: index of x = 0
+  std::vector<double> x;  // the coordinates along axis 0 (r, or the slab's whole x axis)
+  // Where the grid's points lie in the coarse-grained field set: point (ix, iz) is field point
+  // zi[iz] * src_nx + xi[ix] (the identity, or a part of the larger grid of in-situ fields).
+  std::vector<std::size_t> xi, zi;
+  std::size_t src_nx = 0;
 };
 
 std::vector<double> to_radial(const cg::FieldSet& fs_, const std::string& field, const std::string& comp,
@@ -105,14 +112,15 @@ std::vector<double> to_radial(const cg::FieldSet& fs_, const std::string& field,
   std::vector<double> out(nr * nz);
   for (std::size_t iz = 0; iz < nz; ++iz)
     for (std::size_t ir = 0; ir < nr; ++ir) {
+      auto at = [&](std::size_t ix) { return f.at(g.zi[iz] * g.src_nx + g.xi[ix], c); };
       double v;
       if (!g.slab) {
-        v = f.at(iz * static_cast<std::size_t>(g.nx) + ir, c);
+        v = at(ir);
       } else {
         // Fold the plane about the slit centre: r = |x|; a vector's x component changes sign.
         const std::size_t right = static_cast<std::size_t>(g.x_mid) + ir, left = static_cast<std::size_t>(g.x_mid) - ir;
         const double sign = comp == "x" ? -1.0 : 1.0;
-        v = 0.5 * (f.at(iz * static_cast<std::size_t>(g.nx) + right, c) + sign * f.at(iz * static_cast<std::size_t>(g.nx) + left, c));
+        v = 0.5 * (at(right) + sign * at(left));
       }
       out[ir * nz + iz] = v;
     }
@@ -123,6 +131,89 @@ struct BlockFields {
   std::size_t snapshots = 0;
   std::vector<double> density, solid_fraction, momentum_z, contact_pressure, kinetic_pressure;
 };
+
+BlockFields block_fields(const cg::FieldSet& result, const Grids& grid, const AnalysisSettings& st, bool contacts) {
+  BlockFields bf;
+  bf.snapshots = result.snapshots;
+  bf.density = to_radial(result, "density", "", grid);
+  bf.solid_fraction = to_radial(result, "solid_fraction", "", grid);
+  bf.momentum_z = to_radial(result, "momentum_density", "z", grid);
+  bf.kinetic_pressure =
+      to_radial(result, st.kinetic_stress == "mean_flow" ? "kinetic_pressure_mean_flow" : "kinetic_pressure", "", grid);
+  bf.contact_pressure = contacts ? to_radial(result, "contact_pressure", "", grid)
+                                 : std::vector<double>(grid.r.size() * grid.z.size(), kNaN);
+  return bf;
+}
+
+// What the per-run analysis takes from the snapshots or the in-situ outputs.
+struct Sampled {
+  std::vector<BlockFields> blocks;
+  AxialAccelerationAccumulator acceleration;
+  std::size_t snapshots = 0;
+  bool contacts = true;
+};
+
+// The index in `ax` of each of `coords`, each matched to 1e-6 of the spacing h; empty when one
+// is not on the axis.
+std::vector<std::size_t> match_axis(const cg::Axis& ax, const std::vector<double>& coords, double h) {
+  std::vector<std::size_t> idx;
+  const double sp = ax.spacing();
+  for (double x : coords) {
+    const double k = sp > 0 ? std::round((x - ax.lo) / sp) : 0.0;
+    if (k < 0 || k >= ax.n || std::abs(ax.at(static_cast<int>(k)) - x) > 1e-6 * h) return {};
+    idx.push_back(static_cast<std::size_t>(k));
+  }
+  return idx;
+}
+
+bool close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
+// Why the in-situ outputs cannot stand in for the snapshots under these settings ("" if they
+// can); fills the grid's map into the in-situ fields.
+std::string insitu_mismatch(const InSituOutputs& in, const AnalysisSettings& st, const cg::Settings& want,
+                            const AxialBinning& bins, double dt_s, Grids& grid) {
+  if (!in.complete)
+    return fmt::format("the sampling is incomplete ({} of {} snapshots: the run is unfinished)", in.snapshots, in.planned);
+  if (!in.has_cg) return "the run sampled no CG fields ([cg])";
+  if (!in.has_acceleration) return "the run sampled no acceleration ([acceleration])";
+  if (in.blocks != st.blocks) return fmt::format("its fields are in {} blocks (cg.statistics.blocks), --blocks is {}", in.blocks, st.blocks);
+  if (in.acceleration_blocks.size() != st.blocks)
+    return fmt::format("its acceleration is in {} blocks (acceleration.blocks), --blocks is {}", in.acceleration_blocks.size(), st.blocks);
+  if (std::isfinite(st.t_begin)) return "--t-begin is given (in-situ sampling starts at output.snapshot_start)";
+  if (st.max_snapshots > 0 && st.max_snapshots < in.snapshots) return "--max-snapshots is given";
+  if (in.cg_blocks.empty()) return "no block fields";
+  const cg::Settings& s = in.cg_blocks.front().settings;
+  const cg::GridSpec& g = s.grid;
+  if (s.kernel != want.kernel || !close(s.width, want.width) || !close(s.cutoff, want.cutoff))
+    return fmt::format("its kernel is {} w = {:g} m, c = {:g}; the analysis wants {} w = {:g} m, c = {:g} (--width, --cutoff)",
+                       cg::to_string(s.kernel), s.width, s.cutoff, cg::to_string(want.kernel), want.width, want.cutoff);
+  if (s.contact_integral != want.contact_integral || s.segment_order != want.segment_order)
+    return fmt::format("its contact integral is {} order {}; the analysis wants {} order {}", cg::to_string(s.contact_integral),
+                       s.segment_order, cg::to_string(want.contact_integral), want.segment_order);
+  if (!s.fields.momentum || !s.fields.kinetic_stress) return "it lacks the momentum or kinetic stress (cg.fields)";
+  const bool kind_ok = grid.slab ? g.kind == cg::GridKind::planar && g.plane == cg::Plane::xz
+                                 : g.kind == cg::GridKind::axisymmetric && g.axis_x == 0.0 && g.axis_y == 0.0;
+  if (!kind_ok) return grid.slab ? "its grid is not planar in x-z" : "its grid is not axisymmetric about the silo axis";
+  const double h = grid.z.size() > 1 ? grid.z[1] - grid.z[0] : 1.0;
+  grid.xi = match_axis(g.axes[0], grid.x, h);
+  grid.zi = match_axis(g.axes[1], grid.z, h);
+  if (grid.xi.empty() || grid.zi.empty())
+    return fmt::format("its grid ({} {:g}..{:g} m, z {:g}..{:g} m, spacings {:g} / {:g} m) does not hold the analysis grid "
+                       "({} {:g}..{:g} m, z 0..{:g} m every {:g} m; the column is {:g} m high)",
+                       grid.slab ? "x" : "r", g.axes[0].lo, g.axes[0].hi, g.axes[1].lo, g.axes[1].hi, g.axes[0].spacing(),
+                       g.axes[1].spacing(), grid.slab ? "x" : "r", grid.x.front(), grid.x.back(), grid.z.back(), h,
+                       grid.z.back());
+  grid.src_nx = static_cast<std::size_t>(g.axes[0].n);
+  const AxialBinning& b = in.binning;
+  if (b.dim != bins.dim || !close(b.bin_width, bins.bin_width) || b.z_bottom != 0.0 || b.axis_x != 0.0 || b.axis_y != 0.0 ||
+      b.n_bins < bins.n_bins)
+    return fmt::format("its acceleration bins ({} of {:g} m) are not the analysis bins ({} of {:g} m)", b.n_bins, b.bin_width,
+                       bins.n_bins, bins.bin_width);
+  if (!close(in.acceleration_dt, dt_s))
+    return fmt::format("its acceleration pairs are {:g} s apart, the analysis wants {:g} s (--acceleration-dt)",
+                       in.acceleration_dt, dt_s);
+  return "";
+}
 
 struct Combined {
   std::vector<double> mean, error;
@@ -172,6 +263,40 @@ Json fit_json(const DomeFit& d) {
   return j;
 }
 
+// Streams the snapshots through one CG accumulator per block, and their pairs through the
+// acceleration bins.
+Sampled sample_snapshots(const std::vector<std::string>& files, cg::Settings cgs, const Grids& grid,
+                         const AnalysisSettings& st, std::size_t nb, double dt_s, const AxialBinning& bins,
+                         const std::string& name, const ProgressFn& progress) {
+  Sampled out{{}, AxialAccelerationAccumulator(bins), files.size(), true};
+  SnapshotPairing pairing(dt_s);
+  std::size_t next_file = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::size_t end = (b + 1) * files.size() / nb;
+    std::unique_ptr<cg::Accumulator> acc;
+    for (; next_file < end; ++next_file) {
+      Snapshot snap = read_snapshot_file(files[next_file]);
+      if (!acc) {
+        if (next_file == 0) out.contacts = snap.has_contacts;
+        cgs.fields.contact_stress = out.contacts;
+        acc = std::make_unique<cg::Accumulator>(cgs);
+      }
+      if (out.contacts && !snap.has_contacts)
+        throw IoError(files[next_file] + ": snapshot without contacts in a run whose first snapshot has them");
+      acc->add(snap);
+      // Acceleration: pair with the earlier snapshot closest to dt_s before this one.
+      if (const auto* partner = pairing.partner(snap.time))
+        out.acceleration.add_pair(partner->id, partner->position, partner->velocity, snap.id, snap.position,
+                                  snap.velocity, snap.time - partner->time);
+      pairing.keep({snap.time, std::move(snap.id), std::move(snap.position), std::move(snap.velocity)});
+      if (progress && (next_file + 1) % 10 == 0)
+        progress(name + ": " + std::to_string(next_file + 1) + "/" + std::to_string(files.size()) + " snapshots");
+    }
+    out.blocks.push_back(block_fields(acc->result(), grid, st, out.contacts));
+  }
+  return out;
+}
+
 struct SweepContext {
   double outlet_max = 0;
   double gradient_lo = 0, gradient_hi = 0;  // window of the contact-pressure gradient [m]
@@ -200,10 +325,6 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   }
   if (st.max_snapshots > 0 && files.size() > st.max_snapshots) files.resize(st.max_snapshots);
   const std::size_t nb = st.blocks;
-  if (files.size() < std::max<std::size_t>(2, nb))
-    throw Error(where + ": " + std::to_string(files.size()) + " snapshots in the steady window [" +
-                std::to_string(t_begin) + ", " + std::to_string(t_end) + "] s; need at least " +
-                std::to_string(std::max<std::size_t>(2, nb)) + " (one per block)");
 
   // --- grid
   const double h = st.grid_spacing_rp * rp;
@@ -227,6 +348,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     cgs.grid = cg::GridSpec::axisymmetric(r_axis, z_axis);
     grid.nx = r_axis.n;
     for (int k = 0; k < r_axis.n; ++k) grid.r.push_back(r_axis.at(k));
+    grid.x = grid.r;
   } else {
     // Only the outlet region and the bulk above it matter; the slab can be far wider.
     const double reach = std::min(info.silo, std::max(4.0 * ctx.outlet_max, 32.0 * rp));
@@ -236,6 +358,7 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     grid.nx = x_axis.n;
     grid.x_mid = x_axis.n / 2;
     for (int k = grid.x_mid; k < x_axis.n; ++k) grid.r.push_back(x_axis.at(k) - x_axis.at(grid.x_mid));
+    for (int k = 0; k < x_axis.n; ++k) grid.x.push_back(x_axis.at(k));
   }
   grid.nz = z_axis.n;
   for (int k = 0; k < z_axis.n; ++k) grid.z.push_back(z_axis.at(k));
@@ -248,45 +371,40 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   bins.bin_width = st.acceleration_bin_rp * rp;
   bins.n_bins = static_cast<std::size_t>(std::ceil(st.acceleration_height_over_R * R / bins.bin_width));
   bins.dim = info.slab ? 2 : 3;
-  AxialAccelerationAccumulator acceleration(bins);
-  SnapshotPairing pairing(dt_s);
-
-  // --- stream the snapshots through one CG accumulator per block
-  std::vector<BlockFields> blocks(nb);
-  bool contacts = true;
-  std::size_t next_file = 0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    const std::size_t end = (b + 1) * files.size() / nb;
-    std::unique_ptr<cg::Accumulator> acc;
-    for (; next_file < end; ++next_file) {
-      Snapshot snap = read_snapshot_file(files[next_file]);
-      if (!acc) {
-        if (next_file == 0) contacts = snap.has_contacts;
-        cgs.fields.contact_stress = contacts;
-        acc = std::make_unique<cg::Accumulator>(cgs);
-      }
-      if (contacts && !snap.has_contacts)
-        throw IoError(files[next_file] + ": snapshot without contacts in a run whose first snapshot has them");
-      acc->add(snap);
-      // Acceleration: pair with the earlier snapshot closest to dt_s before this one.
-      if (const auto* partner = pairing.partner(snap.time))
-        acceleration.add_pair(partner->id, partner->position, partner->velocity, snap.id, snap.position, snap.velocity,
-                              snap.time - partner->time);
-      pairing.keep({snap.time, std::move(snap.id), std::move(snap.position), std::move(snap.velocity)});
-      if (progress && (next_file + 1) % 10 == 0)
-        progress(info.name + ": " + std::to_string(next_file + 1) + "/" + std::to_string(files.size()) + " snapshots");
+  // --- the source: in-situ outputs (insitu/, when they fit these settings) or the snapshots
+  Sampled sampled{{}, AxialAccelerationAccumulator(bins), 0, true};
+  std::string insitu_why = "the run has no in-situ outputs (insitu/insitu.json)";
+  bool insitu = false;
+  if (st.source != "snapshots" && has_insitu_outputs(info.dir)) {
+    const InSituOutputs in = read_insitu_outputs(info.dir);
+    Grids mapped = grid;
+    insitu_why = insitu_mismatch(in, st, cgs, bins, dt_s, mapped);
+    insitu = insitu_why.empty();
+    if (insitu) {
+      sampled.contacts = in.cg_blocks.front().has("contact_pressure");
+      for (const auto& f : in.cg_blocks) sampled.blocks.push_back(block_fields(f, mapped, st, sampled.contacts));
+      sampled.acceleration.restore(in.acceleration);
+      sampled.snapshots = in.snapshots;
     }
-    const cg::FieldSet result = acc->result();
-    BlockFields& bf = blocks[b];
-    bf.snapshots = result.snapshots;
-    const std::string zc = "z";
-    bf.density = to_radial(result, "density", "", grid);
-    bf.solid_fraction = to_radial(result, "solid_fraction", "", grid);
-    bf.momentum_z = to_radial(result, "momentum_density", zc, grid);
-    bf.kinetic_pressure =
-        to_radial(result, st.kinetic_stress == "mean_flow" ? "kinetic_pressure_mean_flow" : "kinetic_pressure", "", grid);
-    bf.contact_pressure = contacts ? to_radial(result, "contact_pressure", "", grid) : std::vector<double>(nr * nz, kNaN);
   }
+  if (st.source == "insitu" && !insitu) throw Error(where + ": --source insitu: " + insitu_why);
+  if (progress)
+    progress(info.name + (insitu ? ": from the in-situ outputs" + std::string(files.empty() ? "" : " (snapshots present too; --source snapshots to use them)")
+                                 : ": from the snapshots" + (has_insitu_outputs(info.dir) ? " (in-situ outputs not used: " + insitu_why + ")" : "")));
+  if (!insitu) {
+    if (files.size() < std::max<std::size_t>(2, nb))
+      throw Error(where + ": " + std::to_string(files.size()) + " snapshots in the steady window [" +
+                  std::to_string(t_begin) + ", " + std::to_string(t_end) + "] s; need at least " +
+                  std::to_string(std::max<std::size_t>(2, nb)) + " (one per block)" +
+                  (has_insitu_outputs(info.dir) ? "; in-situ outputs not used: " + insitu_why : ""));
+    grid.src_nx = static_cast<std::size_t>(grid.nx);
+    for (int k = 0; k < grid.nx; ++k) grid.xi.push_back(static_cast<std::size_t>(k));
+    for (int k = 0; k < grid.nz; ++k) grid.zi.push_back(static_cast<std::size_t>(k));
+    sampled = sample_snapshots(files, cgs, grid, st, nb, dt_s, bins, info.name, progress);
+  }
+  const std::vector<BlockFields>& blocks = sampled.blocks;
+  const bool contacts = sampled.contacts;
+  const AxialAccelerationAccumulator& acceleration = sampled.acceleration;
 
   const Combined density = combine(blocks, &BlockFields::density);
   const Combined solid = combine(blocks, &BlockFields::solid_fraction);
@@ -303,7 +421,8 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   run.set("outlet_radius", R);
   run.set("outlet_radius_rp", R / rp);
   run.set("config", info.config_text);
-  run.set("n_snapshots", static_cast<double>(files.size()));
+  run.set("n_snapshots", static_cast<double>(sampled.snapshots));
+  run.set("source", insitu ? "insitu" : "snapshots");
   run.set("steady_window", Json(std::vector<double>{t_begin, t_end}));
   run.set("column_height", column);
 
@@ -742,6 +861,8 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   if (st.blocks < 2) throw Error("analyze: blocks must be at least 2 (the error bars come from their scatter)");
   if (st.contact_integral != "exact" && st.contact_integral != "nodes")
     throw Error("analyze: contact integral must be 'exact' or 'nodes', not '" + st.contact_integral + "'");
+  if (st.source != "auto" && st.source != "snapshots" && st.source != "insitu")
+    throw Error("analyze: source must be 'auto', 'snapshots' or 'insitu', not '" + st.source + "'");
   if (st.kinetic_stress != "local" && st.kinetic_stress != "mean_flow")
     throw Error("analyze: kinetic stress variant must be 'local' or 'mean_flow', not '" + st.kinetic_stress + "'");
   std::vector<RunInfo> infos;
@@ -789,6 +910,7 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   set.set("cg_contact_integral", st.contact_integral);
   set.set("cg_segment_order", static_cast<double>(st.segment_order > 0 ? st.segment_order : (st.contact_integral == "nodes" ? 3 : 6)));
   set.set("kinetic_stress", st.kinetic_stress);
+  set.set("source", st.source);
   set.set("pressure_convention", "-tr(sigma), positive under compression");
   set.set("grid_spacing", st.grid_spacing_rp * rp);
   set.set("blocks", static_cast<double>(st.blocks));

@@ -1,6 +1,7 @@
 #pragma once
 // `hourglass analyze`: everything SPEC §4 asks of a sweep, from run directories (run_info.json,
-// discharge.csv, snapshots/) to one JSON document (docs/analysis.md gives its schema).
+// discharge.csv, snapshots/ or the in-situ outputs insitu/) to one JSON document (docs/analysis.md
+// gives its schema).
 //
 // Per run: coarse-grained maps on an (r, z) grid (3D: exact azimuthal average about the axis;
 // slab: the x-z plane folded about the slit centre, r = |x|), axial profiles at r = 0, the
@@ -53,6 +54,9 @@ struct AnalysisSettings {
   double maps_radius_rp = 16.0;    // the run whose full maps go into the JSON (nearest R)
   bool maps_for_all = false;
   int threads = 0;                 // OpenMP threads of the coarse-graining (0: default)
+  // Where the fields and the acceleration come from: "auto" (a run's in-situ outputs when they
+  // fit these settings, else its snapshots), "snapshots" or "insitu" (analysis/insitu.hpp).
+  std::string source = "auto";
 };
 
 // Progress messages ("R08: 40/96 snapshots"), or an empty function for silence.
