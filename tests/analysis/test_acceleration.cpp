@@ -172,3 +172,49 @@ TEST(OutletVelocity, PredictionAndGammaFit) {
   EXPECT_GT(fit.error, 0.0);
   EXPECT_LT(fit.error, 0.05);
 }
+
+// The snapshot pairs of a stream: the partner is the kept snapshot closest to dt before (within
+// 10 %), and snapshots older than 1.5 dt are dropped.
+TEST(Acceleration, SnapshotPairingPicksTheClosestWithinTenPercent) {
+  SnapshotPairing pairs(0.01);
+  for (double t : {0.0, 0.004, 0.0089, 0.0107}) pairs.keep({t, {}, {}, {}});
+  EXPECT_EQ(pairs.partner(0.003), nullptr);                // nothing 0.01 before
+  ASSERT_NE(pairs.partner(0.0195), nullptr);
+  EXPECT_EQ(pairs.partner(0.0195)->time, 0.0089);          // 0.0106 beats 0.0155 and 0.0088
+  ASSERT_NE(pairs.partner(0.0108), nullptr);
+  EXPECT_EQ(pairs.partner(0.0108)->time, 0.0);             // 0.0108 apart: within 10 %
+  EXPECT_EQ(pairs.partner(0.0115), nullptr);               // 0.0115 and 0.0075 apart: outside
+  pairs.keep({0.02, {}, {}, {}});                          // drops what is older than 0.005
+  ASSERT_EQ(pairs.kept().size(), 3u);
+  EXPECT_EQ(pairs.kept().front().time, 0.0089);
+}
+
+// The sums behind a profile, restored (also into fewer bins: the lower part of a taller stack).
+TEST(Acceleration, RestoredSumsGiveTheSameProfile) {
+  std::mt19937_64 gen(5);
+  AxialBinning b;
+  b.bin_width = 0.02;
+  b.n_bins = 12;
+  AxialAccelerationAccumulator acc(b);
+  for (int k = 0; k < 3; ++k) {
+    const auto s = make_pair_of_snapshots(gen, 0.1, 1.0, b.bin_width, 0.005, 4000, 1.0, 3);
+    acc.add_pair(s.id_a, s.pos_a, s.vel_a, s.id_b, s.pos_b, s.vel_b, 0.005);
+  }
+  AxialBinning fewer = b;
+  fewer.n_bins = 7;
+  AxialAccelerationAccumulator same(b), low(fewer);
+  same.restore(acc.sums());
+  low.restore(acc.sums());
+  const auto p = acc.profile(), q = same.profile(), r = low.profile();
+  EXPECT_EQ(p.mean, q.mean);
+  EXPECT_EQ(same.pairs(), 3u);
+  EXPECT_GT(p.count[3], 10u);
+  for (std::size_t k = 0; k < 7; ++k) {
+    EXPECT_EQ(p.mean[k], r.mean[k]);
+    EXPECT_EQ(p.error[k], r.error[k]);
+  }
+  AxialBinning more = b;
+  more.n_bins = 13;
+  AxialAccelerationAccumulator tall(more);
+  EXPECT_THROW(tall.restore(acc.sums()), hourglass::Error);
+}

@@ -206,6 +206,8 @@ TEST(TinySilo, SameSeedSameSnapshotsAndResumedRunEqualsUninterrupted) {
     hooks.on_snapshot = [&](const hourglass::Snapshot& s) { tr.snaps.push_back(s); };
     hooks.on_log = [&](const hd::DischargeRecord& r) { tr.logs.push_back(r); };
     EXPECT_TRUE(sim.run(hooks));
+    // The plan the in-situ sampling splits into blocks (snapshot_start = 0: none at the opening).
+    EXPECT_EQ(static_cast<std::int64_t>(tr.snaps.size()), sim.snapshots_planned());
     tr.snaps.push_back(sim.engine().snapshot(false));
   };
   Trace a, b;
