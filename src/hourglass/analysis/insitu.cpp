@@ -114,14 +114,15 @@ InSitu::InSitu(InSituConfig config, InSituRun run) : impl_(std::make_unique<Impl
       throw ConfigError("acceleration.dt: the default t_d / 8 needs gravity > 0; give acceleration.dt");
     m.binning.bin_width = std::isfinite(c.bin_width) ? c.bin_width : 2.0 * rp;
     const double height = std::isfinite(c.height) ? c.height : 6.0 * m.run.outlet;
-    if (!(height > 0.0))
+    // A run that samples nothing (a fill: run.discharge_time = 0) is not held to what sampling needs.
+    if (!(height > 0.0) && m.planned > 0)
       throw ConfigError("acceleration.height: the default 6 R is 0 (the outlet is closed); give acceleration.height");
-    m.binning.n_bins = static_cast<std::size_t>(std::ceil(height / m.binning.bin_width));
+    m.binning.n_bins = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(height / m.binning.bin_width)));
     m.binning.dim = m.run.slab ? 2 : 3;
     // Pairs are snapshots within 10 % of dt apart: some multiple of the interval must be.
     const double step = std::max(1.0, std::round(m.run.snapshot_interval / m.run.dt)) * m.run.dt;
     const double k = std::max(1.0, std::round(m.dt_s / step));
-    if (!(std::abs(k * step - m.dt_s) < 0.1 * m.dt_s))
+    if (!(std::abs(k * step - m.dt_s) < 0.1 * m.dt_s) && m.planned > 0)
       throw ConfigError(fmt::format("acceleration.dt = {:g} s: no two snapshots ({:g} s apart) are within 10 % of it; "
                                     "give a multiple of output.snapshot_interval", m.dt_s, step));
     m.nba = c.acceleration_blocks > 0 ? c.acceleration_blocks : (c.cg ? m.nb : 8);
