@@ -214,19 +214,20 @@ TEST(InSitu, ResumedRunGivesTheUninterruptedOutputsWithoutSnapshotFiles) {
   ASSERT_EQ(wait_status(spawn(run_args(deck, full, false))), 0);
   EXPECT_TRUE(hourglass::list_snapshot_files(full.string()).empty());  // output.snapshot_files = false
 
-  // Interrupt once the first block of fields is written, then resume.
+  // Interrupt once the outlet is open (run_info.json gets t_open), then resume. The stop flag is
+  // read every 2000 steps (0.12 s): the run stops after a few snapshots, well before its end.
   const pid_t pid = spawn(run_args(deck, cut, false));
   bool signalled = false;
   for (int k = 0; k < 6000 && !signalled; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::error_code ec;
-    if (fs::exists(cut / "insitu/cg_block_000.h5", ec)) {
+    const std::string info = read_text(cut / "run_info.json");
+    if (info.find("\"t_open\": ") != std::string::npos && info.find("\"t_open\": null") == std::string::npos) {
       kill(pid, SIGINT);
       signalled = true;
     }
   }
   ASSERT_TRUE(signalled);
-  ASSERT_EQ(wait_status(pid), 130);  // stopped part way (the signal is answered within 0.12 s of 0.36 s)
+  ASSERT_EQ(wait_status(pid), 130);
   const Json partial = hourglass::analysis::read_json_file((cut / "insitu/insitu.json").string());
   EXPECT_FALSE(partial.at("complete").boolean());
   EXPECT_GT(partial.at("snapshots").number(), 0.0);
