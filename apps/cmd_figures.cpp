@@ -1,6 +1,7 @@
-// `hourglass figures DIR [--out FIGDIR] [--no-report] [--only fig1,...]`: the paper's figures (PNG and PDF) and the
-// Markdown report from the analysis.json files in DIR (or its subdirectories), drawn by the Python
-// layer (python/hourglass/figures.py) with Debian's /usr/bin/python3 and matplotlib.
+// `hourglass figures DIR [--out FIGDIR] [--no-report] [--only fig1,...]`: the paper's figures (300-dpi PNG and
+// vector PDF, per sweep and 3D | 2D side by side), DIR/report.md and DIR/configs.md from the analysis.json files
+// in DIR (or its subdirectories), drawn by the Python layer (python/hourglass/figures.py) with Debian's
+// /usr/bin/python3 and matplotlib. Nulls in analysis.json are reported as missing, never a crash.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -81,12 +82,13 @@ void run_figures(const FiguresOptions& opt) {
 
 void add_figures_command(CLI::App& app) {
   auto opt = std::make_shared<FiguresOptions>();
-  auto* sub = app.add_subcommand("figures", "the paper's figures (PNG, PDF) and report.md from analysis.json files");
+  auto* sub = app.add_subcommand("figures", "the paper's figures (PNG, PDF), report.md and configs.md from analysis.json files");
   sub->add_option("dir", opt->dir, "results directory holding analysis.json, or subdirectories that do")->required();
   sub->add_option("--out", opt->out, "figure directory (default DIR/figures)");
   sub->add_option("--python", opt->python, "Python interpreter with numpy and matplotlib")->capture_default_str();
-  sub->add_flag("--no-report", opt->no_report, "do not write DIR/report.md");
-  sub->add_option("--only", opt->only, "comma-separated subset: fig1,fig2,fig3,fig4,fig5,flow_rate,outlet_velocity");
+  sub->add_flag("--no-report", opt->no_report, "do not write DIR/report.md and DIR/configs.md");
+  sub->add_option("--only", opt->only,
+                  "comma-separated subset: fig1,fig2,fig3,fig4,fig5,flow_rate,outlet_velocity (each per sweep and 3D | 2D)");
   sub->callback([opt] { run_figures(*opt); });
 }
 

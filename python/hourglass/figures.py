@@ -1,10 +1,12 @@
 """The paper's figures (Rubio-Largo et al., PRL 114, 238002) from ``analysis.json`` files.
 
-    python3 -m hourglass.figures DIR [--out FIGDIR]
+    python3 -m hourglass.figures DIR [--out FIGDIR] [--only fig1,...] [--no-report]
 
-DIR holds ``analysis.json`` or subdirectories that do (e.g. ``results/3d``, ``results/2d``).
-Every figure is written as PNG and PDF; 2D (slab) sweeps get the suffix ``_2d``. Pressures are
--tr(sigma), positive under compression, as the labels say.
+DIR holds ``analysis.json`` or subdirectories that do (e.g. ``results/3d``, ``results/2d``). Each
+figure is a 300-dpi PNG beside a vector PDF at its printed size (one column 3.4 in, two columns
+7 in). Per sweep: NAME (3D) or NAME_2d (slab); with one 3D and one 2D sweep also NAME_3d2d, the
+paper's side-by-side layout (3D left, 2D right). A figure that cannot be drawn (no maps, a null
+particle radius) is skipped with the reason on stderr and in the report.
 """
 
 from __future__ import annotations
@@ -13,319 +15,241 @@ import argparse
 import math
 import os
 import sys
-from typing import Dict, List
+from typing import Callable, Dict, List, Optional
 
-import numpy as np
-
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .readers import find_analyses, read_analysis, run_by_radius  # noqa: E402
-
-FIGURE_RADIUS_RP = 16.0  # Figs. 1 and 2 of the paper are at R = 16 r_p
+from . import figure_panels as P
+from .plotstyle import DOUBLE, SINGLE, figure, save, styled
+from .readers import ReadError, find_analyses, read_analysis
+from .values import MissingData, block, num
 
 
-def _unit(doc: dict, key: str, default: str) -> str:
-    return doc.get("units", {}).get(key, default)
+def _need_maps(*docs):
+    for doc in docs:
+        if P.maps_run(doc) is None:
+            raise MissingData(f"{P.kind(doc)}: no maps in analysis.json (run analyze with --maps-radius)")
 
 
-def _suffix(doc: dict) -> str:
-    return "_2d" if doc["dim"] == 2 else ""
+def _maps_title(doc: dict) -> str:
+    run = P.maps_run(doc)
+    rp = P.rp_of(doc)
+    w = num(block(doc, "settings").get("cg_width")) / rp
+    kernel = str(block(doc, "settings").get("cg_kernel", "gaussian")).capitalize()
+    cg = f"{kernel} CG w = {w:.2g} $r_p$" if math.isfinite(w) else "CG width not recorded"
+    return f"{P.kind(doc)}, R = {run['outlet_radius'] / rp:.0f} $r_p$, {cg}"
 
 
-def _horizontal(doc: dict) -> str:
-    return "x" if doc["dim"] == 2 else "r"
+def _fig1_column(axes, doc, letters):
+    P.map_panel(axes[0], doc, "velocity_z", "$v_z$ [m/s]", "viridis", f"({letters[0]}) vertical velocity")
+    frac = block(doc, "units").get("solid_fraction", "volume fraction")
+    P.map_panel(axes[1], doc, "solid_fraction", f"$\\phi$ [-] ({frac})", "magma", f"({letters[1]}) solid fraction")
 
 
-def _label_runs(doc: dict) -> List[tuple]:
-    rp = doc["particle_radius"]
-    runs = sorted(doc["runs"], key=lambda r: r["outlet_radius"])
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(runs), 1)))
-    return [(run, f"R = {run['outlet_radius'] / rp:.0f} $r_p$", c) for run, c in zip(runs, colours)]
+def _fig2_column(axes, doc, letters):
+    pu = P.pressure_unit(doc)
+    P.map_panel(axes[0], doc, "contact_pressure", f"$-\\mathrm{{tr}}\\,\\sigma^c$ [{pu}]", "cividis",
+                f"({letters[0]}) contact pressure")
+    if P.map_panel(axes[1], doc, "kinetic_pressure", f"$-\\mathrm{{tr}}\\,\\sigma^k$ [{pu}]", "inferno",
+                   f"({letters[1]}) kinetic pressure"):
+        P.maxima_and_dome(axes[1], doc)
 
 
-def _save(fig, out_dir: str, name: str) -> List[str]:
-    paths = []
-    for ext in ("png", "pdf"):
-        path = os.path.join(out_dir, f"{name}.{ext}")
-        fig.savefig(path, dpi=120)
-        paths.append(path)
-    plt.close(fig)
-    return paths
+def _fig3_column(axes, doc, letters):
+    P.contact_axial_panel(axes[0], doc, f"({letters[0]}) contact pressure, r ≤ 2 $r_p$")
+    P.kinetic_axial_panel(axes[1], doc, f"({letters[1]}) kinetic pressure, r = 0")
 
 
-def _mirrored(maps: dict, key: str):
-    """A field on (r >= 0, z) mirrored to -r so the map shows the whole outlet region."""
-    r = maps["r"]
-    z = maps["z"]
-    f = maps[key]
-    full = np.concatenate([f[:0:-1], f], axis=0)
-    coords = np.concatenate([-r[:0:-1], r])
-    return coords, z, full
+# --- one sweep -------------------------------------------------------------------------------
 
 
-def _map_panel(ax, doc, maps, key, label, cmap, scale=1.0):
-    x, z, f = _mirrored(maps, key)
-    mesh = ax.pcolormesh(x, z, (f * scale).T, shading="auto", cmap=cmap, rasterized=True)
-    ax.set_aspect("equal")
-    ax.set_xlabel(f"{_horizontal(doc)} [m]")
-    ax.set_ylabel("z [m]")
-    plt.colorbar(mesh, ax=ax, label=label, shrink=0.85)
-    return mesh
+@styled
+def figure_1(doc: dict):
+    _need_maps(doc)
+    fig, ax = figure(DOUBLE, 3.3, 1, 2)
+    _fig1_column(ax[0], doc, "ab")
+    fig.suptitle(_maps_title(doc))
+    return fig
 
 
-def _outlet_marks(ax, R, maps=None):
-    """Marks the outlet and frames the outlet region (|r| < 2R clipped to the grid, z < 4R)."""
-    ax.plot([-R, R], [0, 0], color="white", lw=3, solid_capstyle="butt")
-    if maps is not None:
-        half = min(2.0 * R, float(maps["r"][-1]))
-        ax.set_xlim(-half, half)
-        ax.set_ylim(0.0, min(4.0 * R, float(maps["z"][-1])))
+@styled
+def figure_2(doc: dict):
+    _need_maps(doc)
+    fig, ax = figure(DOUBLE, 3.3, 1, 2)
+    _fig2_column(ax[0], doc, "ab")
+    fig.suptitle(_maps_title(doc))
+    return fig
 
 
-def figure_1(doc: dict, out_dir: str) -> List[str]:
-    run = _maps_run(doc)
-    if run is None:
-        return []
-    maps = run["maps"]
-    rp = doc["particle_radius"]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.5), layout="constrained")
-    _map_panel(axes[0], doc, maps, "velocity_z", "$v_z$ [m/s]", "viridis")
-    _map_panel(axes[1], doc, maps, "solid_fraction", f"solid fraction $\\phi$ [-] ({_unit(doc, 'solid_fraction', 'volume fraction')})", "magma")
-    for ax, title in zip(axes, ("(a) vertical velocity", "(b) solid fraction")):
-        _outlet_marks(ax, run["outlet_radius"], maps)
-        ax.set_title(title)
-    fig.suptitle(f"Fig. 1 {_kind(doc)}: R = {run['outlet_radius'] / rp:.0f} $r_p$, Gaussian CG, w = {doc['settings']['cg_width'] / rp:.2g} $r_p$")
-    return _save(fig, out_dir, "fig1_velocity_solid_fraction" + _suffix(doc))
+@styled
+def figure_3(doc: dict):
+    fig, ax = figure(DOUBLE, 2.8, 1, 2)
+    _fig3_column(ax[0], doc, "ab")
+    fig.suptitle(f"{P.kind(doc)}: axial profiles, ±1 standard error shaded")
+    return fig
 
 
-def _kind(doc):
-    return "(quasi-2D slab)" if doc["dim"] == 2 else "(3D silo)"
+@styled
+def figure_4(doc: dict):
+    fig, ax = figure(SINGLE, 3.2)
+    P.maxima_panel(ax[0, 0], doc, P.kind(doc))
+    return fig
 
 
-def _maps_run(doc):
-    with_maps = [r for r in doc["runs"] if "maps" in r]
-    if not with_maps:
-        return None
-    rp = doc["particle_radius"]
-    return min(with_maps, key=lambda r: abs(r["outlet_radius"] / rp - FIGURE_RADIUS_RP))
+@styled
+def figure_5(doc: dict):
+    fig, ax = figure(SINGLE, 2.8)
+    P.acceleration_panel(ax[0, 0], doc, P.kind(doc))
+    return fig
 
 
-def figure_2(doc: dict, out_dir: str) -> List[str]:
-    run = _maps_run(doc)
-    if run is None:
-        return []
-    maps = run["maps"]
-    rp = doc["particle_radius"]
-    R = run["outlet_radius"]
-    has_contact = np.any(np.isfinite(maps["contact_pressure"]))
-    fig, axes = plt.subplots(1, 2 if has_contact else 1, figsize=(11 if has_contact else 5.5, 5.5), squeeze=False,
-                             layout="constrained")
-    axes = axes[0]
-    k = 0
-    if has_contact:
-        _map_panel(axes[0], doc, maps, "contact_pressure", f"contact pressure $-\\mathrm{{tr}}\\,\\sigma^c$ [{_unit(doc, 'pressure', 'Pa')}]", "cividis")
-        axes[0].set_title("(a) contact pressure")
-        _outlet_marks(axes[0], R, maps)
-        k = 1
-    ax = axes[k]
-    _map_panel(ax, doc, maps, "kinetic_pressure", f"kinetic pressure $-\\mathrm{{tr}}\\,\\sigma^k$ [{_unit(doc, 'pressure', 'Pa')}]", "inferno")
-    zc = run["z_c"]
-    if len(zc["r"]):
-        rr = np.concatenate([-zc["r"][::-1], zc["r"]])
-        zz = np.concatenate([zc["z"][::-1], zc["z"]])
-        ax.plot(rr, zz, "o", ms=2.5, color="cyan", label="maxima $z_c(r)$")
-    dome = run.get("dome")
-    if dome:
-        x = np.linspace(-1.0, 1.0, 101) * doc["settings"]["dome_x_max"]
-        ax.plot(x * R, R * (dome["a"] - dome["b"] * x**2), "-", color="white", lw=1.5,
-                label=f"parabola $z_c/R = {dome['a']:.2f} - {dome['b']:.2f}(r/R)^2$")
-    ax.legend(loc="upper right", fontsize=7)
-    ax.set_title(("(b)" if has_contact else "") + " kinetic pressure")
-    _outlet_marks(ax, R, maps)
-    fig.suptitle(f"Fig. 2 {_kind(doc)}: R = {R / rp:.0f} $r_p$; pressures are $-\\mathrm{{tr}}\\,\\sigma$ (positive under compression)")
-    return _save(fig, out_dir, "fig2_pressure_maps" + _suffix(doc))
+@styled
+def figure_flow_rate(doc: dict):
+    fig, ax = figure(SINGLE, 2.7)
+    P.flow_rate_panel(ax[0, 0], doc, P.kind(doc))
+    return fig
 
 
-def figure_3(doc: dict, out_dir: str) -> List[str]:
-    runs = _label_runs(doc)
-    has_contact = any(np.any(np.isfinite(run["axial"]["contact_pressure"])) for run, _, _ in runs)
-    fig, axes = plt.subplots(1, 2 if has_contact else 1, figsize=(11 if has_contact else 6, 4.5), squeeze=False,
-                             layout="constrained")
-    axes = axes[0]
-    k = 0
-    if has_contact:
-        ax = axes[0]
-        banded = all("contact_pressure_band" in run for run, _, _ in runs)
-        rp = doc["particle_radius"]
-        for run, label, colour in runs:
-            if banded:
-                # The r = 0 line holds ~2 grains per height: faint; the band the gradient is
-                # fitted on, solid; the ramp-plateau fit, dashed over its window.
-                ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, alpha=0.25, lw=0.8)
-                band = run["contact_pressure_band"]
-                ax.plot(band["z"], band["mean"], color=colour, label=label)
-                g = run["contact_pressure_gradient"]
-                if g.get("value") is not None and g.get("break_z") is not None and np.isfinite(g["value"]):
-                    lo, hi = g["z_window"]
-                    zz = np.linspace(lo, hi, 200)
-                    zb = g["break_z"]
-                    zm = np.asarray(band["z"], dtype=float)
-                    pm = np.asarray(band["mean"], dtype=float)
-                    sel = (zm >= lo) & (zm <= hi)
-                    # intercept of the mean profile's fit at the per-block mean gradient
-                    a = float(np.mean(pm[sel] - g["value"] * np.minimum(zm[sel], zb)))
-                    ax.plot(zz, a + g["value"] * np.minimum(zz, zb), color=colour, ls="--", lw=0.9)
-            else:
-                ax.plot(run["axial"]["z"], run["axial"]["contact_pressure"], color=colour, label=label)
-        ax.set_xlabel("z [m]")
-        ax.set_ylabel(f"contact pressure $-\\mathrm{{tr}}\\,\\sigma^c$ [{_unit(doc, 'pressure', 'Pa')}]")
-        if banded:
-            band_rp = runs[0][0]["contact_pressure_band"]["r_max"] / rp
-            ax.set_title(f"(a) contact pressure, r \u2264 {band_rp:g} $r_p$ (faint: r = 0; dashed: ramp fit)", fontsize=10)
-        else:
-            ax.set_title("(a) contact pressure on the axis")
-        ax.legend(fontsize=7)
-        k = 1
-    ax = axes[k]
-    for run, label, colour in runs:
-        ax.plot(run["axial"]["z"], run["axial"]["kinetic_pressure"], color=colour, label=label)
-    ax.set_xlabel("z [m] (r = 0)")
-    ax.set_ylabel(f"kinetic pressure $-\\mathrm{{tr}}\\,\\sigma^k$ [{_unit(doc, 'pressure', 'Pa')}]")
-    ax.set_title(("(b)" if has_contact else "") + " kinetic pressure on the axis")
-    ax.legend(fontsize=7, loc="upper right")
-    inset = ax.inset_axes([0.45, 0.35, 0.5, 0.38])
-    for run, label, colour in runs:
-        z = run["axial"]["z"]
-        p = run["axial"]["kinetic_pressure"]
-        peak = np.nanmax(p) if np.any(np.isfinite(p)) else 1.0
-        inset.plot(z / run["outlet_radius"], p / peak, color=colour)
-    inset.set_xlim(0, 4)
-    inset.set_xlabel("z/R", fontsize=7)
-    inset.set_ylabel("$p_k / p_k^{max}$", fontsize=7)
-    inset.tick_params(labelsize=6)
-    fig.suptitle(f"Fig. 3 {_kind(doc)}: axial profiles for every outlet radius")
-    return _save(fig, out_dir, "fig3_axial_pressures" + _suffix(doc))
+@styled
+def figure_outlet_velocity(doc: dict):
+    fig, ax = figure(SINGLE, 3.5)
+    P.outlet_velocity_panel(ax[0, 0], doc, P.kind(doc))
+    return fig
 
 
-def figure_4(doc: dict, out_dir: str) -> List[str]:
-    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
-    for run, label, colour in _label_runs(doc):
-        R = run["outlet_radius"]
-        zc = run["z_c"]
-        if len(zc["r"]) == 0:
-            continue
-        ax.errorbar(zc["r"] / R, zc["z"] / R, yerr=zc["error"] / R, fmt="o", ms=3, color=colour, label=label, capsize=1.5)
-    dome = doc["sweep"].get("dome")
-    if dome and "a" in dome:
-        x = np.linspace(0, doc["settings"]["dome_x_max"], 100)
-        ax.plot(x, dome["a"] - dome["b"] * x**2, "r-", lw=2,
-                label=f"fit $z_c/R = ({dome['a']:.3f}\\pm{dome['a_error']:.3f}) - ({dome['b']:.3f}\\pm{dome['b_error']:.3f})(r/R)^2$")
-    ax.set_xlabel(f"{_horizontal(doc)}/R [-]")
-    ax.set_ylabel("$z_c/R$ [-]")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7)
-    ax.set_title(f"Fig. 4 {_kind(doc)}: height of the kinetic-pressure maximum")
-    return _save(fig, out_dir, "fig4_maxima_dome" + _suffix(doc))
+# --- 3D | 2D side by side ----------------------------------------------------------------------
 
 
-def figure_5(doc: dict, out_dir: str) -> List[str]:
-    fig, ax = plt.subplots(figsize=(6.5, 4.5), layout="constrained")
-    ax.fill_between([0, 1], [1, 1], 0, color="0.85", label="free-fall arch: $a/g = \\Theta(1 - h)$")
-    for run, label, colour in _label_runs(doc):
-        a = run["acceleration"]
-        R = run["outlet_radius"]
-        ax.errorbar(np.asarray(a["z"]) / R, a["a_over_g"], yerr=a["error"], fmt="o-", ms=2.5, lw=0.8, color=colour,
-                    capsize=1.2, label=f"{label}: $\\gamma$ = {run['gamma']['value']:.3f} $\\pm$ {run['gamma']['error']:.3f}")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlim(0, 4)
-    ax.set_xlabel("h = z/R [-] (r = 0)")
-    ax.set_ylabel("$a_{eff}/g$ [-] (downward)")
-    g = doc["sweep"]["gamma"]
-    ax.set_title(f"Fig. 5 {_kind(doc)}: effective acceleration; mean $\\gamma$ = {g['mean']:.3f} $\\pm$ {g['error']:.3f}")
-    ax.legend(fontsize=7)
-    return _save(fig, out_dir, "fig5_acceleration" + _suffix(doc))
+def _columns(rows: int, height: float, draw: Callable, d3: dict, d2: dict, letters=("ab", "cd")):
+    fig, ax = figure(DOUBLE, height, rows, 2)
+    for col, (doc, ls) in enumerate(zip((d3, d2), letters)):
+        draw(ax[:, col], doc, ls)
+    return fig
 
 
-def figure_flow_rate(doc: dict, out_dir: str) -> List[str]:
-    rp = doc["particle_radius"]
-    runs = sorted(doc["runs"], key=lambda r: r["outlet_radius"])
-    R = np.asarray([r["outlet_radius"] for r in runs])
-    W = np.asarray([r["flow_rate"]["value"] for r in runs])
-    We = np.asarray([r["flow_rate"]["error"] for r in runs])
-    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
-    ax.errorbar(R / rp, W, yerr=We, fmt="o", color="k", capsize=2, label="measured (steady state)")
-    bev = doc["sweep"].get("beverloo")
-    if bev and np.isfinite(bev.get("C", np.nan)):
-        d = 2 * rp
-        RR = np.linspace(max(bev["k"] * d / 2 * 1.01, 0.5 * R.min()), 1.1 * R.max(), 200)
-        depth = doc.get("slab_gap", 1.0) if doc["dim"] == 2 else 1.0
-        p = 1.5 if doc["dim"] == 2 else 2.5
-        rho_b = doc["bulk_density"]["value"]
-        curve = bev["C"] * rho_b * math.sqrt(doc["gravity"]) * depth * np.clip(2 * RR - bev["k"] * d, 0, None) ** p
-        ax.plot(RR / rp, curve, "r-", label=(f"Beverloo, C = {bev['C']:.3f} $\\pm$ {bev['C_error']:.3f}, "
-                                            f"k = {bev['k']:.2f} $\\pm$ {bev['k_error']:.2f}"))
-    ax.set_xlabel("outlet radius R [$r_p$]")
-    ax.set_ylabel("mass flow rate W [kg/s]")
-    form = "$W = C\\rho_b\\sqrt{g}\\,T\\,(D-kd)^{3/2}$" if doc["dim"] == 2 else "$W = C\\rho_b\\sqrt{g}(D-kd)^{5/2}$"
-    ax.set_title(f"Flow rate {_kind(doc)}: {form}, D = 2R")
-    ax.legend(fontsize=7)
-    return _save(fig, out_dir, "flow_rate_beverloo" + _suffix(doc))
+def _titled(draw):
+    """A single-panel drawer as a column drawer: '(a) 3D silo' over the panel."""
+    return lambda axes, doc, ls: draw(axes[0], doc, f"({ls[0]}) {P.kind(doc)}")
 
 
-def figure_outlet_velocity(doc: dict, out_dir: str) -> List[str]:
-    runs = sorted(doc["runs"], key=lambda r: r["outlet_radius"])
-    pred = np.asarray([r["outlet_velocity"]["predicted"] for r in runs])
-    pred_e = np.asarray([r["outlet_velocity"]["predicted_error"] for r in runs])
-    meas = np.asarray([r["outlet_velocity"]["measured"] for r in runs])
-    meas_e = np.asarray([r["outlet_velocity"]["error"] for r in runs])
-    fig, ax = plt.subplots(figsize=(5.5, 5), layout="constrained")
-    top = 1.15 * max(np.nanmax(pred), np.nanmax(meas))
-    line = np.linspace(0, top, 10)
-    ax.fill_between(line, 0.9 * line, 1.1 * line, color="0.9", label="$\\pm$10%")
-    ax.plot(line, line, "k--", lw=1, label="$v_c = \\sqrt{2\\gamma g R}$")
-    for (run, label, colour), x, xe, y, ye in zip(_label_runs(doc), pred, pred_e, meas, meas_e):
-        ax.errorbar(x, y, xerr=xe, yerr=ye, fmt="o", color=colour, label=label, capsize=2)
-    ax.set_xlim(0, top)
-    ax.set_ylim(0, top)
-    ax.set_xlabel("$\\sqrt{2\\gamma g R}$ [m/s] (each run's own $\\gamma$)")
-    ax.set_ylabel("measured $|v_z|$ at the outlet centre [m/s]")
-    gv = doc["sweep"].get("gamma_from_outlet_velocity", {})
-    ax.set_title(f"Outlet velocity {_kind(doc)}; fit of $v_c^2 = 2\\gamma g R$: $\\gamma$ = {gv.get('gamma', float('nan')):.3f} $\\pm$ {gv.get('error', float('nan')):.3f}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
-    return _save(fig, out_dir, "outlet_velocity" + _suffix(doc))
+@styled
+def combined_1(d3, d2):
+    _need_maps(d3, d2)
+    fig = _columns(2, 6.2, _fig1_column, d3, d2)
+    fig.suptitle(f"left: {_maps_title(d3)}; right: {_maps_title(d2)}", fontsize=7)
+    return fig
 
 
-ALL_FIGURES = (figure_1, figure_2, figure_3, figure_4, figure_5, figure_flow_rate, figure_outlet_velocity)
-FIGURE_NAMES = {
-    "fig1": figure_1, "fig2": figure_2, "fig3": figure_3, "fig4": figure_4, "fig5": figure_5,
-    "flow_rate": figure_flow_rate, "outlet_velocity": figure_outlet_velocity,
+@styled
+def combined_2(d3, d2):
+    _need_maps(d3, d2)
+    fig = _columns(2, 6.2, _fig2_column, d3, d2)
+    fig.suptitle(f"left: {_maps_title(d3)}; right: {_maps_title(d2)}", fontsize=7)
+    return fig
+
+
+@styled
+def combined_3(d3, d2):
+    fig = _columns(2, 5.2, _fig3_column, d3, d2)
+    fig.suptitle("axial profiles, ±1 standard error shaded: 3D silo (left), quasi-2D slab (right)")
+    return fig
+
+
+@styled
+def combined_4(d3, d2):
+    return _columns(1, 3.3, _titled(P.maxima_panel), d3, d2, ("a", "b"))
+
+
+@styled
+def combined_5(d3, d2):
+    return _columns(1, 2.9, _titled(P.acceleration_panel), d3, d2, ("a", "b"))
+
+
+@styled
+def combined_flow_rate(d3, d2):
+    return _columns(1, 2.7, _titled(P.flow_rate_panel), d3, d2, ("a", "b"))
+
+
+@styled
+def combined_outlet_velocity(d3, d2):
+    return _columns(1, 3.7, _titled(P.outlet_velocity_panel), d3, d2, ("a", "b"))
+
+
+# name for --only: (file name, one-sweep builder, 3D|2D builder, caption for the report)
+FIGURES = {
+    "fig1": ("fig1_velocity_solid_fraction", figure_1, combined_1,
+             "Fig. 1: vertical velocity and solid fraction near the outlet (run nearest R = 16 r_p)."),
+    "fig2": ("fig2_pressure_maps", figure_2, combined_2,
+             "Fig. 2: contact and kinetic pressure maps; dots: maxima z_c(r), line: that run's parabola."),
+    "fig3": ("fig3_axial_pressures", figure_3, combined_3,
+             "Fig. 3: axial contact pressure (band r ≤ 2 r_p; faint: r = 0; dashed: ramp-plateau fit) and kinetic "
+             "pressure (r = 0), ±1 standard error shaded; inset: p_k over its maximum within the analysis's "
+             "maxima window, against z/R."),
+    "fig4": ("fig4_maxima_dome", figure_4, combined_4,
+             "Fig. 4: height of the kinetic-pressure maximum z_c/R against r/R, with the sweep's dome fit."),
+    "fig5": ("fig5_acceleration", figure_5, combined_5,
+             "Fig. 5: effective acceleration a_eff/g on the axis against h = z/R; shaded: the free-fall arch."),
+    "flow_rate": ("flow_rate_beverloo", figure_flow_rate, combined_flow_rate,
+                  "Mass flow rate against R with the Beverloo fit."),
+    "outlet_velocity": ("outlet_velocity", figure_outlet_velocity, combined_outlet_velocity,
+                        "Measured outlet velocity against √(2γgR), each run's own γ; shaded ±10 %."),
 }
 
 
-def make_all(directory: str, out_dir: str | None = None, only: List[str] | None = None) -> Dict[str, List[str]]:
-    """Every figure (or those named in ``only``, keys of FIGURE_NAMES) for every analysis.json
-    under ``directory``; returns {analysis path: files}."""
-    if only:
-        unknown = [n for n in only if n not in FIGURE_NAMES]
-        if unknown:
-            raise RuntimeError(f"unknown figure(s) {', '.join(unknown)}; choose from {', '.join(FIGURE_NAMES)}")
-    makers = [FIGURE_NAMES[n] for n in only] if only else list(ALL_FIGURES)
+def suffix(doc: dict) -> str:
+    return "_2d" if doc.get("dim") == 2 else ""
+
+
+def _names(only: Optional[List[str]]) -> List[str]:
+    unknown = [n for n in only or [] if n not in FIGURES]
+    if unknown:
+        raise RuntimeError(f"unknown figure(s) {', '.join(unknown)}; choose from {', '.join(FIGURES)}")
+    return list(only or FIGURES)
+
+
+def build_all(docs: List[dict], only: Optional[List[str]] = None, skipped: Optional[Dict[str, str]] = None):
+    """(file name, figure) for every figure of every document, then the 3D|2D pairs where there is
+    exactly one 3D and one 2D sweep. A figure that cannot be drawn goes into ``skipped``
+    (file name -> reason) instead."""
+    names = _names(only)
+    skipped = {} if skipped is None else skipped
+
+    def attempt(name, build, *args):
+        try:
+            fig = build(*args)
+        except MissingData as e:
+            skipped[name] = str(e)
+            return
+        yield name, fig
+
+    d3 = [d for d in docs if d.get("dim") != 2]
+    d2 = [d for d in docs if d.get("dim") == 2]
+    for doc in docs:
+        for n in names:
+            base, one, _, _ = FIGURES[n]
+            yield from attempt(base + suffix(doc), one, doc)
+    if len(d3) == 1 and len(d2) == 1:
+        for n in names:
+            base, _, both, _ = FIGURES[n]
+            yield from attempt(base + "_3d2d", both, d3[0], d2[0])
+
+
+def make_all(directory: str, out_dir: Optional[str] = None, only: Optional[List[str]] = None,
+             skipped: Optional[Dict[str, str]] = None) -> Dict[str, List[str]]:
+    """Every figure (or those named in ``only``, keys of FIGURES) for every analysis.json under
+    ``directory``; returns {analysis path or '3d|2d': files written}."""
+    names = _names(only)
     analyses = find_analyses(directory)
     if not analyses:
         raise FileNotFoundError(f"{directory}: no analysis.json here or in its subdirectories (run 'hourglass analyze' first)")
     out_dir = out_dir or os.path.join(directory, "figures")
     os.makedirs(out_dir, exist_ok=True)
-    written: Dict[str, List[str]] = {}
-    for path in analyses:
-        doc = read_analysis(path)
-        files: List[str] = []
-        for make in makers:
-            files += make(doc, out_dir)
-        written[path] = files
+    docs = [read_analysis(p) for p in analyses]
+    by_name = {}
+    for path, doc in zip(analyses, docs):
+        for n in names:
+            by_name[FIGURES[n][0] + suffix(doc)] = path
+    written: Dict[str, List[str]] = {p: [] for p in analyses}
+    for name, fig in build_all(docs, names, skipped):
+        written.setdefault(by_name.get(name, "3d|2d"), []).extend(save(fig, out_dir, name))
     return written
 
 
@@ -333,20 +257,23 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="hourglass figures", description=__doc__.split("\n\n")[0])
     parser.add_argument("directory", help="results directory holding analysis.json (or subdirectories that do)")
     parser.add_argument("--out", help="where the figures go (default DIR/figures)")
-    parser.add_argument("--no-report", action="store_true", help="skip DIR/report.md")
-    parser.add_argument("--only", help=f"comma-separated subset of: {', '.join(FIGURE_NAMES)}")
+    parser.add_argument("--no-report", action="store_true", help="skip DIR/report.md and DIR/configs.md")
+    parser.add_argument("--only", help=f"comma-separated subset of: {', '.join(FIGURES)}")
     args = parser.parse_args(argv)
+    skipped: Dict[str, str] = {}
     try:
-        written = make_all(args.directory, args.out, args.only.split(",") if args.only else None)
-    except (FileNotFoundError, RuntimeError) as e:
+        written = make_all(args.directory, args.out, args.only.split(",") if args.only else None, skipped)
+    except (FileNotFoundError, RuntimeError, ReadError) as e:
         print(f"hourglass figures: error: {e}", file=sys.stderr)
         return 2
     for path, files in written.items():
         print(f"{path}: {len(files)} files")
+    for name, reason in skipped.items():
+        print(f"hourglass figures: warning: {name} not drawn: {reason}", file=sys.stderr)
     if not args.no_report:
         from .report import write_report
 
-        report = write_report(args.directory, args.out or os.path.join(args.directory, "figures"))
+        report = write_report(args.directory, args.out or os.path.join(args.directory, "figures"), skipped)
         print(f"report: {report}")
     return 0
 
