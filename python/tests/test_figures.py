@@ -46,7 +46,7 @@ def test_every_figure_png_and_pdf(results):
     assert seconds < 60
     files = {os.path.basename(f) for fs in written.values() for f in fs}
     for name in EXPECTED:
-        for suffix in ("", "_2d"):
+        for suffix in ("", "_2d", "_3d2d"):
             for ext in ("png", "pdf"):
                 assert f"{name}{suffix}.{ext}" in files
     for f in (f for fs in written.values() for f in fs):
@@ -59,10 +59,14 @@ def test_report_has_numbers_and_paper_values(results):
     path = write_report(results[0])
     text = open(path, encoding="utf-8").read()
     assert "Synthetic data" in text
-    assert "| 1.09 |" in text and "| 1.1 |" in text
+    assert text.index("## Summary") < text.index("## 3D cylinder") < text.index("## quasi-2D slab")
+    assert "| 1.09 (numerics, Fig. 5b) |" in text and "| 1.10 (experiment, Fig. 5a) |" in text
     assert "Beverloo C" in text and "±" in text
     assert "fig5_acceleration.png" in text and "fig5_acceleration_2d.png" in text
-    assert text.count("```toml") == 8
+    assert "fig5_acceleration_3d2d.png" in text
+    assert "```toml" not in text
+    configs = open(os.path.join(results[0], "configs.md"), encoding="utf-8").read()
+    assert configs.count("```toml") == 8
 
 
 def test_figures_module_command(tmp_path):
@@ -99,4 +103,4 @@ def test_failed_steps_do_not_break_figures_or_report(tmp_path):
     from hourglass.report import write_report
 
     text = open(write_report(str(tmp_path)), encoding="utf-8").read()
-    assert "a = n/a" in text
+    assert "sweep, dome fit a, b: not computed (fit_dome: 2 maxima within r/R <= 1" in text
