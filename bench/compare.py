@@ -45,8 +45,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-PEER_DECKS = Path(os.environ.get("PEER_DECKS", "/work/shared/peers/liggghts"))
-SCRATCH = Path(os.environ.get("SCRATCH", "/work/scratch/bench"))
+# Defaults beside the repository (../shared holds the peers' decks); the environment overrides them.
+PEER_DECKS = Path(os.environ.get("PEER_DECKS", REPO.parent / "shared" / "peers" / "liggghts"))
+SCRATCH = Path(os.environ.get("SCRATCH", REPO.parent / "scratch" / "bench"))
 PY = "/usr/bin/python3"
 NICE = os.environ.get("NICE", "5")
 

@@ -2,8 +2,10 @@
 # Every run goes through run_peer so each log gets a matching per-rank /usr/bin/time -v record
 # (max RSS) and the machine load at start, which is what makes a throughput number interpretable
 # on a shared 2-core box.
-PEER_DECKS=${PEER_DECKS:-/work/shared/peers/liggghts}
-SCRATCH=${SCRATCH:-/work/scratch/bench}
+# Defaults beside the repository (../shared holds the peers' decks); the environment overrides them.
+REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+PEER_DECKS=${PEER_DECKS:-$(dirname "$REPO")/shared/peers/liggghts}
+SCRATCH=${SCRATCH:-$(dirname "$REPO")/scratch/bench}
 NICE=${NICE:-15}
 PY=/usr/bin/python3
 

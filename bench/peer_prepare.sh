@@ -1,8 +1,8 @@
 #!/bin/bash
 # Prepare and run the LIGGGHTS / LAMMPS peer cases of issue 4 in a scratch dir outside the repo,
-# following /work/shared/peers/liggghts/README.md, but on 1 MPI rank each and under nice (the
-# 2 cores are shared). Each stage is skipped when its product already exists, so the script can
-# be re-run after an interruption.
+# following ../shared/peers/liggghts/README.md (beside the repository; env PEER_DECKS), but on
+# 1 MPI rank each and under nice (the 2 cores are shared). Each stage is skipped when its product
+# already exists, so the script can be re-run after an interruption.
 #
 # usage: bench/peer_prepare.sh [stage ...]     (default: all, in this order)
 #   fill20k   random gas of 20000 grains settled in the closed silo (dt 5e-6, 110000 steps)
@@ -15,7 +15,7 @@
 #   bflow     20k flowing throughput, dt 1e-6, from flow_R8_b (steady) and flow_R8_a (early)
 #   s60k      ~60k column: 3 stacked settled 20k columns, closed settle, R8 discharge 0.1 s
 #   b60k      60k flowing throughput, 60k closed throughput (LIGGGHTS), LAMMPS on that closed state
-# env: SCRATCH (default /work/scratch/bench), NP (ranks, default 1), NRUN20 (default 20000),
+# env: SCRATCH (default ../scratch/bench beside the repository), NP (ranks, default 1), NRUN20 (default 20000),
 #      NRUN60 (default 10000), NICE (default 15)
 set -e
 HERE=$(cd "$(dirname "$0")" && pwd)
