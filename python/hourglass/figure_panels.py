@@ -57,9 +57,10 @@ def no_data(ax, text: str, y: float = 0.5) -> None:
 
 def _array(block, key) -> np.ndarray:
     v = block.get(key) if isinstance(block, dict) else None
-    if v is None:
+    try:
+        return np.full(0, np.nan) if v is None else np.asarray(v, dtype=float)
+    except (TypeError, ValueError):  # not an array of numbers: treated as no data
         return np.full(0, np.nan)
-    return np.asarray(v, dtype=float)
 
 
 def _any(a) -> bool:
@@ -125,7 +126,7 @@ def maxima_and_dome(ax, doc: dict) -> None:
     dome = run.get("dome")
     h = horizontal(doc)
     if isinstance(dome, dict) and finite(dome.get("a"), dome.get("b")):
-        x = np.linspace(-1.0, 1.0, 101) * num(block(doc, "settings").get("dome_x_max", 1.0))
+        x = np.linspace(-1.0, 1.0, 101) * setting(doc, "dome_x_max", 1.0)
         term = signed_term(dome["b"], f"\\,({h}/R)^2")
         ax.plot(x * R * s, R * s * (dome["a"] - dome["b"] * x**2), "-", color="white", lw=1.0,
                 label=f"$z_c/R = {dome['a']:.2f}{term}$")
@@ -134,10 +135,20 @@ def maxima_and_dome(ax, doc: dict) -> None:
     legend(ax, loc="upper right", frameon=True, framealpha=0.85, edgecolor="none")
 
 
-def _band(ax, z, mean, err, colour, **kw):
+def setting(doc: dict, key: str, default: float) -> float:
+    """A number of the analysis settings; ``default`` where it is null or absent."""
+    v = num(block(doc, "settings").get(key))
+    return v if math.isfinite(v) else default
+
+
+def _band(ax, z, mean, err, colour, **kw) -> bool:
+    """A profile with its ±1 standard-error band; False (nothing drawn) where the arrays disagree."""
+    if z.shape != mean.shape:
+        return False
     ax.plot(z, mean, color=colour, **kw)
-    if _any(err):
+    if err.shape == mean.shape and _any(err):
         ax.fill_between(z, mean - err, mean + err, color=colour, alpha=0.25, lw=0)
+    return True
 
 
 def contact_axial_panel(ax, doc: dict, title: str) -> None:
@@ -155,12 +166,11 @@ def contact_axial_panel(ax, doc: dict, title: str) -> None:
             if _any(p0):  # the r = 0 line holds ~2 grains per height: faint
                 ax.plot(z0, p0, color=colour, alpha=0.3, lw=0.5)
             zb, pm = _array(band, "z"), _array(band, "mean")
-            _band(ax, zb, pm, _array(band, "error"), colour, label=label)
-            _ramp(ax, block(run, "contact_pressure_gradient"), zb, pm, colour)
-            drawn = True
+            if _band(ax, zb, pm, _array(band, "error"), colour, label=label):
+                _ramp(ax, block(run, "contact_pressure_gradient"), zb, pm, colour)
+                drawn = True
         elif _any(p0):
-            _band(ax, z0, p0, _array(axial, "contact_pressure_error"), colour, label=label)
-            drawn = True
+            drawn = _band(ax, z0, p0, _array(axial, "contact_pressure_error"), colour, label=label) or drawn
     if not drawn:
         no_data(ax, "contact pressure: no data (contact stress not coarse-grained?)")
     legend(ax, loc="lower center")
@@ -168,9 +178,10 @@ def contact_axial_panel(ax, doc: dict, title: str) -> None:
 
 def _ramp(ax, g: dict, zm, pm, colour) -> None:
     """The ramp-plateau fit p = a + G min(z, z_b) over its window (a from the mean profile)."""
-    if not (finite(g.get("value"), g.get("break_z")) and len(g.get("z_window", [])) == 2):
+    window = _array(g, "z_window")
+    if not (finite(g.get("value"), g.get("break_z")) and window.size == 2 and np.all(np.isfinite(window))):
         return
-    lo, hi = (num(v) for v in g["z_window"])
+    lo, hi = window
     sel = (zm >= lo) & (zm <= hi) & np.isfinite(pm)
     if not np.any(sel):
         return
@@ -187,15 +198,14 @@ def kinetic_axial_panel(ax, doc: dict, title: str, inset: bool = True) -> None:
     ax.set_xlabel("z [m] (r = 0)")
     ax.set_ylabel(f"kinetic pressure $-\\mathrm{{tr}}\\,\\sigma^k$ [{pu}]")
     ax.set_title(title)
-    win = block(doc, "settings").get("maxima_z_window_over_R", DEFAULT_MAXIMA_WINDOW)
-    lo, hi = (num(v) for v in win) if len(win) == 2 and finite(*win) else DEFAULT_MAXIMA_WINDOW
+    win = _array(block(doc, "settings"), "maxima_z_window_over_R")
+    lo, hi = win if win.size == 2 and np.all(np.isfinite(win)) else DEFAULT_MAXIMA_WINDOW
     curves = []
     for run, label, colour in runs_labelled(doc):
         axial = block(run, "axial")
         z, p = _array(axial, "z"), _array(axial, "kinetic_pressure")
-        if not _any(p):
+        if not _any(p) or not _band(ax, z, p, _array(axial, "kinetic_pressure_error"), colour, label=label):
             continue
-        _band(ax, z, p, _array(axial, "kinetic_pressure_error"), colour, label=label)
         R = run["outlet_radius"]
         # Normalised by the maximum the analysis looks for (lo R <= z <= hi R): the grains falling
         # onto the free surface make a second, taller rise far from the outlet.
@@ -228,7 +238,7 @@ def maxima_panel(ax, doc: dict, title: str) -> None:
                         color=colour, label=label)
     dome = block(doc, "sweep").get("dome")
     if isinstance(dome, dict) and finite(dome.get("a"), dome.get("b")):
-        x = np.linspace(0, num(block(doc, "settings").get("dome_x_max", 1.0)), 100)
+        x = np.linspace(0, setting(doc, "dome_x_max", 1.0), 100)
         ax.plot(x, dome["a"] - dome["b"] * x**2, "r-", lw=1.2,
                 label=(f"fit $z_c/R = a - b\\,({h}/R)^2$:\n"
                        f"a = {pm(dome['a'], dome.get('a_error'))}, b = {pm(dome['b'], dome.get('b_error'))}"))
@@ -276,7 +286,7 @@ def acceleration_panel(ax, doc: dict, title: str) -> None:
     ax.set_ylabel("$a_{eff}/g$ [-] (downward)")
     g = block(block(doc, "sweep"), "gamma")
     mean = (f"mean $\\gamma$ = {g['mean']:.3f} ± {num(g.get('error')):.3f}" if finite(get(g, "mean"))
-            else f"mean $\\gamma$: not computed ({why(g)})")
+            else "mean $\\gamma$: not computed")  # why: in the report
     ax.set_title(f"{title}; {mean}")
     if notes:
         no_data(ax, "\n".join(notes), y=0.3)
@@ -297,17 +307,17 @@ def flow_rate_panel(ax, doc: dict, title: str) -> None:
     bev = block(block(doc, "sweep"), "beverloo")
     rho_b, g = get(doc, "bulk_density", "value"), num(doc.get("gravity"))
     dim = doc.get("dim", 3)
-    if finite(bev.get("C"), bev.get("k"), rho_b, g) and R.size:
+    depth = num(doc.get("slab_gap")) if dim == 2 else 1.0
+    if finite(bev.get("C"), bev.get("k"), rho_b, g, depth) and R.size:
         d = 2 * rp
         RR = np.linspace(max(bev["k"] * d / 2 * 1.01, 0.5 * R.min()), 1.1 * R.max(), 200)
-        depth = num(doc.get("slab_gap", 1.0)) if dim == 2 else 1.0
         p = 1.5 if dim == 2 else 2.5
         curve = bev["C"] * rho_b * math.sqrt(g) * depth * np.clip(2 * RR - bev["k"] * d, 0, None) ** p
         ax.plot(RR / rp, curve, "r-", label=f"Beverloo: C = {bev['C']:.3f} ± {num(bev.get('C_error')):.3f},\n"
                                             f"k = {bev['k']:.2f} ± {num(bev.get('k_error')):.2f}")
     else:
-        no_data(ax, f"Beverloo fit: not computed ({why(bev) if not finite(bev.get('C')) else 'bulk density or g missing'})",
-                y=0.8)
+        reason = why(bev) if not finite(bev.get("C"), bev.get("k")) else "ρ_b, g or the slab gap is null"
+        no_data(ax, f"Beverloo fit: not computed ({reason})", y=0.8)
     form = "$W = C\\rho_b\\sqrt{g}\\,T(D-kd)^{3/2}$" if dim == 2 else "$W = C\\rho_b\\sqrt{g}(D-kd)^{5/2}$"
     ax.set_xlabel("outlet radius R [$r_p$]")
     ax.set_ylabel("mass flow rate W [kg/s]")
@@ -340,6 +350,6 @@ def outlet_velocity_panel(ax, doc: dict, title: str) -> None:
     ax.set_ylabel("measured $|v_z|$ at the outlet [m/s]")
     gv = block(block(doc, "sweep"), "gamma_from_outlet_velocity")
     fit = (f"fit $v_c^2 = 2\\gamma gR$: $\\gamma$ = {gv['gamma']:.3f} ± {num(gv.get('error')):.3f}"
-           if finite(get(gv, "gamma")) else f"fit of $v_c^2 = 2\\gamma gR$: not computed ({why(gv)})")
+           if finite(get(gv, "gamma")) else "fit of $v_c^2 = 2\\gamma gR$: not computed")  # why: in the report
     ax.set_title(f"{title}\n{fit}")
     legend(ax, loc="upper left")
