@@ -410,6 +410,9 @@ TEST(SnapshotFile, XdmfIndexReferencesEveryFileRelatively) {
   EXPECT_NE(xml.find("CollectionType=\"Temporal\""), std::string::npos);
   EXPECT_NE(xml.find("snapshots/snap_000000000010.h5:/particles/all/position/value"), std::string::npos) << xml;
   EXPECT_NE(xml.find("NumberOfElements=\"20\""), std::string::npos);
+  // Whole (1, N, 3) datasets, no hyperslabs: ParaView's default reader (Xdmf3) cannot read those.
+  EXPECT_NE(xml.find("Dimensions=\"1 20 3\""), std::string::npos);
+  EXPECT_EQ(xml.find("HyperSlab"), std::string::npos);
   EXPECT_NE(xml.find(fmt::format("<Time Value=\"{:.17g}\"/>", 1e-6 * 20.0)), std::string::npos) << xml;
   std::size_t grids = 0;
   for (std::size_t p = xml.find("Name=\"step_"); p != std::string::npos; p = xml.find("Name=\"step_", p + 1)) ++grids;
@@ -439,30 +442,4 @@ TEST(SnapshotFile, DISABLED_WriteSpeedOfPaperSizedSnapshot) {
     EXPECT_LT(seconds(t1, t2), 1.0);
   }
   EXPECT_EQ(back.pair_contacts.size(), 1000000u);
-}
-
-// Writes a sample output directory (snapshots/ + snapshots.xdmf) for tests/io/check_paraview.py:
-//   build/tests/test_io --gtest_also_run_disabled_tests --gtest_filter='*ParaviewSample*'
-// into $HOURGLASS_PARAVIEW_SAMPLE (default /tmp/hourglass_paraview_sample).
-TEST(SnapshotFile, DISABLED_WriteParaviewSample) {
-  const char* env = std::getenv("HOURGLASS_PARAVIEW_SAMPLE");
-  const std::filesystem::path dir = env != nullptr ? env : "/tmp/hourglass_paraview_sample";
-  // 3D with spin, and (in <dir>_2d) 2D tracking-like data without spin or contacts.
-  for (const int dim : {3, 2}) {
-    const std::filesystem::path out = dim == 3 ? dir : std::filesystem::path(dir.string() + "_2d");
-    std::filesystem::remove_all(out);
-    std::filesystem::create_directories(out / "snapshots");
-    for (std::int64_t k = 0; k < 3; ++k) {
-      Snapshot s = make_snapshot(static_cast<std::size_t>(100 + 50 * k), 40, 10, dim, static_cast<std::uint64_t>(k + 1));
-      s.step = 1000 * (k + 1);
-      s.time = 1e-6 * static_cast<double>(s.step);
-      if (dim == 2) {
-        s.angular_velocity.clear();
-        s.has_contacts = false;
-      }
-      write_snapshot_file((out / "snapshots" / snap_name(s.step)).string(), s, make_meta());
-    }
-    write_xdmf_index(out.string(), list_snapshot_files(out.string()));
-    std::printf("wrote %s\n", out.c_str());
-  }
 }

@@ -338,31 +338,6 @@ long long step_of_name(const std::string& name) {
   return step;
 }
 
-// What the XDMF index needs from one file, read without loading the arrays.
-struct SnapshotShape {
-  hsize_t n = 0;
-  int dim = 3;
-  double time = 0.0;
-  std::int64_t step = 0;
-  bool has_angular_velocity = false;
-};
-
-SnapshotShape shape_of(const std::string& path) {
-  io_detail::SilenceHdf5 quiet;
-  Handle file = io_detail::open_file_readonly(path);
-  const Reader r{path, file.get()};
-  SnapshotShape out;
-  Handle box = io_detail::open_group(path, file.get(), "particles/all/box");
-  out.dim = static_cast<int>(io_detail::read_int_attribute(path, box.get(), "/particles/all/box", "dimension").at(0));
-  out.n = io_detail::dataset_dims(path, io_detail::open_dataset(path, file.get(), "particles/all/id/value").get(),
-                                  "particles/all/id/value")
-              .at(1);
-  out.step = r.integers<std::int64_t>("particles/all/position/step", {1}, H5T_NATIVE_INT64)[0];
-  out.time = r.doubles("particles/all/position/time", {1})[0];
-  out.has_angular_velocity = io_detail::link_exists(file.get(), "particles/all/angular_velocity");
-  return out;
-}
-
 std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -377,23 +352,13 @@ std::string xml_escape(const std::string& s) {
   return out;
 }
 
-// A (1, N, C) or (1, N) dataset seen as (N, C) or (N) through an XDMF hyperslab.
-std::string hyperslab(const std::string& file, const std::string& dataset, hsize_t n, int components,
-                      const char* number_type, int precision) {
-  const std::string src = xml_escape(file) + ":" + dataset;
-  if (components > 1)
-    return fmt::format(
-        "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0} {1}\" Type=\"HyperSlab\" NumberType=\"{2}\" Precision=\"{3}\">\n"
-        "            <DataItem Dimensions=\"3 3\" Format=\"XML\">0 0 0 1 1 1 1 {0} {1}</DataItem>\n"
-        "            <DataItem Dimensions=\"1 {0} {1}\" NumberType=\"{2}\" Precision=\"{3}\" Format=\"HDF\">{4}</DataItem>\n"
-        "          </DataItem>\n",
-        n, components, number_type, precision, src);
-  return fmt::format(
-      "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{0}\" Type=\"HyperSlab\" NumberType=\"{1}\" Precision=\"{2}\">\n"
-      "            <DataItem Dimensions=\"3 2\" Format=\"XML\">0 0 1 1 1 {0}</DataItem>\n"
-      "            <DataItem Dimensions=\"1 {0}\" NumberType=\"{1}\" Precision=\"{2}\" Format=\"HDF\">{3}</DataItem>\n"
-      "          </DataItem>\n",
-      n, number_type, precision, src);
+// A whole (1, N, C) or (1, N) H5MD value dataset. Both ParaView readers take the leading 1 as
+// a time axis of length one; the Xdmf3 reader cannot read hyperslabs of these (ParaView 5.11).
+std::string whole_dataset(const std::string& file, const std::string& dataset, std::size_t n, int components,
+                          const char* number_type) {
+  const std::string dims = components > 1 ? fmt::format("1 {} {}", n, components) : fmt::format("1 {}", n);
+  return fmt::format("          <DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">{}:{}</DataItem>\n",
+                     dims, number_type, xml_escape(file), dataset);
 }
 
 }  // namespace
@@ -444,6 +409,25 @@ std::vector<std::string> list_snapshot_files(const std::string& directory) {
   return out;
 }
 
+SnapshotHeader read_snapshot_header(const std::string& path) {
+  io_detail::SilenceHdf5 quiet;
+  Handle file = io_detail::open_file_readonly(path);
+  const Reader r{path, file.get()};
+  SnapshotHeader out;
+  Handle box = io_detail::open_group(path, file.get(), "particles/all/box");
+  out.dim = static_cast<int>(io_detail::read_int_attribute(path, box.get(), "/particles/all/box", "dimension").at(0));
+  out.n = io_detail::dataset_dims(path, io_detail::open_dataset(path, file.get(), "particles/all/id/value").get(),
+                                  "particles/all/id/value")
+              .at(1);
+  const auto pos = io_detail::dataset_dims(
+      path, io_detail::open_dataset(path, file.get(), "particles/all/position/value").get(), "particles/all/position/value");
+  out.components = pos.size() == 3 ? static_cast<int>(pos[2]) : 1;
+  out.step = r.integers<std::int64_t>("particles/all/position/step", {1}, H5T_NATIVE_INT64)[0];
+  out.time = r.doubles("particles/all/position/time", {1})[0];
+  out.has_angular_velocity = io_detail::link_exists(file.get(), "particles/all/angular_velocity");
+  return out;
+}
+
 void write_xdmf_index(const std::string& directory, const std::vector<std::string>& snapshot_files) {
   const fs::path dir = fs::absolute(directory);
   const std::string index_path = (dir / "snapshots.xdmf").string();
@@ -454,21 +438,21 @@ void write_xdmf_index(const std::string& directory, const std::vector<std::strin
       "  <Domain>\n"
       "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& file : snapshot_files) {
-    const SnapshotShape sh = shape_of(file);
+    const SnapshotHeader sh = read_snapshot_header(file);
     // Relative links keep the output directory movable.
     const std::string rel = fs::absolute(file).lexically_relative(dir).string();
-    const int d = sh.dim;
+    const int d = sh.components;
     xml += fmt::format("      <Grid Name=\"step_{}\" GridType=\"Uniform\">\n", sh.step);
     xml += fmt::format("        <Time Value=\"{:.17g}\"/>\n", sh.time);
     xml += fmt::format("        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
                        sh.n);
     xml += fmt::format("        <Geometry GeometryType=\"{}\">\n", d == 3 ? "XYZ" : "XY");
-    xml += hyperslab(rel, "/particles/all/position/value", sh.n, d, "Float", 8);
+    xml += whole_dataset(rel, "/particles/all/position/value", sh.n, d, "Float");
     xml += "        </Geometry>\n";
     auto attribute = [&](const char* name, const char* kind, const std::string& dataset, int components,
                          const char* number_type) {
       xml += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", name, kind);
-      xml += hyperslab(rel, dataset, sh.n, components, number_type, 8);
+      xml += whole_dataset(rel, dataset, sh.n, components, number_type);
       xml += "        </Attribute>\n";
     };
     attribute("velocity", "Vector", "/particles/all/velocity/value", d, "Float");

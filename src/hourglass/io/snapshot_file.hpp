@@ -48,8 +48,21 @@ void read_snapshot_file(const std::string& path, Snapshot& into, SnapshotMetadat
 // The snapshot files of an output directory (snapshots/snap_<step>.h5), in time order.
 std::vector<std::string> list_snapshot_files(const std::string& directory);
 
+// What a snapshot file holds, read from its headers without loading the arrays.
+struct SnapshotHeader {
+  std::size_t n = 0;                 // particles
+  int dim = 3;                       // the H5MD box dimension
+  int components = 3;                // of the position dataset (3 for hourglass files)
+  double time = 0.0;                 // [s]
+  std::int64_t step = 0;
+  bool has_angular_velocity = false;
+};
+SnapshotHeader read_snapshot_header(const std::string& path);
+
 // (Re)writes `<directory>/snapshots.xdmf`: an XDMF temporal collection over the given snapshot
-// files that ParaView opens as points with velocity, angular velocity, radius, mass and id.
+// files that ParaView opens as points with velocity, angular velocity, radius, mass and id, with
+// its default reader (Xdmf3: points without cells) and with the legacy "XDMF Reader" (one vertex
+// cell per point). The VTK series of io/vtk_snapshot.hpp also has cells, contacts and walls.
 void write_xdmf_index(const std::string& directory, const std::vector<std::string>& snapshot_files);
 
 }  // namespace hourglass
