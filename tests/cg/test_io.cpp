@@ -136,6 +136,10 @@ TEST(Output, RoundTripAndParaViewSidecar) {
     EXPECT_EQ(g.field("contact_stress").unit, kind == GridKind::planar ? "N m^-1" : "Pa");
     const std::string xdmf = read_text(path + ".xdmf");
     EXPECT_NE(xdmf.find(kind == GridKind::points ? "Polyvertex" : "3DCoRectMesh"), std::string::npos);
+    // Points grids list their vertex cells (0 .. n-1), without which the Xdmf3 reader makes none.
+    if (kind == GridKind::points) {
+      EXPECT_NE(xdmf.find(".h5:/paraview/vertices</DataItem>"), std::string::npos) << xdmf;
+    }
     EXPECT_NE(xdmf.find("AttributeType=\"Tensor\""), std::string::npos);
     EXPECT_NE(xdmf.find("kinetic_pressure_mean_flow"), std::string::npos);
     EXPECT_FALSE(fs::exists(path + ".tmp"));
@@ -413,15 +417,4 @@ TEST(BadInputs, EachGivesAClearError) {
   nan.position[4] = std::nan("");
   s.fields.contact_stress = false;
   has(error_of([&] { coarse_grain(s, nan); }), "non-finite");
-}
-
-// Writes one file per grid kind for tests/cg/check_paraview_cg.py (not run by CI):
-//   build/tests/test_cg --gtest_also_run_disabled_tests --gtest_filter='*ParaviewSamples*'
-//   pvpython tests/cg/check_paraview_cg.py /tmp/hourglass_cg_sample_*.h5
-TEST(Output, DISABLED_ParaviewSamples) {
-  const Snapshot snap = cgtest::random_snapshot(3, 120, {-3, -3, 0}, {3, 3, 6}, 0.4, 1.2, 10);
-  for (GridKind kind : {GridKind::axisymmetric, GridKind::cartesian, GridKind::planar, GridKind::points}) {
-    Settings s = sample_settings(kind);
-    write_fields(coarse_grain(s, snap), "/tmp/hourglass_cg_sample_" + to_string(kind) + ".h5");
-  }
 }

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,12 +74,12 @@ void put_double_attr(hid_t obj, const std::string& name, double value, const std
   check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value) >= 0, path, "cannot write attribute " + name);
 }
 
-hid_t put_dataset(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* data,
-                  const std::string& path) {
+hid_t put_dataset(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const void* data,
+                  const std::string& path, hid_t type = H5T_NATIVE_DOUBLE) {
   H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  const hid_t ds = H5Dcreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t ds = H5Dcreate2(loc, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   check(ds >= 0, path, "cannot create dataset " + name);
-  check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, path, "cannot write dataset " + name);
+  check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, path, "cannot write dataset " + name);
   return ds;
 }
 
@@ -256,10 +257,17 @@ void write_fields(const FieldSet& fs, const std::string& path) {
       }
     }
     // ParaView needs 3-component vectors and 9-component tensors: 2D grids get padded copies.
-    if (g.kernel_dim() == 2) {
+    // Points grids need their vertex cells listed (0 .. n-1), or the Xdmf3 reader gives none.
+    if (g.kernel_dim() == 2 || g.kind == GridKind::points) {
       H5 pvg(H5Gcreate2(root, "paraview", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      check(pvg.ok(), path, "cannot create group paraview");
+      if (g.kind == GridKind::points) {
+        std::vector<std::int64_t> ids(g.points.size());
+        for (std::size_t k = 0; k < ids.size(); ++k) ids[k] = static_cast<std::int64_t>(k);
+        H5 ds(put_dataset(pvg.get(), "vertices", {ids.size()}, ids.data(), path, H5T_NATIVE_INT64), H5Dclose);
+      }
       for (const Field& f : fs.fields) {
-        if (f.ncomp() == 1) continue;
+        if (f.ncomp() == 1 || g.kernel_dim() != 2) continue;
         std::size_t nc = 0;
         const auto v = padded(f, g, false, nc);
         std::vector<hsize_t> dims = shape;
@@ -282,7 +290,9 @@ void write_fields(const FieldSet& fs, const std::string& path) {
   if (g.kind == GridKind::points) {
     const std::size_t n = g.points.size();
     dims_str = std::to_string(n);
-    x << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+    x << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+      << "    <DataItem Dimensions=\"" << n << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5name
+      << ":/paraview/vertices</DataItem>\n   </Topology>\n"
       << "   <Geometry GeometryType=\"XYZ\">\n    <DataItem Dimensions=\"" << n
       << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5name << ":/grid/points</DataItem>\n   </Geometry>\n";
   } else {

@@ -12,9 +12,12 @@
 //                           block (axisymmetric: (nz, 1, nr); planar xz: (nz, 1, nx)); points:
 //                           (n[, ncomp]). Attributes: unit, description, components.
 //   /fields/<name>_stderr   the standard errors, same shape and attributes
+//   /paraview/<name>        2D grids: vectors and tensors padded to 3 and 9 components
+//   /paraview/vertices      points grids: int64 0 .. n-1, the sidecar's vertex cells
 // The XDMF sidecar (<file>.xdmf) describes the same file as a 3DCoRectMesh (points: Polyvertex)
 // with scalars, vectors (3 components; planar vectors padded with a zero) and tensors, so
-// ParaView opens it directly; for axisymmetric grids ParaView's x is r, its z is z.
+// ParaView opens it with its default reader (Xdmf3) or the legacy one; for axisymmetric grids
+// ParaView's x is r, its z is z.
 #include <string>
 
 #include "hourglass/cg/fieldset.hpp"
