@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include "hourglass/core/error.hpp"
+#include "hourglass/dem/wall_mesh.hpp"
 #include "hourglass/io/snapshot_file.hpp"
+#include "hourglass/io/vtk_snapshot.hpp"
 
 namespace fs = std::filesystem;
 
@@ -47,6 +49,7 @@ void RunDirectory::prepare(const std::string& config_text) {
   write_file_atomically(dir_ + "/config.toml", config_text);
   // Snapshots from an earlier run in this directory would mix into the index: start clean.
   for (const auto& f : list_snapshot_files(dir_)) fs::remove(f, ec);
+  remove_vtk_outputs(dir_);
 }
 
 void RunDirectory::write_run_info(const SiloSimulation& sim, int threads) const {
@@ -133,6 +136,12 @@ void RunDirectory::write_snapshot(const Snapshot& snap, const SiloSimulation& si
   if (std::find(snapshots_.begin(), snapshots_.end(), path) == snapshots_.end()) snapshots_.push_back(path);
   std::sort(snapshots_.begin(), snapshots_.end());
   write_xdmf_index(dir_, snapshots_);
+  if (sim.config().vtk) {
+    write_vtk_snapshot(dir_, snap);
+    write_vtk_collections(dir_);
+    if (!walls_written_) write_walls_vtp(dir_ + "/walls.vtp", sim.config());
+    walls_written_ = true;
+  }
 }
 
 void RunDirectory::write_checkpoint(const SiloSimulation& sim) const { sim.write_checkpoint(checkpoint_path()); }

@@ -1,7 +1,8 @@
 #pragma once
 // The files of a run's output directory (the analysis depends on this layout):
 //   config.toml, run_info.json, discharge.csv, snapshots/snap_<12-digit step>.h5, snapshots.xdmf,
-//   checkpoint.h5
+//   checkpoint.h5; with output.vtk also particles.pvd, contacts.pvd, vtk/*.vtp and walls.vtp
+//   (written with the first snapshot)
 // Every file is written to a temporary name and renamed, except discharge.csv, which is appended
 // line by line and flushed, so a crash loses at most the line or snapshot being written.
 #include <cstdint>
@@ -36,6 +37,7 @@ class RunDirectory {
   std::string dir_;
   std::ofstream log_;
   std::vector<std::string> snapshots_;
+  bool walls_written_ = false;
 };
 
 // Writes `text` to `path` through a temporary file and a rename.

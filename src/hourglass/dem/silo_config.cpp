@@ -100,6 +100,7 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.snapshot_start = output.number("snapshot_start", 0.0, nonneg, "s");
   c.snapshot_contacts = output.boolean("snapshot_contacts", true);
   c.checkpoint_interval = output.number("checkpoint_interval", 0.1, nonneg, "s");
+  c.vtk = output.boolean("vtk", false);
 
   const ConfigSection initial = root.section("initial");
   c.initial_state = initial.string("state", "");
@@ -127,6 +128,48 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
                                   "they need a column {:.4g} m high, but silo.height = {:g} m",
                                   file.name(), c.count, c.fill_fraction, gas_height + d, c.height));
   return c;
+}
+
+std::vector<Wall> silo_walls(const SiloConfig& c) {
+  std::vector<Wall> walls;
+  if (c.geometry == Geometry::cylinder) {
+    Wall bottom;
+    bottom.kind = WallKind::orifice_plane;
+    bottom.name = fmt::format("bottom: plane z = 0 with a circular orifice of radius {:g} m on the axis", c.outlet);
+    bottom.hole = c.outlet;
+    bottom.open = false;
+    walls.push_back(bottom);
+    Wall side;
+    side.kind = WallKind::cylinder;
+    side.name = fmt::format("side: cylinder of radius {:g} m around the z axis", c.silo_radius);
+    side.radius = c.silo_radius;
+    side.lo[2] = 0.0;
+    side.hi[2] = c.height;
+    walls.push_back(side);
+  } else {
+    Wall bottom;
+    bottom.kind = WallKind::slit_plane;
+    bottom.name = fmt::format("bottom: plane z = 0 with a slit |x| < {:g} m", c.outlet);
+    bottom.hole = c.outlet;
+    walls.push_back(bottom);
+    for (int side = -1; side <= 1; side += 2) {
+      Wall plate;
+      plate.kind = WallKind::plane;
+      plate.name = fmt::format("plate: plane y = {:g} m", side * 0.5 * c.gap);
+      plate.origin[1] = side * 0.5 * c.gap;
+      plate.normal[0] = 0; plate.normal[1] = 1; plate.normal[2] = 0;
+      walls.push_back(plate);
+    }
+    for (int side = -1; side <= 1; side += 2) {
+      Wall lateral;
+      lateral.kind = WallKind::plane;
+      lateral.name = fmt::format("lateral wall: plane x = {:g} m", side * c.half_width);
+      lateral.origin[0] = side * c.half_width;
+      lateral.normal[0] = 1; lateral.normal[1] = 0; lateral.normal[2] = 0;
+      walls.push_back(lateral);
+    }
+  }
+  return walls;
 }
 
 }  // namespace hourglass::dem

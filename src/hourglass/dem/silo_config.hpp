@@ -3,8 +3,10 @@
 // default is documented in docs/config_run.md; parse_silo_config() is the only reader.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "hourglass/dem/contact_law.hpp"
+#include "hourglass/dem/walls.hpp"
 
 namespace hourglass {
 class ConfigFile;
@@ -54,6 +56,7 @@ struct SiloConfig {
   double snapshot_start = 0.0;       // [s] after the outlet opens
   bool snapshot_contacts = true;
   double checkpoint_interval = 0.1;  // [s] simulated; 0 = only at the end
+  bool vtk = false;                  // also write the snapshots as VTK XML (ParaView)
   // [initial]
   std::string initial_state;     // checkpoint of another run to start from
 
@@ -66,5 +69,9 @@ struct SiloConfig {
 
 // Reads and validates every key; throws ConfigError naming the key and the allowed range.
 SiloConfig parse_silo_config(const ConfigFile& file);
+
+// The walls of the configured geometry, in the order of the wall table of the snapshot files
+// (index 0 is the bottom with its outlet, closed).
+std::vector<Wall> silo_walls(const SiloConfig& c);
 
 }  // namespace hourglass::dem

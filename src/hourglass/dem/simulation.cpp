@@ -55,45 +55,7 @@ void SiloSimulation::domain(double lo[3], double hi[3]) const {
 }
 
 void SiloSimulation::build_walls() {
-  auto& walls = engine_.walls;
-  walls.clear();
-  if (config_.geometry == Geometry::cylinder) {
-    Wall bottom;
-    bottom.kind = WallKind::orifice_plane;
-    bottom.name = fmt::format("bottom: plane z = 0 with a circular orifice of radius {:g} m on the axis", config_.outlet);
-    bottom.hole = config_.outlet;
-    bottom.open = false;
-    walls.push_back(bottom);
-    Wall side;
-    side.kind = WallKind::cylinder;
-    side.name = fmt::format("side: cylinder of radius {:g} m around the z axis", config_.silo_radius);
-    side.radius = config_.silo_radius;
-    side.lo[2] = 0.0;
-    side.hi[2] = config_.height;
-    walls.push_back(side);
-  } else {
-    Wall bottom;
-    bottom.kind = WallKind::slit_plane;
-    bottom.name = fmt::format("bottom: plane z = 0 with a slit |x| < {:g} m", config_.outlet);
-    bottom.hole = config_.outlet;
-    walls.push_back(bottom);
-    for (int side = -1; side <= 1; side += 2) {
-      Wall plate;
-      plate.kind = WallKind::plane;
-      plate.name = fmt::format("plate: plane y = {:g} m", side * 0.5 * config_.gap);
-      plate.origin[1] = side * 0.5 * config_.gap;
-      plate.normal[0] = 0; plate.normal[1] = 1; plate.normal[2] = 0;
-      walls.push_back(plate);
-    }
-    for (int side = -1; side <= 1; side += 2) {
-      Wall lateral;
-      lateral.kind = WallKind::plane;
-      lateral.name = fmt::format("lateral wall: plane x = {:g} m", side * config_.half_width);
-      lateral.origin[0] = side * config_.half_width;
-      lateral.normal[0] = 1; lateral.normal[1] = 0; lateral.normal[2] = 0;
-      walls.push_back(lateral);
-    }
-  }
+  engine_.walls = silo_walls(config_);
   bottom_wall_ = 0;
 }
 

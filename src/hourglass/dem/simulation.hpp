@@ -3,6 +3,7 @@
 // settles it with the outlet closed, opens the outlet and discharges with re-insertion (or
 // without), writing the outputs of a run directory (see docs/config_run.md):
 //   config.toml, run_info.json, discharge.csv, snapshots/snap_<step>.h5, snapshots.xdmf, checkpoint.h5
+//   (and with output.vtk the VTK series: dem/run_directory.hpp)
 #include <atomic>
 #include <cstdint>
 #include <functional>

@@ -1,0 +1,27 @@
+#pragma once
+// The walls as surfaces for viewing (VTK polygons, io/vtk_file.hpp): DIR/walls.vtp of a run.
+// Each polygon carries the index of its wall in the cell array "wall" (the index of the wall
+// table in the snapshot files and of the wall contacts). Outlets are drawn as holes whether or not
+// they are open at the time.
+#include <string>
+#include <vector>
+
+#include "hourglass/dem/silo_config.hpp"
+#include "hourglass/dem/walls.hpp"
+#include "hourglass/io/vtk_file.hpp"
+
+namespace hourglass::dem {
+
+// Surfaces of `walls`, unbounded extents cut at the box [lo, hi]; curved walls and holes as
+// polygons of `segments` sides (a multiple of 8, so that square corners are vertices). An
+// orifice plane's outer edge is the cylinder around the same axis when `walls` has one, else the
+// box. Throws Error for a plane whose normal is not along an axis (nothing here builds one).
+VtkPolyData wall_surfaces(const std::vector<Wall>& walls, const double lo[3], const double hi[3], int segments = 96);
+
+// The box the silo's walls enclose: x and y within the silo, z from the bottom to the top.
+void silo_box(const SiloConfig& c, double lo[3], double hi[3]);
+
+// Writes the walls of `c` to `path` (.vtp).
+void write_walls_vtp(const std::string& path, const SiloConfig& c);
+
+}  // namespace hourglass::dem
