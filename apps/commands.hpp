@@ -12,4 +12,5 @@ void add_cg_command(CLI::App& app);        // cmd_cg.cpp       (cg)
 void add_analyze_command(CLI::App& app);   // cmd_analyze.cpp  (analysis)
 void add_sweep_command(CLI::App& app);     // cmd_sweep.cpp    (analysis)
 void add_figures_command(CLI::App& app);   // cmd_figures.cpp  (analysis)
+void add_export_vtk_command(CLI::App& app);  // cmd_export_vtk.cpp (io, dem)
 }  // namespace hourglass::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   hourglass::cli::add_analyze_command(app);
   hourglass::cli::add_sweep_command(app);
   hourglass::cli::add_figures_command(app);
+  hourglass::cli::add_export_vtk_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -84,6 +84,7 @@ TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
       {"TOML syntax error", sc + "/syntax.toml" + out, {"syntax.toml", "syntax error"}},
       {"wrong type", tiny + " --set particles.count='\"many\"'" + out, {"particles.count", "must be an integer"}},
       {"unknown geometry", tiny + " --set silo.geometry=cone" + out, {"silo.geometry", "cone", "cylinder"}},
+      {"output.vtk not a boolean", tiny + " --set output.vtk=3" + out, {"output.vtk", "must be true or false"}},
       {"missing required key", sc + "/no_radius.toml" + out, {"particles.radius", "required"}},
       {"missing initial state", tiny + " --overwrite --set initial.state=" + sc + "/nofill.h5" + out, {"nofill.h5"}},
       {"malformed --set", tiny + " --set outlet" + out, {"--set", "key=value"}},
