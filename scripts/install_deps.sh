@@ -8,6 +8,10 @@ packages=(
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
 )
+# ParaView (pvpython) for the test that opens every output with ParaView's default readers
+# (python/tests/test_paraview.py): 150 MB download, ~830 MB installed, about 2 min. Set
+# HOURGLASS_NO_PARAVIEW=1 to leave it out; that test is then skipped.
+if [ "${HOURGLASS_NO_PARAVIEW:-0}" != "1" ]; then packages+=(paraview python3-paraview); fi
 as_root=()
 if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi
 missing=()
