@@ -46,6 +46,9 @@ void add_cg_command(CLI::App& app) {
     fmt::print("cg: {} snapshots (t = {:g} .. {:g} s, {} blocks of {}) on {} grid points -> {}\n", fs.snapshots,
                fs.time_first, fs.time_last, fs.blocks, fs.settings.block_size, fs.grid().size(), job.output);
     if (!job.profile_csv.empty()) fmt::print("cg: profile -> {}\n", job.profile_csv);
+    // What the reader read but could not use (also in the file's meta:input_warnings).
+    if (const auto w = fs.metadata.find("input_warnings"); w != fs.metadata.end())
+      fmt::print(stderr, "cg: warning: {}", w->second);
   });
 }
 

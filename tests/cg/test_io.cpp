@@ -339,6 +339,112 @@ path = ""
   EXPECT_NEAR(trace, want, 2e-3 * std::abs(want));
 }
 
+// Issue 23: LIGGGHTS primitive walls (tests/data/liggghts_primitive: a zcylinder and a zplane with
+// store_force yes) described in [[input.primitive_walls]] give the wall stress: the settled pile's
+// contact stress integrates to minus the virial of pairs and walls, the walls' part computed here
+// from the dumped per-atom forces and the walls' geometry; without them, only the pairs' part.
+TEST(Readers, LiggghtsPrimitiveWallsGiveTheWallStress) {
+  TempDir dir;
+  const std::string data = std::string(HOURGLASS_SOURCE_DIR) + "/tests/data/liggghts_primitive/";
+  const std::string input = fmt::format(
+      "[input]\nformat = \"liggghts\"\natoms = \"{0}atoms.dump\"\npairs = \"{0}pairs.dump\"\ntimestep = 1e-6\n"
+      "t_min = 1.0\n",
+      data);
+  const std::string walls = R"(
+[[input.primitive_walls]]
+fix = "floor"
+style = "zplane"
+position = 0.0
+[[input.primitive_walls]]
+fix = "cyl"
+style = "zcylinder"
+radius = 0.05
+axis = [0.0, 0.0]
+)";
+  const std::string rest = R"(
+[kernel]
+width = 0.015625
+[grid]
+kind = "cartesian"
+x_min = -0.1
+x_max = 0.1
+x_spacing = 0.0078125
+y_min = -0.1
+y_max = 0.1
+y_spacing = 0.0078125
+z_min = -0.07
+z_max = 0.25
+z_spacing = 0.0078125
+[statistics]
+block_size = 1
+[output]
+path = ""
+)";
+  write_text(dir.file("with.toml"), input + walls + rest);
+  write_text(dir.file("without.toml"), input + rest);
+  auto trace_of = [&](const std::string& config) {
+    Job job = job_from_config(ConfigFile::load(config));
+    const FieldSet f = run_job(job);
+    EXPECT_EQ(f.snapshots, 1u);
+    double trace = 0.0;
+    for (std::size_t q = 0; q < f.grid().size(); ++q) trace -= f.field("contact_pressure").at(q) * std::pow(0.0078125, 3);
+    return std::pair{trace, f.metadata.count("input_warnings") ? f.metadata.at("input_warnings") : std::string()};
+  };
+  const auto [with, with_warnings] = trace_of(dir.file("with.toml"));
+  const auto [without, without_warnings] = trace_of(dir.file("without.toml"));
+  EXPECT_EQ(with_warnings, "");
+  EXPECT_NE(without_warnings.find("f_force_floor[1..3]"), std::string::npos) << without_warnings;
+
+  // The virial from the raw files: the last frame's rows (atoms: id type x y z vx vy vz radius
+  // mass f_force_floor[1..3] f_force_cyl[1..3]; pairs: pos(6) id(3) force(3) contactPoint(3)).
+  auto last_rows = [](const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::vector<std::vector<double>> rows;
+    bool data_rows = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("ITEM: TIMESTEP", 0) == 0) rows.clear();
+      if (line.rfind("ITEM:", 0) == 0) {
+        data_rows = line.rfind("ITEM: ATOMS", 0) == 0 || line.rfind("ITEM: ENTRIES", 0) == 0;
+        continue;
+      }
+      if (!data_rows) continue;
+      std::istringstream ss(line);
+      std::vector<double> row;
+      for (double v; ss >> v;) row.push_back(v);
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  const auto atoms = last_rows(data + "atoms.dump"), pairs = last_rows(data + "pairs.dump");
+  double pair_part = 0.0, wall_part = 0.0;
+  for (const auto& p : pairs)
+    for (int a = 0; a < 3; ++a) pair_part -= p[9 + a] * (p[a] - p[3 + a]);
+  for (const auto& r : atoms) {
+    const double x = r[2], y = r[3], z = r[4], radius = r[8], rho = std::hypot(x, y);
+    if (z <= radius) wall_part -= r[12] * z;  // centre minus the floor point (x, y, 0)
+    if (0.05 - rho <= radius) {
+      const double s = 1.0 - 0.05 / rho;  // centre minus the cylinder point (0.05 x / rho, 0.05 y / rho, z)
+      wall_part -= r[13] * x * s + r[14] * y * s;
+    }
+  }
+  EXPECT_GT(std::abs(wall_part), 0.3 * std::abs(pair_part));  // the walls matter
+  EXPECT_NEAR(with, pair_part + wall_part, 2e-3 * std::abs(pair_part + wall_part));
+  EXPECT_NEAR(without, pair_part, 2e-3 * std::abs(pair_part));
+
+  // Bad wall descriptions name the key.
+  auto error_with = [&](const std::string& from, const std::string& to) {
+    std::string text = input + walls + rest;
+    text.replace(text.find(from), from.size(), to);
+    write_text(dir.file("bad.toml"), text);
+    return error_of([&] { job_from_config(ConfigFile::load(dir.file("bad.toml"))); });
+  };
+  EXPECT_NE(error_with("radius = 0.05", "radius = -0.05").find("radius"), std::string::npos);
+  EXPECT_NE(error_with("radius = 0.05", "radius = 0.05\nposition = 1.0").find("position"), std::string::npos);
+  EXPECT_NE(error_with("\"zcylinder\"", "\"sphere\"").find("style"), std::string::npos);
+  EXPECT_NE(error_with("fix = \"cyl\"", "fix = \"floor\"").find("given twice"), std::string::npos);
+}
+
 // Issue 3, acceptance 7: malformed files and configs each give a clear error naming the culprit.
 TEST(BadInputs, EachGivesAClearError) {
   TempDir dir;

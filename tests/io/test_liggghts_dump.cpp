@@ -222,7 +222,7 @@ TEST(LiggghtsDump, PeriodicBranchUsesMinimumImage) {
   io_test::write_text(dir.file("p.dump"),
                       "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS pp ff ff\n0 1\n0 1\n0 1\n"
                       "ITEM: ENTRIES c_c[1] c_c[2] c_c[3] c_c[4] c_c[5] c_c[6]\n1 2 1 5 0 0\n");
-  LiggghtsDumpOptions o{dir.file("a.dump"), dir.file("p.dump"), "", {"id", "force"}, {}, 3, 1e-3};
+  LiggghtsDumpOptions o{dir.file("a.dump"), dir.file("p.dump"), "", {"id", "force"}, {}, 3, 1e-3, {}};
   const auto f = read_liggghts_dump(o);
   ASSERT_EQ(f.size(), 1u);
   EXPECT_NEAR(f[0].pair_contacts.branch[0], 0.02, 1e-12);  // not -0.98
@@ -313,7 +313,7 @@ TEST(LiggghtsDump, FrameCountsOfAtomAndContactFilesMustAgree) {
   const std::string a = dir.file("atoms.dump"), p = dir.file("pairs.dump");
   io_test::write_text(a, good_atoms() + good_atoms());
   io_test::write_text(p, std::string(kPairHead) + "1 2 0 1 0 0\n");
-  LiggghtsDumpOptions o{a, p, "", {"id", "force"}, {}, 3, 1e-6};
+  LiggghtsDumpOptions o{a, p, "", {"id", "force"}, {}, 3, 1e-6, {}};
   std::string msg = io_error_of([&] { read_liggghts_dump(o); });
   EXPECT_NE(msg.find(p + ": file ends before the frame of step 10 (" + a + ":12)"), std::string::npos) << msg;
 

@@ -36,6 +36,7 @@ class LiggghtsSource : public SnapshotSource {
  public:
   explicit LiggghtsSource(const LiggghtsDumpOptions& o) : reader_(o) {}
   bool next(Snapshot& out) override { return reader_.next(out); }
+  std::vector<std::string> warnings() const override { return reader_.warnings(); }
 
  private:
   LiggghtsDumpReader reader_;
@@ -57,6 +58,31 @@ std::string resolve(const std::filesystem::path& base, const std::string& p) {
   return path.is_absolute() ? p : (base / path).lexically_normal().string();
 }
 
+// [[input.primitive_walls]]: fix = ID, style = "zcylinder", radius = R, axis = [c1, c2] (cylinders)
+// or position = p (planes), as in the LIGGGHTS fix.
+std::vector<PrimitiveWall> primitive_walls_from(const ConfigSection& in) {
+  std::vector<PrimitiveWall> out;
+  for (const ConfigSection& w : in.section_list("primitive_walls")) {
+    PrimitiveWall p;
+    p.fix_id = w.required_string("fix");
+    p.style = w.required_string("style", {"xplane", "yplane", "zplane", "xcylinder", "ycylinder", "zcylinder"});
+    if (p.style.find("plane") != std::string::npos) {
+      p.position = w.required_number("position", Range::any(), "m");
+    } else {
+      p.radius = w.required_number("radius", Range::positive(), "m");
+      const auto axis = w.number_list("axis", {0.0, 0.0}, Range::any(), "m");
+      if (axis.size() != 2)
+        throw ConfigError(fmt::format("{}: must be the axis's two coordinates [c1, c2] in m", w.where("axis")));
+      p.c1 = axis[0];
+      p.c2 = axis[1];
+    }
+    for (const PrimitiveWall& q : out)
+      if (q.fix_id == p.fix_id) throw ConfigError(fmt::format("{}: wall '{}' given twice", w.where("fix"), p.fix_id));
+    out.push_back(p);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::unique_ptr<SnapshotSource> open_input(const InputSpec& in) {
@@ -68,6 +94,7 @@ std::unique_ptr<SnapshotSource> open_input(const InputSpec& in) {
     o.walls_path = in.walls;
     o.pair_keywords = in.pair_keywords;
     o.wall_keywords = in.wall_keywords;
+    o.primitive_walls = in.primitive_walls;
     o.history_values = in.history_values;
     o.timestep = in.timestep;
     return std::make_unique<LiggghtsSource>(o);
@@ -105,6 +132,9 @@ Job job_from_config(const ConfigFile& file, const std::string& output_override) 
     job.input.timestep = in.number("timestep", 0.0, Range::non_negative(), "s");
     if (!job.input.walls.empty() && job.input.pairs.empty())
       throw ConfigError(fmt::format("{}: a walls dump needs the pairs dump too", in.where("walls")));
+    job.input.primitive_walls = primitive_walls_from(in);
+    if (!job.input.primitive_walls.empty() && job.input.pairs.empty())
+      throw ConfigError(fmt::format("{}: primitive walls need the pairs dump too", in.where("primitive_walls")));
   } else {
     job.input.path = resolve(base, in.required_string("path"));
     job.input.particle_radius = in.required_number("particle_radius", Range::positive(), "m");

@@ -3,7 +3,8 @@
 // and where the fields go. Also usable from Python or tests without the command line.
 //
 // [input]    format = "hourglass" (a run directory or its snapshots/ folder) | "liggghts"
-//            (dump custom atoms + optional pair/gran/local and wall/gran/local dumps) |
+//            (dump custom atoms + optional pair/gran/local and wall/gran/local dumps, and
+//            [[input.primitive_walls]] whose per-atom forces the atoms dump holds) |
 //            "tracking_csv" (2D tracking data: frame, time, id, x, y[, vx, vy]);
 //            t_min, t_max [s]: the time window (inclusive); every [1]: take every n-th snapshot
 // [output]   path: HDF5 file (+ .xdmf sidecar); profile_csv: optional CSV (1D grids only)
@@ -19,6 +20,7 @@
 #include "hourglass/cg/settings.hpp"
 #include "hourglass/core/snapshot.hpp"
 #include "hourglass/io/config.hpp"
+#include "hourglass/io/liggghts_dump.hpp"
 
 namespace hourglass::cg {
 
@@ -29,6 +31,7 @@ struct InputSpec {
   std::string atoms, pairs, walls;
   std::vector<std::string> pair_keywords{"pos", "id", "force", "contactPoint"};
   std::vector<std::string> wall_keywords{"pos", "id", "force"};
+  std::vector<PrimitiveWall> primitive_walls;  // forces from the atoms dump's f_force_<ID> columns
   int history_values = 3;
   double timestep = 0.0;  // [s]
   // tracking_csv

@@ -217,6 +217,47 @@ struct PairKey {
   std::size_t line;
 };
 
+
+// ---- primitive walls ------------------------------------------------------------------------
+
+const std::vector<std::string> kPrimitiveStyles = {"xplane", "yplane", "zplane", "xcylinder", "ycylinder", "zcylinder"};
+
+void check_primitive_walls(const LiggghtsDumpOptions& o) {
+  for (std::size_t k = 0; k < o.primitive_walls.size(); ++k) {
+    const PrimitiveWall& w = o.primitive_walls[k];
+    const std::string what = fmt::format("primitive wall {} ('{}')", k, w.fix_id);
+    if (w.fix_id.empty()) throw IoError(fmt::format("primitive wall {}: the fix ID is empty", k));
+    if (std::find(kPrimitiveStyles.begin(), kPrimitiveStyles.end(), w.style) == kPrimitiveStyles.end())
+      throw IoError(fmt::format("{}: style '{}' is not one of xplane yplane zplane xcylinder ycylinder zcylinder",
+                                what, w.style));
+    if (w.style.find("cylinder") != std::string::npos && !(w.radius > 0 && std::isfinite(w.radius)))
+      throw IoError(fmt::format("{}: cylinder radius {} m (must be > 0)", what, w.radius));
+    for (std::size_t j = 0; j < k; ++j)
+      if (o.primitive_walls[j].fix_id == w.fix_id) throw IoError(fmt::format("{}: fix ID given twice", what));
+  }
+  if (!o.primitive_walls.empty() && o.pairs_path.empty())
+    throw IoError(fmt::format("{}: primitive walls need the pair contact file too", o.atoms_path));
+}
+
+// The wall's point nearest to the centre x, and the centre's distance from it; false where the
+// nearest point is not unique (a centre on a cylinder's axis).
+bool nearest_point(const PrimitiveWall& w, const double* x, double* point, double& dist) {
+  const auto a = static_cast<std::size_t>(w.style[0] - 'x');
+  for (std::size_t k = 0; k < 3; ++k) point[k] = x[k];
+  if (w.style.find("plane") != std::string::npos) {
+    point[a] = w.position;
+    dist = std::fabs(x[a] - w.position);
+    return true;
+  }
+  const std::size_t b = a == 0 ? 1 : 0, c = a == 2 ? 1 : 2;  // the other two axes, in order
+  const double d1 = x[b] - w.c1, d2 = x[c] - w.c2, rho = std::hypot(d1, d2);
+  if (!(rho > 0)) return false;
+  point[b] = w.c1 + w.radius * d1 / rho;
+  point[c] = w.c2 + w.radius * d2 / rho;
+  dist = std::fabs(rho - w.radius);
+  return true;
+}
+
 }  // namespace
 
 struct LiggghtsDumpReader::Impl {
@@ -228,8 +269,14 @@ struct LiggghtsDumpReader::Impl {
   std::vector<PairKey> seen_pairs;
   std::vector<std::string_view> tokens;
   std::string line;
+  // Primitive walls: each wall's per-atom force of this frame (3 per atom), stale forces dropped
+  // so far, and the wall-force columns of walls nobody described (warned once each).
+  std::vector<std::vector<double>> wall_force;
+  std::size_t stale_forces = 0;
+  std::vector<std::string> unknown_wall_columns;
 
   explicit Impl(const LiggghtsDumpOptions& o) : options(o), atoms(o.atoms_path) {
+    check_primitive_walls(o);
     if (!o.pairs_path.empty()) {
       pairs.emplace(o.pairs_path);
       pair_layout = compute_layout(o.pair_keywords, false, o.history_values, o.pairs_path);
@@ -305,6 +352,7 @@ struct LiggghtsDumpReader::Impl {
     const int c_radius = find({"radius"});
     const int c_diameter = c_radius < 0 ? need({"radius", "diameter"}) : -1;
     const int c_mass = need({"mass"});
+    const auto c_wall = primitive_columns(h);
 
     const auto n = static_cast<std::size_t>(h.count);
     s.id.resize(n);
@@ -335,7 +383,80 @@ struct LiggghtsDumpReader::Impl {
       if (!(m > 0)) atoms.fail(fmt::format("atom {} has mass {} (must be > 0)", id, m));
       s.radius[k] = r;
       s.mass[k] = m;
+      for (std::size_t w = 0; w < c_wall.size(); ++w)
+        for (int a = 0; a < 3; ++a)
+          wall_force[w][3 * k + a] = number(atoms, static_cast<std::size_t>(c_wall[w][a]), col(c_wall[w][a]));
     }
+  }
+
+  // Columns f_force_ID[1..3] (or f_ID[1..3]) of each primitive wall; notes other wall-force columns.
+  std::vector<std::array<int, 3>> primitive_columns(const FrameHeader& h) {
+    auto find = [&](const std::string& name) -> int {
+      for (std::size_t c = 0; c < h.columns.size(); ++c)
+        if (h.columns[c] == name) return static_cast<int>(c);
+      return -1;
+    };
+    std::vector<std::array<int, 3>> out;
+    for (const PrimitiveWall& w : options.primitive_walls) {
+      std::array<int, 3> c{};
+      for (int a = 0; a < 3; ++a) {
+        c[a] = find(fmt::format("f_force_{}[{}]", w.fix_id, a + 1));
+        if (c[a] < 0) c[a] = find(fmt::format("f_{}[{}]", w.fix_id, a + 1));
+        if (c[a] < 0)
+          atoms.fail_at(h.columns_line,
+                        fmt::format("no column f_force_{0}[{1}] in the ATOMS header for primitive wall '{0}': run the "
+                                    "wall with 'store_force yes' and dump f_force_{0}[1] f_force_{0}[2] f_force_{0}[3]",
+                                    w.fix_id, a + 1));
+      }
+      out.push_back(c);
+    }
+    for (const auto& name : h.columns) {
+      if (name.rfind("f_force_", 0) != 0 || name.size() < 12 || name.substr(name.size() - 3) != "[1]") continue;
+      const std::string id = name.substr(8, name.size() - 11);
+      bool known = false;
+      for (const PrimitiveWall& w : options.primitive_walls) known = known || w.fix_id == id;
+      if (!known && std::find(unknown_wall_columns.begin(), unknown_wall_columns.end(), id) == unknown_wall_columns.end())
+        unknown_wall_columns.push_back(id);
+    }
+    wall_force.assign(out.size(), std::vector<double>(3 * static_cast<std::size_t>(h.count)));
+    return out;
+  }
+
+  // One wall contact per atom touching primitive wall k with a non-zero stored force.
+  void add_primitive_contacts(Snapshot& s) {
+    auto& w = s.wall_contacts;
+    for (std::size_t k = 0; k < options.primitive_walls.size(); ++k) {
+      const PrimitiveWall& wall = options.primitive_walls[k];
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const double* f = &wall_force[k][3 * i];
+        if (f[0] == 0.0 && f[1] == 0.0 && f[2] == 0.0) continue;
+        double point[3], dist = 0.0;
+        if (!nearest_point(wall, &s.position[3 * i], point, dist))
+          throw IoError(fmt::format("{}: step {}: atom {} lies on the axis of primitive wall '{}': no contact point",
+                                    atoms.path(), s.step, s.id[i], wall.fix_id));
+        if (dist > s.radius[i] * (1 + 1e-9)) {
+          ++stale_forces;
+          continue;
+        }
+        w.id.push_back(s.id[i]);
+        w.wall.push_back(kPrimitiveWallIndexBase + static_cast<std::int32_t>(k));
+        w.force.insert(w.force.end(), f, f + 3);
+        w.point.insert(w.point.end(), point, point + 3);
+      }
+    }
+  }
+
+  std::vector<std::string> warnings() const {
+    std::vector<std::string> out;
+    for (const auto& id : unknown_wall_columns)
+      out.push_back(fmt::format("{}: columns f_force_{}[1..3] hold the per-atom forces of a wall/gran fix '{}' that "
+                                "the primitive walls given do not describe: its wall stress is left out",
+                                atoms.path(), id, id));
+    if (stale_forces > 0)
+      out.push_back(fmt::format("{}: {} stored primitive-wall forces of atoms that no longer touch the wall were "
+                                "dropped (LIGGGHTS keeps an atom's last wall force)",
+                                atoms.path(), stale_forces));
+    return out;
   }
 
   // The local frame matching atoms frame `atoms_header`; its header.
@@ -472,6 +593,7 @@ struct LiggghtsDumpReader::Impl {
       read_walls(h, s);
     else
       w.id.clear(), w.wall.clear(), w.force.clear(), w.point.clear();
+    add_primitive_contacts(s);
     return true;
   }
 };
@@ -479,6 +601,7 @@ struct LiggghtsDumpReader::Impl {
 LiggghtsDumpReader::LiggghtsDumpReader(const LiggghtsDumpOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 LiggghtsDumpReader::~LiggghtsDumpReader() = default;
 bool LiggghtsDumpReader::next(Snapshot& out) { return impl_->next(out); }
+std::vector<std::string> LiggghtsDumpReader::warnings() const { return impl_->warnings(); }
 
 std::vector<Snapshot> read_liggghts_dump(const LiggghtsDumpOptions& options) {
   LiggghtsDumpReader reader(options);

@@ -4,7 +4,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,25 +14,23 @@
 
 namespace hourglass::io_detail {
 
+// Lines of a text file, plain or gzip-compressed (detected by its magic bytes, so a .gz name
+// is not needed and a plain file named .gz still reads). Other compressions (bzip2, xz, zstd,
+// zip) are refused with a message that names them. Implemented in text_lines.cpp (zlib).
 class LineReader {
  public:
-  explicit LineReader(std::string path) : path_(std::move(path)), in_(path_, std::ios::binary) {
-    if (!in_) throw IoError(fmt::format("{}: cannot open for reading", path_));
-  }
+  explicit LineReader(std::string path);
+  ~LineReader();
+  LineReader(LineReader&&) noexcept;
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
 
   // Next line without its end-of-line characters; false at the end of the file.
-  bool next(std::string& line) {
-    if (!std::getline(in_, line)) {
-      if (in_.bad()) throw IoError(fmt::format("{}: read error after line {}", path_, line_));
-      return false;
-    }
-    ++line_;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    return true;
-  }
+  bool next(std::string& line);
 
   const std::string& path() const { return path_; }
   std::size_t line_number() const { return line_; }
+  bool compressed() const { return compressed_; }
 
   // "<path>:<line>: <what>"
   [[noreturn]] void fail(const std::string& what) const { throw IoError(fmt::format("{}:{}: {}", path_, line_, what)); }
@@ -42,8 +39,12 @@ class LineReader {
   }
 
  private:
+  bool refill();  // false at the end of the data
   std::string path_;
-  std::ifstream in_;
+  void* gz_ = nullptr;  // gzFile (reads plain files too, transparently)
+  bool compressed_ = false;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
   std::size_t line_ = 0;
 };
 
