@@ -8,6 +8,7 @@ run directory per outlet radius and, after ``hourglass analyze``, ``analysis.jso
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 import os
 import re
@@ -84,9 +85,12 @@ def list_snapshots(run_dir: str) -> List[str]:
 def read_snapshot(path: str, contacts: bool = True) -> dict:
     """One snapshot file (H5MD layout of io/snapshot_file.hpp).
 
-    Returns ``time``, ``step``, ``id`` (N,), ``position``, ``velocity``, ``angular_velocity`` (N, 3),
-    ``radius``, ``mass`` (N,), and, when present and asked for, ``pair_contacts`` (dict with ``i``,
-    ``j``, ``force``, ``branch``) and ``wall_contacts`` (``id``, ``wall``, ``force``, ``point``).
+    Returns ``time`` [s], ``step``, ``id`` (N,) int64, ``position`` [m], ``velocity`` [m/s],
+    ``angular_velocity`` [1/s] (N, 3), ``radius`` [m], ``mass`` [kg] (N,), ``dim`` (2 or 3), and,
+    when present and asked for, ``pair_contacts`` (``i``, ``j`` (M,) ids, ``force`` (M, 3) [N] on
+    i from j, ``branch`` (M, 3) [m] = r_i - r_j) and ``wall_contacts`` (``id`` (K,), ``wall`` (K,)
+    index, ``force`` (K, 3) [N] on the particle, ``point`` (K, 3) [m] on the wall). The dict is
+    what ``hourglass.CoarseGrainer.add`` takes.
     """
     import h5py  # imported here so JSON-only users need no HDF5
 
@@ -135,9 +139,13 @@ def read_snapshot(path: str, contacts: bool = True) -> dict:
 def read_cg_fields(path: str) -> dict:
     """A field file of ``hourglass cg`` (cg/output.hpp layout).
 
-    Returns ``attributes`` (every CG parameter), ``axes`` ({name: coordinates} of the regular
-    axes, or ``points`` (n, 3)), and ``fields``: {name: {"mean", "stderr", "unit", "components"}}
-    with arrays shaped (n2, n1, n0[, ncomp]) as stored (axis 0 fastest; axisymmetric (nz, 1, nr)).
+    Returns ``attributes`` (every CG parameter), ``axes`` ({name: coordinates [m]} of the regular
+    axes, e.g. ``r``, ``z``, or ``points`` (n, 3); also ``paraview_x/y/z``), and ``fields``:
+    {name: {"mean", "stderr", "unit", "components"}} with arrays in the package's one layout,
+    the grid's axis order with components last, as ``hourglass.CoarseGrainer`` returns them:
+    cartesian (nx, ny, nz[, c]), axisymmetric (nr, nz[, c]), planar (nx, nz[, c]) or
+    (nx, ny[, c]), points (n[, c]). (The file itself stores (n2, n1, n0[, c]) with singleton axes,
+    for ParaView: axisymmetric (nz, 1, nr).)
     """
     import h5py
 
@@ -149,17 +157,33 @@ def read_cg_fields(path: str) -> dict:
         if "fields" not in f or "grid" not in f:
             raise ReadError(f"{path}: not a coarse-graining field file (no /fields or /grid group)")
         out = {"attributes": {k: _attr(v) for k, v in f.attrs.items()}, "axes": {}, "fields": {}}
+        kind = out["attributes"].get("grid_kind")
+        if kind not in ("cartesian", "axisymmetric", "planar", "points"):
+            raise ReadError(f"{path}: attribute 'grid_kind' is {kind!r}, not cartesian, axisymmetric, planar or points")
+        plane = out["attributes"].get("plane", "xz")
         for name, ds in f["grid"].items():
             out["axes"][name] = np.asarray(ds)
         for name, ds in f["fields"].items():
             if name.endswith("_stderr"):
                 continue
-            entry = {"mean": np.asarray(ds), "unit": _attr(ds.attrs.get("unit", "")),
+            entry = {"mean": _axis_order(np.asarray(ds), kind, plane), "unit": _attr(ds.attrs.get("unit", "")),
                      "components": _attr(ds.attrs.get("components", ""))}
             if name + "_stderr" in f["fields"]:
-                entry["stderr"] = np.asarray(f["fields"][name + "_stderr"])
+                entry["stderr"] = _axis_order(np.asarray(f["fields"][name + "_stderr"]), kind, plane)
             out["fields"][name] = entry
     return out
+
+
+def _axis_order(stored: np.ndarray, kind: str, plane: str) -> np.ndarray:
+    """A field as stored, (n2, n1, n0[, c]), in the grid's axis order without singleton axes."""
+    if kind == "points":
+        return stored
+    a = np.moveaxis(stored, [0, 1, 2], [2, 1, 0])  # (n0, n1, n2[, c])
+    if kind == "axisymmetric" or (kind == "planar" and plane == "xz"):
+        a = a[:, 0, :]  # (r or x, z)
+    elif kind == "planar":
+        a = a[:, :, 0]  # (x, y)
+    return np.ascontiguousarray(a)
 
 
 def _attr(value):
@@ -201,10 +225,27 @@ def read_archive(path: str) -> Dict[str, object]:
     return out
 
 
+def _open_text(path: str):
+    """A text file for reading, gunzipped on the fly when its first bytes are gzip's (as the C++
+    readers do), whatever its name."""
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(2)
+    except OSError as e:
+        raise ReadError(f"{path}: cannot read ({e.strerror})") from e
+    if magic == b"\x1f\x8b":
+        return gzip.open(path, "rt", encoding="utf-8", newline="")
+    return open(path, encoding="utf-8", newline="")
+
+
 def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:
-    """2D particle-tracking data (frame, time, id, x, y[, vx, vy]) as arrays by column name."""
-    with open(path, encoding="utf-8", newline="") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    """2D particle-tracking data (frame, time, id, x, y[, vx, vy]) as (n,) arrays by column name
+    (plain or gzip-compressed CSV)."""
+    with _open_text(path) as f:
+        try:
+            rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+        except (OSError, EOFError) as e:  # corrupt or truncated gzip data
+            raise ReadError(f"{path}: gzip-compressed data is corrupt or truncated ({e})") from e
     if not rows:
         raise ReadError(f"{path}: empty tracking file")
     header = [h.strip() for h in rows[0]]
@@ -229,7 +270,8 @@ def read_tracking_csv(path: str) -> Dict[str, np.ndarray]:
 def read_analysis(path: str) -> dict:
     """An ``analysis.json`` written by ``hourglass analyze`` (a file or the sweep directory).
 
-    Lists of numbers inside become numpy arrays; ``maps`` entries become 2D arrays (n_r, n_z).
+    Lists of numbers inside become numpy arrays; ``maps`` entries become 2D arrays (n_r, n_z),
+    the package's one layout (as ``hourglass.CoarseGrainer`` on an axisymmetric grid).
     """
     if os.path.isdir(path):
         path = os.path.join(path, "analysis.json")

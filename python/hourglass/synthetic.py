@@ -123,7 +123,7 @@ def make_analysis(dim: int = 3, radii_rp=(8, 12, 16, 20), seed: int = 1, maps_fo
         v_pred, v_pred_err = core.predicted_outlet_velocity(gam["gamma"], gam["error"], g, R)
         depth = gap if dim == 2 else 1.0
         rate_true = core.beverloo_rate(
-            np.asarray([2 * R]), truth["C"], truth["k"], rho_b, g, 2 * rp, dim, depth
+            np.asarray([2 * R]), truth["C"], truth["k"], rho_b, gravity=g, grain_diameter=2 * rp, dim=dim, slab_depth=depth
         )[0]
         rate_err = 0.015 * rate_true
         rate = rate_true + rate_err * rng.standard_normal()

@@ -59,7 +59,9 @@ void bind_analysis(py::module_& m) {
         const auto r = analysis::block_average(view(series), n_blocks);
         return py::dict("mean"_a = r.mean, "error"_a = r.error, "blocks"_a = r.count);
       },
-      "series"_a, "n_blocks"_a, "Mean of a correlated series with the standard error of its block means.");
+      "series"_a, "n_blocks"_a,
+      "Mean of a correlated series (n,) with the standard error of its n_blocks block means.\n"
+      "Returns {mean, error, blocks}, in the series' unit.");
 
   m.def(
       "straight_line_fit",
@@ -70,7 +72,8 @@ void bind_analysis(py::module_& m) {
         return fit_to_dict(analysis::straight_line_fit(view(x), view(y), s, o));
       },
       "x"_a, "y"_a, "sigma"_a = py::none(), "scale_by_reduced_chi2"_a = false,
-      "y = p[0] + p[1] x by weighted least squares; errors from the covariance.");
+      "y = p[0] + p[1] x by weighted least squares; x, y, sigma (n,) arrays (sigma: standard errors of y, None = equal\n"
+      "weights). Returns {parameters [p0, p1], errors, covariance (2x2), chi2, dof, reduced_chi2, converged}.");
 
   m.def(
       "refined_maximum",
@@ -81,7 +84,8 @@ void bind_analysis(py::module_& m) {
         return py::dict("position"_a = r->position, "value"_a = r->value, "error"_a = r->error, "index"_a = r->index);
       },
       "coordinate"_a, "values"_a, "lo"_a, "hi"_a, "errors"_a = py::none(),
-      "Largest interior local maximum in [lo, hi], refined by the parabola through three samples; None if none.");
+      "Largest interior local maximum of values (n,) sampled at coordinate (n,) within [lo, hi] (the coordinate's unit),\n"
+      "refined by the parabola through three samples. Returns {position, value, error, index}, or None if there is none.");
 
   m.def(
       "maximum_locus",
@@ -97,7 +101,9 @@ void bind_analysis(py::module_& m) {
                         "value"_a = to_array(l.value));
       },
       "r"_a, "z"_a, "values"_a, "z_lo"_a, "z_hi"_a, "r_max"_a, "errors"_a = py::none(),
-      "z_c(r): refined maximum along z of each column of an (n_r, n_z) field.");
+      "z_c(r): the refined maximum along z, within [z_lo, z_hi] m, of each column r <= r_max of a field on an (r, z) grid.\n"
+      "r (n_r,), z (n_z,) [m]; values, errors: (n_r, n_z) arrays (the layout of CoarseGrainer results on axisymmetric\n"
+      "grids and of analysis.json maps), or flat in that order. Returns {r, z, error, value} arrays [m, m, m, field unit].");
 
   m.def(
       "fit_dome",
@@ -107,10 +113,15 @@ void bind_analysis(py::module_& m) {
         return py::dict("a"_a = d.a, "a_error"_a = d.a_error, "b"_a = d.b, "b_error"_a = d.b_error,
                         "covariance_ab"_a = d.covariance_ab, "reduced_chi2"_a = d.reduced_chi2, "points"_a = d.points);
       },
-      "x"_a, "y"_a, "sigma"_a = py::none(), "x_max"_a = 1.0, "Fit z_c/R = a - b (r/R)^2 for r/R <= x_max.");
+      "x"_a, "y"_a, "sigma"_a = py::none(), "x_max"_a = 1.0,
+      "Fit the dome z_c/R = a - b (r/R)^2 to x = r/R, y = z_c/R (n,) arrays (dimensionless) for x <= x_max.\n"
+      "Returns {a, a_error, b, b_error, covariance_ab, reduced_chi2, points}.");
 
   py::class_<analysis::AxialAccelerationAccumulator>(m, "AxialAccelerationAccumulator",
-                                                     "Effective acceleration on the axis from snapshot pairs.")
+                                                     "Effective downward acceleration on the axis [m/s^2] from pairs of snapshots dt apart: bins of edge\n"
+      "bin_width [m] stacked from z_bottom [m] on the axis at (axis_x, axis_y) [m] (dim 2: square bins in x-z).\n"
+      "add_pair(id_a (N,), position_a (N, 3) [m], velocity_a (N, 3) [m/s], id_b, position_b, velocity_b, dt [s]);\n"
+      "profile() -> {z (n_bins,) bin centres [m], mean [m/s^2], error [m/s^2], count}.")
       .def(py::init([](double bin_width, std::size_t n_bins, double z_bottom, double axis_x, double axis_y, int dim) {
              analysis::AxialBinning b;
              b.bin_width = bin_width;
@@ -147,7 +158,8 @@ void bind_analysis(py::module_& m) {
                         "tail_beyond_cut"_a = g.tail_beyond_cut);
       },
       "h"_a, "a_over_g"_a, "error"_a, "n_sigma"_a = 1.0, "consecutive"_a = 3,
-      "gamma = integral of a/g over h = z/R, cut where the profile falls below noise.");
+      "gamma = integral of a/g over h = z/R (h, a_over_g, error: (n,) arrays, dimensionless), cut where the profile\n"
+      "stays below n_sigma errors for `consecutive` bins. Returns {gamma, error, h_cut, bins_used, tail_beyond_cut}.");
 
   m.def(
       "predicted_outlet_velocity",
@@ -155,7 +167,8 @@ void bind_analysis(py::module_& m) {
         const auto p = analysis::predicted_outlet_velocity(gamma, gamma_error, g, radius);
         return py::make_tuple(p.v, p.error);
       },
-      "gamma"_a, "gamma_error"_a, "g"_a, "outlet_radius"_a, "(v_c, error) with v_c = sqrt(2 gamma g R).");
+      "gamma"_a, "gamma_error"_a, "g"_a, "outlet_radius"_a,
+      "(v_c, error) [m/s] with v_c = sqrt(2 gamma g R); g [m/s^2], outlet_radius R [m].");
 
   m.def(
       "gamma_from_outlet_velocities",
@@ -164,7 +177,9 @@ void bind_analysis(py::module_& m) {
         const auto r = analysis::gamma_from_outlet_velocities(view(radius), view(v), e, g);
         return py::dict("gamma"_a = r.gamma, "error"_a = r.error, "reduced_chi2"_a = r.reduced_chi2);
       },
-      "outlet_radius"_a, "v_c"_a, "v_c_error"_a = py::none(), "g"_a = 9.81);
+      "outlet_radius"_a, "v_c"_a, "v_c_error"_a = py::none(), "g"_a = 9.81,
+      "gamma from outlet velocities v_c (n,) [m/s] at outlet radii R (n,) [m]: fit of v_c^2 = 2 gamma g R.\n"
+      "Returns {gamma, error, reduced_chi2}.");
 
   m.def(
       "read_discharge_log",
@@ -177,7 +192,8 @@ void bind_analysis(py::module_& m) {
                         "column_height"_a = to_array(log.column_height),
                         "kinetic_energy"_a = to_array(log.kinetic_energy), "contacts"_a = to_array(log.contacts));
       },
-      "path"_a, "Columns of a run's discharge.csv as arrays.");
+      "path"_a, "Columns of a run's discharge.csv as (n,) arrays: time [s], step, discharged_mass [kg],\n"
+      "discharged_count, column_height [m], kinetic_energy [J], contacts.");
 
   m.def(
       "steady_flow_rate",
@@ -188,7 +204,9 @@ void bind_analysis(py::module_& m) {
                         "samples"_a = w.samples);
       },
       "time"_a, "cumulative_mass"_a, "t_begin"_a, "t_end"_a = 0.0, "n_blocks"_a = 8,
-      "Steady mass flow rate [kg/s] over [t_begin, t_end] with a block error bar.");
+      "Steady mass flow rate [kg/s]: slope of cumulative_mass (n,) [kg] against time (n,) [s] over [t_begin, t_end] s\n"
+      "(t_end 0: to the end), with the error from n_blocks blocks. Returns {rate, error, regression_error,\n"
+      "block_rates, t_begin, t_end, samples}.");
 
   m.def(
       "fit_beverloo",
@@ -200,9 +218,11 @@ void bind_analysis(py::module_& m) {
         return py::dict("C"_a = f.c, "C_error"_a = f.c_error, "k"_a = f.k, "k_error"_a = f.k_error,
                         "covariance_Ck"_a = f.covariance_ck, "reduced_chi2"_a = f.reduced_chi2);
       },
-      "orifice_width"_a, "rate"_a, "rate_error"_a = py::none(), "bulk_density"_a, "gravity"_a = 9.81,
+      "orifice_width"_a, "rate"_a, "rate_error"_a = py::none(), py::kw_only(), "bulk_density"_a, "gravity"_a = 9.81,
       "grain_diameter"_a, "dim"_a = 3, "slab_depth"_a = 1.0,
-      "Fit W = C rho_b sqrt(g) (D - k d)^(5/2) (dim 3) or ... ^(3/2) * depth (dim 2).");
+      "Fit Beverloo's W = C rho_b sqrt(g) (D - k d)^(5/2) (dim 3) or C rho_b sqrt(g) (D - k d)^(3/2) depth (dim 2)\n"
+      "to rates W (n,) [kg/s] at orifice widths D (n,) [m]; rho_b [kg/m^3], g [m/s^2], d [m], depth [m].\n"
+      "Returns {C, C_error, k, k_error, covariance_Ck, reduced_chi2}.");
 
   m.def(
       "beverloo_rate",
@@ -213,8 +233,8 @@ void bind_analysis(py::module_& m) {
         for (double w : view(width)) out.push_back(analysis::beverloo_rate(s, w, c, k));
         return to_array(out);
       },
-      "orifice_width"_a, "C"_a, "k"_a, "bulk_density"_a, "gravity"_a = 9.81, "grain_diameter"_a, "dim"_a = 3,
-      "slab_depth"_a = 1.0);
+      "orifice_width"_a, "C"_a, "k"_a, "bulk_density"_a, py::kw_only(), "gravity"_a = 9.81, "grain_diameter"_a, "dim"_a = 3,
+      "slab_depth"_a = 1.0, "Beverloo rates W (n,) [kg/s] at orifice widths D (n,) [m] (see fit_beverloo).");
 }
 
 }  // namespace hourglass::python

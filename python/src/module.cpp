@@ -11,6 +11,7 @@ namespace py = pybind11;
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "hourglass C++ core: analysis of silo-discharge runs (and coarse-graining) on numpy arrays";
+  m.attr("__version__") = HOURGLASS_VERSION;
   // Errors meant for the user surface as Python exceptions with the same message.
   // Translators run last-registered first, so the base class goes first.
   auto& error = py::register_exception<hourglass::Error>(m, "Error", PyExc_RuntimeError);

@@ -67,7 +67,7 @@ def test_flow_rate_and_beverloo(tmp_path):
     assert len(w["block_rates"]) == 8 and w["error"] > 0
     d = 1 / 32
     D = np.array([16, 20, 24, 32, 40]) * d / 2
-    W = core.beverloo_rate(D, 0.58, 1.5, 4512.0, 9.81, d, 3, 1.0)
+    W = core.beverloo_rate(D, 0.58, 1.5, 4512.0, gravity=9.81, grain_diameter=d, dim=3, slab_depth=1.0)
     fit = core.fit_beverloo(D, W, None, bulk_density=4512.0, grain_diameter=d)
     assert fit["C"] == pytest.approx(0.58, rel=1e-6)
     assert fit["k"] == pytest.approx(1.5, rel=1e-5)

@@ -106,10 +106,20 @@ def test_list_snapshots_in_step_order(tmp_path):
 
 
 def test_tracking_csv(tmp_path):
+    import gzip
+
+    text = "frame,time,id,x,y\n0,0.0,1,0.1,0.2\n1,0.01,1,0.1,0.19\n"
     path = tmp_path / "track.csv"
-    path.write_text("frame,time,id,x,y\n0,0.0,1,0.1,0.2\n1,0.01,1,0.1,0.19\n")
+    path.write_text(text)
     t = hourglass.read_tracking_csv(str(path))
     assert t["id"].dtype == np.int64 and t["y"][1] == pytest.approx(0.19)
+    with gzip.open(tmp_path / "track.csv.gz", "wt") as f:  # compressed, as the C++ reader takes it
+        f.write(text)
+    z = hourglass.read_tracking_csv(str(tmp_path / "track.csv.gz"))
+    assert all(np.array_equal(t[k], z[k]) for k in t)
+    (tmp_path / "cut.gz").write_bytes((tmp_path / "track.csv.gz").read_bytes()[:20])
+    with pytest.raises(ReadError, match="gzip-compressed data is corrupt or truncated"):
+        hourglass.read_tracking_csv(str(tmp_path / "cut.gz"))
 
 
 def test_find_analyses(tmp_path):
@@ -125,19 +135,27 @@ def test_find_analyses(tmp_path):
 def test_cg_field_file_layout(tmp_path):
     h5py = pytest.importorskip("h5py")
     path = tmp_path / "fields.h5"
+    stored = np.arange(35.0).reshape(7, 1, 5)  # as the file holds it: (nz, 1, nr), r fastest
     with h5py.File(path, "w") as f:
         f.attrs["kernel"] = "gaussian"
         f.attrs["width"] = 0.0156
+        f.attrs["grid_kind"] = "axisymmetric"
+        f.attrs["plane"] = "xz"
         f["grid/r"] = np.linspace(0, 1, 5)
         f["grid/z"] = np.linspace(0, 2, 7)
-        d = f.create_dataset("fields/kinetic_pressure", data=np.ones((7, 1, 5)))
+        d = f.create_dataset("fields/kinetic_pressure", data=stored)
         d.attrs["unit"] = "Pa"
         f["fields/kinetic_pressure_stderr"] = np.zeros((7, 1, 5))
+        f["fields/velocity"] = np.zeros((7, 1, 5, 3))
     out = hourglass.read_cg_fields(str(path))
     assert out["attributes"]["kernel"] == "gaussian"
     assert out["axes"]["z"].shape == (7,)
     assert out["fields"]["kinetic_pressure"]["unit"] == "Pa"
-    assert out["fields"]["kinetic_pressure"]["stderr"].shape == (7, 1, 5)
+    # The package's one layout: (n_r, n_z), value [i_r, i_z] = stored [i_z, 0, i_r].
+    mean = out["fields"]["kinetic_pressure"]["mean"]
+    assert mean.shape == (5, 7) and mean[3, 6] == stored[6, 0, 3]
+    assert out["fields"]["kinetic_pressure"]["stderr"].shape == (5, 7)
+    assert out["fields"]["velocity"]["mean"].shape == (5, 7, 3)
     assert "kinetic_pressure_stderr" not in out["fields"]
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
