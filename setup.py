@@ -9,7 +9,8 @@ default isolated build would fetch setuptools from the network. CMake, a C++20 c
 libraries of scripts/install_deps.sh must be installed (pybind11-dev gives pybind11's CMake files).
 Environment: HOURGLASS_CMAKE_ARGS (extra CMake arguments, e.g. -DHOURGLASS_NATIVE=OFF for a
 module that runs on other CPUs), HOURGLASS_BUILD_DIR (the CMake build folder, kept between
-installs so that a reinstall builds only what changed; default build/pip-<python tag> here).
+installs so that a reinstall builds only what changed; default build-pip-<python tag> here, a
+sibling of the project's build/, so that ccache, where installed, reuses its objects).
 """
 
 import os
@@ -24,6 +25,8 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
+TAG = sysconfig.get_config_var("SOABI") or f"py{sys.version_info[0]}{sys.version_info[1]}"
+BUILD_DIR = os.environ.get("HOURGLASS_BUILD_DIR") or os.path.join(ROOT, f"build-pip-{TAG}")
 
 
 def project_version():
@@ -41,8 +44,7 @@ class CMakeBuild(build_ext):
     def build_extension(self, ext):
         if shutil.which("cmake") is None:
             raise RuntimeError("cmake not found: install the build dependencies (scripts/install_deps.sh)")
-        tag = sysconfig.get_config_var("SOABI") or f"py{sys.version_info[0]}{sys.version_info[1]}"
-        build_dir = os.environ.get("HOURGLASS_BUILD_DIR") or os.path.join(ROOT, "build", f"pip-{tag}")
+        build_dir = BUILD_DIR
         args = [
             "-S", ROOT, "-B", build_dir,
             "-DCMAKE_BUILD_TYPE=Release",
@@ -74,4 +76,6 @@ setup(
     version=project_version(),
     ext_modules=[Extension("hourglass._core", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
+    # setuptools' own staging goes beside CMake's, not into the project's build/.
+    options={"build": {"build_base": os.path.join(BUILD_DIR, "setuptools")}},
 )

@@ -7,6 +7,8 @@ packages=(
   libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev zlib1g-dev
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
+  python3-setuptools python3-wheel python3-pip python3-venv python3-nbclient python3-nbformat python3-ipykernel
+  ccache
 )
 as_root=()
 if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi

@@ -26,3 +26,13 @@ if(HOURGLASS_BUILD_PYTHON)
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python;HOURGLASS_BINARY=$<TARGET_FILE:hourglass_cli>"
     TIMEOUT 600)
 endif()
+
+# The package installed by pip into a fresh venv, its docs example and notebooks run there
+# (issue 23). Label "package" (ctest -L package / -LE package); part of the normal suite. CMake
+# builds _core beside the project's build folder, kept between runs (ccache reuses the objects).
+if(HOURGLASS_BUILD_PYTHON)
+  add_test(NAME python_package
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/package/check_install.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}-package)
+  set_tests_properties(python_package PROPERTIES LABELS package TIMEOUT 900)
+endif()
