@@ -443,6 +443,14 @@ path = ""
   EXPECT_NE(error_with("radius = 0.05", "radius = 0.05\nposition = 1.0").find("position"), std::string::npos);
   EXPECT_NE(error_with("\"zcylinder\"", "\"sphere\"").find("style"), std::string::npos);
   EXPECT_NE(error_with("fix = \"cyl\"", "fix = \"floor\"").find("given twice"), std::string::npos);
+
+  // The example deck runs as it is and agrees.
+  Job example = job_from_config(ConfigFile::load(std::string(HOURGLASS_SOURCE_DIR) + "/examples/cg_liggghts_primitive.toml"));
+  example.output.clear();
+  const FieldSet ex = run_job(example);
+  EXPECT_EQ(ex.snapshots, 1u);
+  EXPECT_EQ(ex.metadata.count("input_warnings"), 0u);
+  EXPECT_EQ(example.input.primitive_walls.size(), 2u);
 }
 
 // Issue 3, acceptance 7: malformed files and configs each give a clear error naming the culprit.
