@@ -177,8 +177,8 @@ TEST(PrimitiveWalls, SettledPileBalancesWithTheStoredWallForces) {
 TEST(PrimitiveWalls, StaleForcesAreDroppedAndUndescribedWallsReported) {
   TempDir dir;
   // A grain far from the cylinder keeps a stored cylinder force (as LIGGGHTS leaves it).
-  std::string text(io_test::read_bytes(kData + "liggghts_primitive/atoms.dump").data(),
-                   io_test::read_bytes(kData + "liggghts_primitive/atoms.dump").size());
+  const auto bytes = io_test::read_bytes(kData + "liggghts_primitive/atoms.dump");
+  std::string text(bytes.begin(), bytes.end());
   LiggghtsDumpOptions o = primitive_options();
   const auto frames = read_liggghts_dump(o);
   std::size_t inner = frames[0].size();
