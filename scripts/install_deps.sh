@@ -4,10 +4,16 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev
+  libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev zlib1g-dev
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
+  python3-setuptools python3-wheel python3-pip python3-venv python3-nbclient python3-nbformat python3-ipykernel
+  ccache
 )
+# ParaView (pvpython) for the test that opens every output with ParaView's default readers
+# (python/tests/test_paraview.py): 150 MB download, ~830 MB installed, about 2 min. Set
+# HOURGLASS_NO_PARAVIEW=1 to leave it out; that test is then skipped.
+if [ "${HOURGLASS_NO_PARAVIEW:-0}" != "1" ]; then packages+=(paraview python3-paraview); fi
 as_root=()
 if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi
 missing=()

@@ -67,9 +67,9 @@ BAD_SNAPSHOTS = [
 @pytest.mark.parametrize("what, snap, fragment, writer_refuses", BAD_SNAPSHOTS, ids=[c[0] for c in BAD_SNAPSHOTS])
 def test_bad_snapshot_is_refused_and_writes_nothing(tmp_path, what, snap, fragment, writer_refuses):
     with pytest.raises(core.Error) as e:
-        core.coarse_grain(snap, GRID, width=0.2)
+        core.coarse_grain(snap, GRID, width=0.2, contact_stress=False)
     assert fragment in str(e.value), f"{what}: {e.value}"
-    acc = core.CoarseGrainer(GRID, width=0.2)
+    acc = core.CoarseGrainer(GRID, width=0.2, contact_stress=False)
     with pytest.raises(core.Error):
         acc.add(snap)
     assert acc.snapshots == 0
@@ -80,7 +80,7 @@ def test_bad_snapshot_is_refused_and_writes_nothing(tmp_path, what, snap, fragme
 
 
 def test_the_same_gas_passes():
-    out = core.coarse_grain(gas(), GRID, width=0.2)
+    out = core.coarse_grain(gas(), GRID, width=0.2, contact_stress=False)
     assert np.all(out["fields"]["solid_fraction"]["mean"] >= 0.0)
     assert np.isfinite(out["fields"]["kinetic_pressure"]["mean"]).all()
 

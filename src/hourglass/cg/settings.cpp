@@ -43,8 +43,9 @@ std::string kernel_resolution_problem(const Settings& st) {
   const double reach = st.cutoff * st.width;
   if (!(reach < half_diagonal * (1.0 - 1e-12))) return {};  // round-off in the spacing is no reason
   return fmt::format("kernel width {:g} m with cut-off {:g} reaches {:g} m, less than half a grid cell's diagonal "
-                     "({:g} m): grains between the grid points would reach none of them and the fields would be "
-                     "mostly zeros; use a width of at least {:g} m or a finer grid",
+                     "({:g} m): grains in part of every cell reach no grid point, so their mass and momentum are "
+                     "missing from the fields (all of it for a width far below the spacing); use a width of at "
+                     "least {:g} m or a finer grid",
                      st.width, st.cutoff, reach, half_diagonal, half_diagonal / st.cutoff);
 }
 

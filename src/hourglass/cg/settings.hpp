@@ -50,8 +50,8 @@ struct Settings {
 
 // Why the kernel cannot resolve the grid, or "" when it can: the support c w must reach a grid
 // point from anywhere inside a grid cell (half the cell's diagonal over the regular axes with more
-// than one point, or half the largest gap between consecutive points of a line), or some grains
-// touch no field point and the fields are mostly zeros (a width of 1e-9 m on a mm grid).
+// than one point, or half the largest gap between consecutive points of a line), or grains there
+// touch no field point and their mass is lost (all of it: zero fields for 1e-9 m on a mm grid).
 std::string kernel_resolution_problem(const Settings& settings);
 
 }  // namespace hourglass::cg

@@ -55,45 +55,7 @@ void SiloSimulation::domain(double lo[3], double hi[3]) const {
 }
 
 void SiloSimulation::build_walls() {
-  auto& walls = engine_.walls;
-  walls.clear();
-  if (config_.geometry == Geometry::cylinder) {
-    Wall bottom;
-    bottom.kind = WallKind::orifice_plane;
-    bottom.name = fmt::format("bottom: plane z = 0 with a circular orifice of radius {:g} m on the axis", config_.outlet);
-    bottom.hole = config_.outlet;
-    bottom.open = false;
-    walls.push_back(bottom);
-    Wall side;
-    side.kind = WallKind::cylinder;
-    side.name = fmt::format("side: cylinder of radius {:g} m around the z axis", config_.silo_radius);
-    side.radius = config_.silo_radius;
-    side.lo[2] = 0.0;
-    side.hi[2] = config_.height;
-    walls.push_back(side);
-  } else {
-    Wall bottom;
-    bottom.kind = WallKind::slit_plane;
-    bottom.name = fmt::format("bottom: plane z = 0 with a slit |x| < {:g} m", config_.outlet);
-    bottom.hole = config_.outlet;
-    walls.push_back(bottom);
-    for (int side = -1; side <= 1; side += 2) {
-      Wall plate;
-      plate.kind = WallKind::plane;
-      plate.name = fmt::format("plate: plane y = {:g} m", side * 0.5 * config_.gap);
-      plate.origin[1] = side * 0.5 * config_.gap;
-      plate.normal[0] = 0; plate.normal[1] = 1; plate.normal[2] = 0;
-      walls.push_back(plate);
-    }
-    for (int side = -1; side <= 1; side += 2) {
-      Wall lateral;
-      lateral.kind = WallKind::plane;
-      lateral.name = fmt::format("lateral wall: plane x = {:g} m", side * config_.half_width);
-      lateral.origin[0] = side * config_.half_width;
-      lateral.normal[0] = 1; lateral.normal[1] = 0; lateral.normal[2] = 0;
-      walls.push_back(lateral);
-    }
-  }
+  engine_.walls = silo_walls(config_);
   bottom_wall_ = 0;
 }
 
@@ -353,6 +315,18 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
   }
 }
 
+std::int64_t SiloSimulation::snapshots_planned() const {
+  if (!(config_.snapshot_interval > 0.0)) return 0;
+  const std::int64_t every = steps_of(config_.snapshot_interval);
+  const std::int64_t first = std::llround(config_.snapshot_start / config_.dt);
+  const std::int64_t last = std::llround(config_.discharge_time / config_.dt);
+  // As in run(): a snapshot due at the opening step itself is not taken (the loop first looks
+  // from that step onwards), one due at the last step is.
+  const std::int64_t skip = first > 0 ? 0 : 1;
+  if (first + skip * every > last) return 0;
+  return (last - first) / every + 1 - skip;
+}
+
 // ---- checkpoints ---------------------------------------------------------------------------
 
 namespace {
@@ -372,7 +346,7 @@ std::vector<std::uint32_t> narrow(const std::vector<std::int64_t>& v, const std:
 
 }  // namespace
 
-void SiloSimulation::write_checkpoint(const std::string& path) const {
+void SiloSimulation::write_checkpoint(const std::string& path, const std::function<void(ArchiveWriter&)>& extra) const {
   const EngineState st = engine_.export_state();
   ArchiveWriter w(path);
   w.put_string("format", kCheckpointFormat);
@@ -405,6 +379,7 @@ void SiloSimulation::write_checkpoint(const std::string& path) const {
   w.put("wall_particle", std::span<const std::int64_t>(wall_particle));
   w.put("wall_index", std::span<const std::int32_t>(st.wall_index));
   w.put("wall_shear", std::span<const double>(st.wall_shear));
+  if (extra) extra(w);
   w.commit();
 }
 
