@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <functional>
+
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/config.hpp"
 
@@ -56,4 +59,60 @@ TEST(Config, ArraysOfTablesAreCheckedForUnknownKeys) {
   walls[1].string("type", "");
   const auto msg = message_of([&] { file.reject_unknown_keys(); });
   EXPECT_NE(msg.find("'wall[1].radius'"), std::string::npos) << msg;
+}
+
+// Issue 22: inf and nan parse as TOML numbers but are never a valid setting.
+TEST(Config, NonFiniteNumbersAreRejectedWhateverTheRange) {
+  auto file = ConfigFile::parse("g = inf\nh = -inf\nk = nan\nlist = [1.0, inf]\n", "t.toml");
+  const auto root = file.root();
+  for (const char* key : {"g", "h", "k"}) {
+    const auto msg = message_of([&] { root.number(key, 1.0, Range::any(), "m/s^2"); });
+    EXPECT_NE(msg.find(std::string("'") + key + "' (line"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("is not a finite number"), std::string::npos) << msg;
+  }
+  const auto msg = message_of([&] { root.number_list("list", {}, Range::any(), "m"); });
+  EXPECT_NE(msg.find("element 1 = inf is not a finite number"), std::string::npos) << msg;
+}
+
+// The effective config: every key read, defaults included, numbers in one canonical form.
+TEST(Config, EffectiveValuesHoldDefaultsAndCanonicalNumbers) {
+  auto a = ConfigFile::parse("[c]\nkn = 1e6\nname = 'x'\n", "a.toml");
+  auto b = ConfigFile::parse("[c]\nkn = 1000000\nname = \"x\"\non = false\n", "b.toml");
+  for (auto* f : {&a, &b}) {
+    const auto c = f->root().section("c");
+    c.number("kn", 1.0, Range::positive(), "N/m");
+    c.number("kt", 0.25, Range::positive(), "N/m");
+    c.string("name", "");
+    c.boolean("on", false);
+    c.integer("n", 7, 0, 10);
+  }
+  EXPECT_EQ(a.effective(), b.effective());
+  EXPECT_EQ(a.effective().at("c.kn"), "1000000");
+  EXPECT_EQ(a.effective().at("c.kt"), "0.25");
+  EXPECT_EQ(a.effective().at("c.name"), "\"x\"");
+  EXPECT_EQ(a.effective().at("c.on"), "false");
+  EXPECT_EQ(a.effective().at("c.n"), "7");
+  auto c = ConfigFile::parse("[c]\nkn = 2e6\n", "c.toml");
+  c.root().section("c").number("kn", 1.0, Range::positive(), "N/m");
+  EXPECT_NE(c.effective().at("c.kn"), a.effective().at("c.kn"));
+}
+
+// Messages about a line that came from elsewhere (a --set) name where it came from.
+TEST(Config, LineLabelsReplaceLineNumbersInMessages) {
+  auto file = ConfigFile::parse("# header\n[c]\nkn = -1\nknn = 2\n", "user.toml", {"", "line 1", "--set c.kn=-1", "line 7"});
+  auto msg = message_of([&] { file.root().section("c").number("kn", 1.0, Range::positive(), "N/m"); });
+  EXPECT_NE(msg.find("user.toml: key 'c.kn' (--set c.kn=-1) = -1 is out of range"), std::string::npos) << msg;
+  msg = message_of([&] { file.reject_unknown_keys(); });
+  EXPECT_NE(msg.find("unknown key 'c.knn' (line 7)"), std::string::npos) << msg;
+  msg = message_of([] { ConfigFile::parse("[c]\nkn = = 1\n", "user.toml", {"line 1", "--set c.kn==1"}); });
+  EXPECT_NE(msg.find("syntax error (--set c.kn==1)"), std::string::npos) << msg;
+}
+
+TEST(Config, ADirectoryIsNotAConfigFile) {
+  try {
+    (void)ConfigFile::load(std::filesystem::temp_directory_path().string());
+    FAIL() << "a directory was loaded as a config";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
 }

@@ -1,6 +1,7 @@
 #include "hourglass/io/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -18,10 +19,17 @@ std::string format_bound(double v) {
   return fmt::format("{:g}", v);
 }
 
-std::string line_of(const toml::node* node) {
-  const auto& src = node->source();
-  if (src.begin.line == 0) return {};
-  return fmt::format(" (line {})", src.begin.line);
+// Canonical text of a value for the effective config: numbers with all their digits, so that
+// "1e6" and "1000000" are the same value.
+std::string canonical(double v) { return fmt::format("{}", v); }
+std::string canonical(const std::string& v) {
+  std::string out = "\"";
+  for (char ch : v) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (static_cast<unsigned char>(ch) < 0x20) out += fmt::format("\\u{:04x}", static_cast<unsigned>(ch));
+    else out += ch;
+  }
+  return out + "\"";
 }
 
 const char* type_name(const toml::node* node) {
@@ -58,7 +66,8 @@ std::string ConfigSection::full_key(std::string_view key) const {
 
 std::string ConfigSection::where(std::string_view key) const {
   const toml::node* node = table_ ? table_->get(key) : nullptr;
-  return fmt::format("{}: key '{}'{}", file_->name_, full_key(key), node ? line_of(node) : std::string{});
+  return fmt::format("{}: key '{}'{}", file_->name_, full_key(key),
+                     node ? file_->describe_line(node->source().begin.line) : std::string{});
 }
 
 const toml::node* ConfigSection::lookup(std::string_view key) const {
@@ -71,7 +80,10 @@ bool ConfigSection::has(std::string_view key) const { return table_ && table_->g
 
 double ConfigSection::number(std::string_view key, double fallback, Range range, std::string_view unit) const {
   const toml::node* node = lookup(key);
-  if (!node) return fallback;
+  if (!node) {
+    file_->record(full_key(key), canonical(fallback));
+    return fallback;
+  }
   double value = 0.0;
   if (auto f = node->as_floating_point()) {
     value = f->get();
@@ -80,10 +92,14 @@ double ConfigSection::number(std::string_view key, double fallback, Range range,
   } else {
     throw ConfigError(fmt::format("{} must be a number [{}], got a {}", where(key), unit, type_name(node)));
   }
+  // inf and nan are TOML numbers, but never a valid setting.
+  if (!std::isfinite(value))
+    throw ConfigError(fmt::format("{} = {} is not a finite number: allowed {} {}", where(key), value, range.describe(), unit));
   if (!range.contains(value)) {
     throw ConfigError(fmt::format("{} = {:g} is out of range: allowed {} {}", where(key), value,
                                   range.describe(), unit));
   }
+  file_->record(full_key(key), canonical(value));
   return value;
 }
 
@@ -99,13 +115,17 @@ double ConfigSection::required_number(std::string_view key, Range range, std::st
 std::int64_t ConfigSection::integer(std::string_view key, std::int64_t fallback, std::int64_t min,
                                     std::int64_t max) const {
   const toml::node* node = lookup(key);
-  if (!node) return fallback;
+  if (!node) {
+    file_->record(full_key(key), std::to_string(fallback));
+    return fallback;
+  }
   auto i = node->as_integer();
   if (!i) throw ConfigError(fmt::format("{} must be an integer, got a {}", where(key), type_name(node)));
   const std::int64_t value = i->get();
   if (value < min || value > max) {
     throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}]", where(key), value, min, max));
   }
+  file_->record(full_key(key), std::to_string(value));
   return value;
 }
 
@@ -120,10 +140,14 @@ std::int64_t ConfigSection::required_integer(std::string_view key, std::int64_t 
 
 bool ConfigSection::boolean(std::string_view key, bool fallback) const {
   const toml::node* node = lookup(key);
-  if (!node) return fallback;
-  auto b = node->as_boolean();
-  if (!b) throw ConfigError(fmt::format("{} must be true or false, got a {}", where(key), type_name(node)));
-  return b->get();
+  const bool value = [&] {
+    if (!node) return fallback;
+    auto b = node->as_boolean();
+    if (!b) throw ConfigError(fmt::format("{} must be true or false, got a {}", where(key), type_name(node)));
+    return b->get();
+  }();
+  file_->record(full_key(key), value ? "true" : "false");
+  return value;
 }
 
 namespace {
@@ -137,7 +161,10 @@ std::string join(const std::vector<std::string>& items) {
 std::string ConfigSection::string(std::string_view key, std::string_view fallback,
                                   const std::vector<std::string>& allowed) const {
   const toml::node* node = lookup(key);
-  if (!node) return std::string(fallback);
+  if (!node) {
+    file_->record(full_key(key), canonical(std::string(fallback)));
+    return std::string(fallback);
+  }
   auto s = node->as_string();
   if (!s) throw ConfigError(fmt::format("{} must be a string, got a {}", where(key), type_name(node)));
   std::string value = s->get();
@@ -146,6 +173,7 @@ std::string ConfigSection::string(std::string_view key, std::string_view fallbac
     for (const auto& a : allowed) ok = ok || a == value;
     if (!ok) throw ConfigError(fmt::format("{} = '{}' is not one of {}", where(key), value, join(allowed)));
   }
+  file_->record(full_key(key), canonical(value));
   return value;
 }
 
@@ -161,7 +189,15 @@ std::string ConfigSection::required_string(std::string_view key, const std::vect
 std::vector<double> ConfigSection::number_list(std::string_view key, const std::vector<double>& fallback,
                                                Range range, std::string_view unit) const {
   const toml::node* node = lookup(key);
-  if (!node) return fallback;
+  auto record_list = [&](const std::vector<double>& values) {
+    std::string text = "[";
+    for (std::size_t n = 0; n < values.size(); ++n) text += (n ? ", " : "") + canonical(values[n]);
+    file_->record(full_key(key), text + "]");
+  };
+  if (!node) {
+    record_list(fallback);
+    return fallback;
+  }
   auto arr = node->as_array();
   if (!arr) throw ConfigError(fmt::format("{} must be an array of numbers [{}]", where(key), unit));
   std::vector<double> out;
@@ -171,19 +207,30 @@ std::vector<double> ConfigSection::number_list(std::string_view key, const std::
     if (auto f = item.as_floating_point()) v = f->get();
     else if (auto i = item.as_integer()) v = static_cast<double>(i->get());
     else throw ConfigError(fmt::format("{} element {} must be a number [{}]", where(key), n, unit));
+    if (!std::isfinite(v))
+      throw ConfigError(fmt::format("{} element {} = {} is not a finite number [{}]", where(key), n, v, unit));
     if (!range.contains(v)) {
       throw ConfigError(fmt::format("{} element {} = {:g} is out of range: allowed {} {}", where(key), n, v,
                                     range.describe(), unit));
     }
     out.push_back(v);
   }
+  record_list(out);
   return out;
 }
 
 std::vector<std::string> ConfigSection::string_list(std::string_view key,
                                                     const std::vector<std::string>& fallback) const {
   const toml::node* node = lookup(key);
-  if (!node) return fallback;
+  auto record_list = [&](const std::vector<std::string>& values) {
+    std::string text = "[";
+    for (std::size_t n = 0; n < values.size(); ++n) text += (n ? ", " : "") + canonical(values[n]);
+    file_->record(full_key(key), text + "]");
+  };
+  if (!node) {
+    record_list(fallback);
+    return fallback;
+  }
   auto arr = node->as_array();
   if (!arr) throw ConfigError(fmt::format("{} must be an array of strings", where(key)));
   std::vector<std::string> out;
@@ -192,6 +239,7 @@ std::vector<std::string> ConfigSection::string_list(std::string_view key,
     if (!s) throw ConfigError(fmt::format("{} element {} must be a string", where(key), n));
     out.push_back(s->get());
   }
+  record_list(out);
   return out;
 }
 
@@ -227,20 +275,33 @@ ConfigFile::ConfigFile(ConfigFile&&) noexcept = default;
 ConfigFile& ConfigFile::operator=(ConfigFile&&) noexcept = default;
 ConfigFile::~ConfigFile() = default;
 
-ConfigFile ConfigFile::parse(std::string_view text, const std::string& name) {
+ConfigFile ConfigFile::parse(std::string_view text, const std::string& name, std::vector<std::string> line_labels) {
   ConfigFile file;
   file.name_ = name;
   file.text_ = std::string(text);
+  file.line_labels_ = std::move(line_labels);
   try {
     *file.table_ = toml::parse(file.text_, name);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", name, e.source().begin.line,
-                                  e.source().begin.column, e.description()));
+    const auto line = e.source().begin.line;
+    if (line >= 1 && line <= file.line_labels_.size())
+      throw ConfigError(fmt::format("{}: TOML syntax error{}: {}", name, file.describe_line(line), e.description()));
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", name, line, e.source().begin.column,
+                                  e.description()));
   }
   return file;
 }
 
+std::string ConfigFile::describe_line(std::uint32_t line) const {
+  if (line == 0) return {};
+  if (line <= line_labels_.size()) return line_labels_[line - 1].empty() ? std::string{} : " (" + line_labels_[line - 1] + ")";
+  return fmt::format(" (line {})", line);
+}
+
 ConfigFile ConfigFile::load(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError(fmt::format("config file '{}' is a directory, not a TOML file", path));
   std::ifstream in(path);
   if (!in) throw IoError(fmt::format("cannot open config file '{}'", path));
   std::ostringstream ss;
@@ -254,11 +315,11 @@ void ConfigFile::mark_used(const std::string& full_key) const { used_.insert(ful
 
 namespace {
 void find_unknown(const toml::table& table, const std::string& prefix, const std::set<std::string>& used,
-                  const std::string& file) {
+                  const ConfigFile& file) {
   for (auto&& [k, v] : table) {
     const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (!used.count(key)) {
-      throw ConfigError(fmt::format("{}: unknown key '{}'{}", file, key, line_of(&v)));
+      throw ConfigError(fmt::format("{}: unknown key '{}'{}", file.name(), key, file.describe_line(v.source().begin.line)));
     }
     if (auto t = v.as_table()) {
       find_unknown(*t, key, used, file);
@@ -271,6 +332,6 @@ void find_unknown(const toml::table& table, const std::string& prefix, const std
 }
 }  // namespace
 
-void ConfigFile::reject_unknown_keys() const { find_unknown(*table_, "", used_, name_); }
+void ConfigFile::reject_unknown_keys() const { find_unknown(*table_, "", used_, *this); }
 
 }  // namespace hourglass

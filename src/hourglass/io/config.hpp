@@ -4,6 +4,7 @@
 // cannot silently fall back to a default.
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -77,9 +78,12 @@ class ConfigSection {
 
 class ConfigFile {
  public:
-  // Parses a file; throws ConfigError (syntax, with line) or IoError (missing/unreadable).
+  // Parses a file; throws ConfigError (syntax, with line) or IoError (missing/unreadable, a
+  // directory).
   static ConfigFile load(const std::string& path);
-  static ConfigFile parse(std::string_view text, const std::string& name);
+  // `line_labels`: where each line of `text` came from, for messages: line_labels[n - 1] replaces
+  // "line n" (e.g. "line 12" of the user's file, or "--set outlet.radius=0"). Empty: lines as is.
+  static ConfigFile parse(std::string_view text, const std::string& name, std::vector<std::string> line_labels = {});
   ConfigFile(ConfigFile&&) noexcept;
   ConfigFile& operator=(ConfigFile&&) noexcept;
   ~ConfigFile();
@@ -90,15 +94,23 @@ class ConfigFile {
   const std::string& name() const { return name_; }
   // The file's text, kept so outputs can embed the exact input deck.
   const std::string& text() const { return text_; }
+  // Every key read so far with the value in effect (the default where absent), in a canonical
+  // form ("1.0" and "1" read as numbers give the same): the run's effective config.
+  const std::map<std::string, std::string>& effective() const { return effective_; }
+  // " (line 12)", or the label of that line (see parse); empty for line 0 (no source).
+  std::string describe_line(std::uint32_t line) const;
 
  private:
   friend class ConfigSection;
   ConfigFile();
   void mark_used(const std::string& full_key) const;
+  void record(const std::string& full_key, std::string value) const { effective_[full_key] = std::move(value); }
   std::string name_;
   std::string text_;
   std::unique_ptr<toml::table> table_;
   mutable std::set<std::string> used_;
+  mutable std::map<std::string, std::string> effective_;
+  std::vector<std::string> line_labels_;
 };
 
 }  // namespace hourglass
