@@ -1,4 +1,5 @@
 #include "hourglass/io/hdf5_detail.hpp"
+#include "hourglass/io/hdf5_runtime.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -118,6 +119,14 @@ std::vector<std::string> read_strings(hid_t file_type, std::size_t n, Reader&& r
 std::string last_hdf5_error() {
   std::string desc;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_error, &desc);
+  // A failed write(2) is described with a dump of its arguments; the system's message is the part
+  // a user needs ("file write failed: No space left on device").
+  const std::string key = "error message = '";
+  const auto at = desc.find(key);
+  if (desc.rfind("file write failed", 0) == 0 && at != std::string::npos) {
+    const auto end = desc.find('\'', at + key.size());
+    if (end != std::string::npos) return "file write failed: " + desc.substr(at + key.size(), end - at - key.size());
+  }
   return desc;
 }
 
@@ -526,3 +535,9 @@ std::uint32_t crc32c(const void* data, std::size_t bytes) {
 }
 
 }  // namespace hourglass::io_detail
+
+namespace hourglass {
+
+void skip_hdf5_exit_cleanup() { (void)H5dont_atexit(); }
+
+}  // namespace hourglass
