@@ -1,7 +1,9 @@
-// Acceptance item 9 of issue 2: bad inputs to `hourglass run` give a clear message naming the
-// problem, exit status 2, no crash, and leave an existing run directory untouched.
+// Acceptance item 9 of issue 2 and item 8 of issue 22: bad inputs to `hourglass run` give a clear
+// message naming the problem (and the --set argument or the user's line that holds it), exit
+// status 2, no crash, and leave an existing run directory untouched.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -68,12 +70,34 @@ TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
   std::string no_radius = tiny_text;
   no_radius.replace(no_radius.find("radius = 0.015625"), 17, "");
   write_text(scratch / "no_radius.toml", no_radius);
+  // A bad value on a known line of the user's file, behind a --set that inserts a line before it.
+  std::string shifted = tiny_text;
+  shifted.replace(shifted.find("\ngravity = 9.81") + 1, 14, "");
+  shifted.replace(shifted.find("\nkn = 1e6") + 1, 8, "kn = -3.5");
+  write_text(scratch / "shifted.toml", shifted);
+  const auto kn_at = static_cast<std::ptrdiff_t>(shifted.find("kn = -3.5"));
+  const auto kn_line = 1 + std::count(shifted.begin(), shifted.begin() + kn_at, '\n');
+  fs::create_directories(scratch / "a_directory.toml");
   const std::string out = " --out " + previous.string();
   const std::string sc = scratch.string();
 
   const std::vector<BadInput> cases = {
       {"unknown key", sc + "/unknown_key.toml" + out, {"'extra'", "unknown key"}},
-      {"negative stiffness", tiny + " --set contact.kn=-1e6" + out, {"contact.kn", "out of range"}},
+      {"negative stiffness", tiny + " --set contact.kn=-1e6" + out, {"contact.kn", "(--set contact.kn=-1e6)", "out of range"}},
+      {"line of the user's file behind an inserted --set line", sc + "/shifted.toml --set run.gravity=9.81" + out,
+       {"contact.kn", "(line " + std::to_string(kn_line) + ")", "out of range"}},
+      {"unknown key by --set", tiny + " --set outlet.radiuss=0.1" + out, {"unknown key 'outlet.radiuss'", "(--set outlet.radiuss=0.1)"}},
+      {"--set that breaks the TOML", tiny + " --set run=1" + out, {"--set 'run=1'", "invalid"}},
+      {"infinite gravity", tiny + " --set run.gravity=inf" + out, {"run.gravity", "not a finite number"}},
+      {"nan time step", tiny + " --set run.dt=nan" + out, {"run.dt", "not a finite number"}},
+      {"absurd discharge time", tiny + " --set run.discharge_time=1e15" + out, {"run.discharge_time", "steps"}},
+      {"absurd log interval", tiny + " --set output.log_interval=1e300" + out, {"output.log_interval", "steps"}},
+      {"empty --out", tiny + " --out ''", {"--out", "empty"}},
+      {"a directory as the config", sc + "/a_directory.toml" + out, {"a_directory.toml", "is a directory"}},
+      {"--allow-changed without --resume", tiny + " --allow-changed run.discharge_time" + out, {"--allow-changed", "--resume"}},
+      {"--resume with --overwrite", tiny + " --overwrite --resume " + previous.string() + "/checkpoint.h5" + out,
+       {"--resume", "--overwrite", "exclude"}},
+      {"watchdog key out of range", tiny + " --set watchdog.max_overlap=2" + out, {"watchdog.max_overlap", "out of range"}},
       {"unstable time step", tiny + " --set run.dt=1e-4" + out, {"run.dt", "unstable", "dt <="}},
       {"outlet wider than the silo", tiny + " --set outlet.radius=0.4" + out, {"outlet.radius", "silo radius"}},
       {"more grains than fit", tiny + " --set particles.count=200000" + out, {"particles.count", "do not fit"}},
@@ -99,5 +123,6 @@ TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
     for (const auto& s : c.expected) EXPECT_NE(r.err.find(s), std::string::npos) << c.what << ": '" << s << "' not in: " << r.err;
     EXPECT_EQ(tree(previous), before) << c.what << " changed the earlier run's outputs";
   }
+  EXPECT_FALSE(fs::exists("run_out")) << "an input error wrote the default output directory";
   fs::remove_all(scratch);
 }

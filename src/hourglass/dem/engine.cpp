@@ -1428,6 +1428,28 @@ double Engine::elastic_energy() const {
   return e;
 }
 
+Engine::Overlap Engine::largest_overlap() const {
+  const ParticleStore& p = particles;
+  Overlap worst;
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double dx = p.x(i) - p.x(j), dy = p.y(i) - p.y(j), dz = p.z(i) - p.z(j);
+      const double ov = p.radius(i) + p.radius(j) - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (ov > worst.overlap) worst = Overlap{ov, static_cast<std::uint32_t>(i), j, -1};
+    }
+  }
+  for (std::size_t c = 0; c < wall_particle_.size(); ++c) {
+    const std::uint32_t i = wall_particle_[c];
+    double qx, qy, qz;
+    if (!walls[static_cast<std::size_t>(wall_index_[c])].closest_point(p.x(i), p.y(i), p.z(i), qx, qy, qz)) continue;
+    const double d = std::sqrt((p.x(i) - qx) * (p.x(i) - qx) + (p.y(i) - qy) * (p.y(i) - qy) + (p.z(i) - qz) * (p.z(i) - qz));
+    const double ov = p.radius(i) - d;
+    if (ov > worst.overlap) worst = Overlap{ov, i, 0, wall_index_[c]};
+  }
+  return worst;
+}
+
 void Engine::contacts_per_particle(std::vector<std::uint32_t>& out) const {
   const ParticleStore& p = particles;
   out.assign(p.size(), 0);

@@ -130,6 +130,10 @@ class Engine {
   double largest_list_offset() const;
   // Number of touching partners (pairs and walls) per particle index.
   void contacts_per_particle(std::vector<std::uint32_t>& out) const;
+  // The deepest overlap among the listed pairs and wall candidates [m] and who has it (indices;
+  // wall >= 0 for a wall contact, then j is unused). overlap = 0 when nothing touches.
+  struct Overlap { double overlap = 0.0; std::uint32_t i = 0, j = 0; std::int32_t wall = -1; };
+  Overlap largest_overlap() const;
 
   // What each thread's share of the step holds (the partition's balance, for benchmarks).
   struct ThreadShare { std::size_t grains = 0, candidates = 0, contacts = 0, wall_candidates = 0; };

@@ -1,6 +1,8 @@
 #include "hourglass/dem/silo_config.hpp"
 
 #include <cmath>
+#include <iterator>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -104,7 +106,30 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   const ConfigSection initial = root.section("initial");
   c.initial_state = initial.string("state", "");
 
+  const ConfigSection watchdog = root.section("watchdog");
+  c.watchdog = watchdog.boolean("enabled", true);
+  c.watchdog_box_margin = watchdog.number("box_margin", d, nonneg, "m");
+  c.watchdog_max_overlap = watchdog.number("max_overlap", 0.5, Range{0.0, 1.0, true, false}, "grain diameters");
+  c.watchdog_energy_factor = watchdog.number("energy_factor", 2.0, pos, "(dimensionless)");
+
   file.reject_unknown_keys();
+  c.effective = file.effective();
+  c.effective.erase("initial.state");
+
+  // Times are counted in steps (int64): a time of more than kMaxSteps steps is refused rather
+  // than overflowing the count (a run that long is a typo: 1e15 steps are years of CPU).
+  constexpr double kMaxSteps = 1e15;
+  const std::pair<const ConfigSection*, const char*> times[] = {
+      {&run, "discharge_time"},       {&fill, "settle_min_time"},      {&fill, "settle_max_time"},
+      {&reinsert, "check_interval"},  {&output, "log_interval"},       {&output, "snapshot_interval"},
+      {&output, "snapshot_start"},    {&output, "checkpoint_interval"}};
+  const double values[] = {c.discharge_time, c.settle_min_time, c.settle_max_time, c.reinsert_interval,
+                           c.log_interval, c.snapshot_interval, c.snapshot_start, c.checkpoint_interval};
+  for (std::size_t k = 0; k < std::size(values); ++k)
+    if (values[k] / c.dt > kMaxSteps)
+      throw ConfigError(fmt::format("{} = {:g} s is {:.3g} steps of run.dt = {:g} s: more than the {:g} steps a run "
+                                    "may count", times[k].first->where(times[k].second), values[k], values[k] / c.dt,
+                                    c.dt, kMaxSteps));
 
   // Cross-checks that need several keys.
   const CollisionFigures pair = linear_dashpot_collision(c.particle.kn, c.particle.nu_n, 0.5 * m);

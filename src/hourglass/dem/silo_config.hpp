@@ -2,6 +2,7 @@
 // The validated settings of one silo run (`hourglass run CONFIG`). Every key, its unit, range and
 // default is documented in docs/config_run.md; parse_silo_config() is the only reader.
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "hourglass/dem/contact_law.hpp"
@@ -56,9 +57,17 @@ struct SiloConfig {
   double checkpoint_interval = 0.1;  // [s] simulated; 0 = only at the end
   // [initial]
   std::string initial_state;     // checkpoint of another run to start from
+  // [watchdog] (dem/watchdog.hpp)
+  bool watchdog = true;
+  double watchdog_box_margin = 0.0;     // [m] beyond the walls' box
+  double watchdog_max_overlap = 0.5;    // deepest overlap allowed, in grain diameters
+  double watchdog_energy_factor = 2.0;  // kinetic energy bound, in units of the reference energy
 
   std::string config_text;       // the deck, for the outputs
   std::string config_name;
+  // Every key with the value in effect (defaults included), without the keys that only say how
+  // a run starts (initial.state): what a checkpoint's run identity compares (run_identity.hpp).
+  std::map<std::string, std::string> effective;
 
   double particle_mass() const;
   double layer_area() const;     // horizontal cross-section of the silo [m^2]

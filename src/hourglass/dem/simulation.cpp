@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include "hourglass/core/error.hpp"
+#include "hourglass/dem/watchdog.hpp"
 #include "hourglass/io/archive.hpp"
+#include "hourglass/io/config.hpp"
 
 namespace hourglass::dem {
 
@@ -110,6 +112,21 @@ std::int64_t SiloSimulation::steps_of(double seconds) const {
 void SiloSimulation::initialize() {
   if (!config_.initial_state.empty()) load_initial_state(config_.initial_state);
   else fill_gas();
+  set_energy_reference();
+}
+
+void SiloSimulation::set_energy_reference() {
+  const auto& p = engine_.particles;
+  double mass = 0.0;
+  for (std::size_t i = 0; i < p.n_owned; ++i) mass += p.mass(i);
+  const double v0 = config_.reinsert_velocity;
+  energy_reference_ = mass * (config_.gravity * (config_.height + config_.reinsert_margin) + 0.5 * v0 * v0) +
+                      kinetic_energy();
+}
+
+void SiloSimulation::check_sanity() const {
+  const bool closed = phase_ == Phase::settle || config_.outlet <= 0.0;
+  check_physical_sanity(engine_, config_, closed, energy_reference_);
 }
 
 // Random non-overlapping positions, by rejection against a grid of cells one diameter wide.
@@ -331,9 +348,13 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     } else {
       engine_.run(next - s);
     }
-    if (snapshot_due && hooks.on_snapshot) hooks.on_snapshot(engine_.snapshot(config_.snapshot_contacts));
+    if (snapshot_due && hooks.on_snapshot) {
+      check_sanity();
+      hooks.on_snapshot(engine_.snapshot(config_.snapshot_contacts));
+    }
     if (phase_ == Phase::discharge && next % reinsert_steps == 0) reinsert_or_remove();
     if (next % log_steps == 0 || next == end_step) {
+      check_sanity();
       if (hooks.on_log) hooks.on_log(record());
       const double half_step = 0.5 * config_.dt;
       if (phase_ == Phase::settle && engine_.time() >= config_.settle_min_time - half_step) {
@@ -344,7 +365,10 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
         }
       }
     }
-    if (ckpt_steps > 0 && next % ckpt_steps == 0 && hooks.on_checkpoint) hooks.on_checkpoint();
+    if (ckpt_steps > 0 && next % ckpt_steps == 0 && hooks.on_checkpoint) {
+      check_sanity();
+      hooks.on_checkpoint();
+    }
     if (next % poll_steps == 0) {
       if (hooks.on_poll)
         hooks.on_poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -405,6 +429,14 @@ void SiloSimulation::write_checkpoint(const std::string& path) const {
   w.put("wall_particle", std::span<const std::int64_t>(wall_particle));
   w.put("wall_index", std::span<const std::int32_t>(st.wall_index));
   w.put("wall_shear", std::span<const double>(st.wall_shear));
+  // The run's identity (run_identity.hpp) and the watchdog's energy reference.
+  w.put_string("run_id", identity_.run_id);
+  w.put_string("run_directory", identity_.directory);
+  w.put_string("config_effective", config_to_text(identity_.config));
+  w.put_string("config_hash", config_hash(identity_.config));
+  w.put_string("config_changes", changes_to_text(identity_.changes));
+  w.put_scalar("wall_time", identity_.wall_time);
+  w.put_scalar("watchdog_energy_reference", energy_reference_);
   w.commit();
 }
 
@@ -412,6 +444,9 @@ namespace {
 
 struct LoadedCheckpoint {
   EngineState state;
+  RunIdentity identity;
+  std::string config_text;
+  double energy_reference = -1.0;  // absent in older checkpoints
   Rng::State rng{};
   Phase phase = Phase::settle;
   double t_open = -1.0;
@@ -433,6 +468,23 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
   st.rebuilds = r.scalar_int64("rebuilds");
   st.ready = r.scalar_int64("ready") != 0;
   st.rebuild_pending = r.scalar_int64("rebuild_pending") != 0;
+  if (r.contains("config_text")) out.config_text = r.string("config_text");
+  // A checkpoint without a run id: written before run ids, or by a program that runs a simulation
+  // without a run directory (tests).
+  if (r.contains("run_id") && !r.string("run_id").empty()) {
+    RunIdentity& id = out.identity;
+    id.run_id = r.string("run_id");
+    if (!is_run_id(id.run_id)) throw IoError(fmt::format("checkpoint '{}' is corrupt: run_id '{}'", path, id.run_id));
+    id.directory = r.string("run_directory");
+    id.config = config_from_text(r.string("config_effective"));
+    if (config_hash(id.config) != r.string("config_hash"))
+      throw IoError(fmt::format("checkpoint '{}' is corrupt: its config does not match its config_hash", path));
+    id.changes = changes_from_text(r.string("config_changes"));
+    id.wall_time = r.scalar_double("wall_time");
+  } else {
+    out.identity.legacy = true;
+  }
+  if (r.contains("watchdog_energy_reference")) out.energy_reference = r.scalar_double("watchdog_energy_reference");
   const std::int64_t phase = r.scalar_int64("phase");
   if (phase < 0 || phase > 2) throw IoError(fmt::format("checkpoint '{}' is corrupt: phase = {}", path, phase));
   out.phase = static_cast<Phase>(phase);
@@ -493,6 +545,18 @@ void SiloSimulation::restore_checkpoint(const std::string& path) {
   discharged_count_ = ck.discharged_count;
   engine_.walls[bottom_wall_].open = phase_ != Phase::settle;
   engine_.import_state(std::move(ck.state));
+  identity_ = std::move(ck.identity);
+  if (identity_.legacy) {
+    // No identity: the config is read back from the deck the checkpoint holds (left empty when
+    // that deck no longer validates).
+    try {
+      identity_.config = parse_silo_config(ConfigFile::parse(ck.config_text, path + " (its config_text)")).effective;
+    } catch (const Error&) {
+      identity_.config.clear();
+    }
+  }
+  if (ck.energy_reference >= 0.0) energy_reference_ = ck.energy_reference;
+  else set_energy_reference();
 }
 
 void SiloSimulation::load_initial_state(const std::string& path) {

@@ -11,6 +11,7 @@
 
 #include "hourglass/core/rng.hpp"
 #include "hourglass/dem/engine.hpp"
+#include "hourglass/dem/run_identity.hpp"
 #include "hourglass/dem/silo_config.hpp"
 
 namespace hourglass::dem {
@@ -34,9 +35,17 @@ class SiloSimulation {
 
   // Fresh start: random gas (or the particles of config.initial_state).
   void initialize();
-  // Continue from a checkpoint written by write_checkpoint().
+  // Continue from a checkpoint written by write_checkpoint(); identity() is then the checkpoint's
+  // (legacy: a checkpoint without one, its config read back from its config text).
   void restore_checkpoint(const std::string& path);
   void write_checkpoint(const std::string& path) const;
+  // The run this state belongs to, written into every checkpoint (run_identity.hpp).
+  const RunIdentity& identity() const { return identity_; }
+  RunIdentity& identity() { return identity_; }
+
+  // The physical-sanity watchdog (watchdog.hpp) on the current state; throws WatchdogError. run()
+  // calls it before every log row, snapshot and checkpoint.
+  void check_sanity() const;
 
   // Steps until the run ends or `stop` becomes non-zero; callbacks fire at their events.
   // Returns true when the run completed, false when stopped.
@@ -77,6 +86,9 @@ class SiloSimulation {
   void open_outlet();
   void reinsert_or_remove();
   std::int64_t steps_of(double seconds) const;
+  // The energy the grains can have gained (watchdog): all of them falling the silo's height plus
+  // the re-insertion margin, re-inserted at reinsert.velocity, plus their kinetic energy now.
+  void set_energy_reference();
 
   SiloConfig config_;
   Engine engine_;
@@ -87,6 +99,8 @@ class SiloSimulation {
   double discharged_mass_ = 0.0;
   std::int64_t discharged_count_ = 0;
   std::size_t bottom_wall_ = 0;
+  RunIdentity identity_;
+  double energy_reference_ = 0.0;  // [J]
 };
 
 }  // namespace hourglass::dem
