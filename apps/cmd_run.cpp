@@ -21,6 +21,7 @@
 
 #include "commands.hpp"
 #include "deck_overrides.hpp"
+#include "hourglass/analysis/insitu.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/run_directory.hpp"
 #include "hourglass/dem/run_identity.hpp"
@@ -125,6 +126,30 @@ class Messages {
   std::vector<std::string> pending_;
 };
 
+// What the in-situ sampling ([cg], [acceleration]; analysis/insitu.hpp) needs of the run.
+analysis::InSituRun insitu_run_of(const dem::SiloConfig& c, const dem::SiloSimulation& sim, const std::string& dir,
+                                  const std::string& deck, int threads) {
+  analysis::InSituRun r;
+  r.directory = dir;
+  r.deck = deck;
+  r.slab = c.geometry == dem::Geometry::slab;
+  r.particle_radius = c.radius;
+  r.gravity = c.gravity;
+  r.outlet = c.outlet;
+  r.dt = c.dt;
+  r.snapshot_interval = c.snapshot_interval;
+  r.snapshot_files = c.snapshot_files;
+  r.snapshot_contacts = c.snapshot_contacts;
+  r.planned = static_cast<std::size_t>(sim.snapshots_planned());
+  r.threads = threads;
+  return r;
+}
+
+// A checkpoint at or after the first snapshot time holds sampled snapshots.
+bool sampling_started(const dem::SiloConfig& c, const dem::SiloSimulation& sim) {
+  return sim.phase() != dem::Phase::settle && sim.engine().time() >= sim.t_open() + c.snapshot_start - 0.5 * c.dt;
+}
+
 // Checks that the checkpoint belongs to the run in `dir` and that the config is its config (or
 // differs only in keys named by --allow-changed); sets the simulation's identity for the run's
 // continuation. Returns true when the directory needs a run id (a run from before run ids).
@@ -187,6 +212,7 @@ int run_simulation(const RunOptions& opt) {
     throw ConfigError("--allow-changed names keys that may differ from a checkpoint's config: it needs --resume");
   const Deck deck = deck_with_overrides(opt.config, opt.overrides);
   const ConfigFile file = ConfigFile::parse(deck.text, opt.config, deck.line_labels);
+  const analysis::InSituConfig insitu_config = analysis::read_insitu_config(file);  // before the unknown-key check
   dem::SiloConfig config = dem::parse_silo_config(file);
   if (!config.initial_state.empty() && !opt.resume.empty())
     throw ConfigError(fmt::format("{}: initial.state and --resume both given; a resumed run continues its own state",
@@ -224,6 +250,8 @@ int run_simulation(const RunOptions& opt) {
     sim.identity().config = config.effective;
   }
   sim.identity().directory = fs::absolute(out_dir).lexically_normal().string();
+  analysis::InSitu insitu(insitu_config, insitu_run_of(config, sim, out_dir, deck.text, threads));
+  if (resume) insitu.restore(opt.resume, sampling_started(config, sim));
   const double wall_before = sim.identity().wall_time;
 
   // 2. Outputs, under the directory's lock.
@@ -231,6 +259,7 @@ int run_simulation(const RunOptions& opt) {
   dir.remove_stale_temporaries();
   if (!resume) {
     dir.prepare(deck.text, sim.identity().run_id);
+    insitu.clear_outputs();
   } else {
     std::error_code ec;
     fs::create_directories(out_dir + "/snapshots", ec);
@@ -262,7 +291,8 @@ int run_simulation(const RunOptions& opt) {
   auto write_checkpoint = [&] {
     sim.identity().wall_time = wall_before + elapsed();
     try {
-      dir.write_checkpoint(sim);
+      // The sampling's state is committed with the checkpoint; its outputs are rewritten after it.
+      dir.write_checkpoint(sim, [&](ArchiveWriter& w) { insitu.save(w); });
     } catch (const IoError& e) {
       throw IoError(fmt::format("cannot write the checkpoint {} (disk full?): {}; {}", dir.checkpoint_path(), e.what(),
                                 last_checkpoint.empty() ? std::string("no earlier checkpoint exists")
@@ -270,6 +300,7 @@ int run_simulation(const RunOptions& opt) {
     }
     last_checkpoint = fmt::format("{} (t = {:.6g} s, step {})", dir.checkpoint_path(), sim.engine().time(),
                                   sim.engine().step_count());
+    insitu.write_outputs();
   };
 
   try {
@@ -291,7 +322,10 @@ int run_simulation(const RunOptions& opt) {
       last_mass = r.discharged_mass;
       last_mass_time = r.time;
     };
-    hooks.on_snapshot = [&](const Snapshot& s) { dir.write_snapshot(s, sim); };
+    hooks.on_snapshot = [&](const Snapshot& s) {
+      if (config.snapshot_files) dir.write_snapshot(s, sim);
+      insitu.add(s);
+    };
     hooks.on_checkpoint = [&] { write_checkpoint(); };
     hooks.on_outlet_open = [&] {
       write_info();

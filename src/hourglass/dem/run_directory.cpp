@@ -16,7 +16,9 @@
 
 #include "hourglass/core/build_info.hpp"
 #include "hourglass/core/error.hpp"
+#include "hourglass/dem/wall_mesh.hpp"
 #include "hourglass/io/snapshot_file.hpp"
+#include "hourglass/io/vtk_snapshot.hpp"
 
 namespace fs = std::filesystem;
 
@@ -143,6 +145,7 @@ void RunDirectory::prepare(const std::string& config_text, const std::string& ru
   write_file_atomically(dir_ + "/config.toml", config_text);
   // Snapshots from an earlier run in this directory would mix into the index: start clean.
   for (const auto& f : list_snapshot_files(dir_)) fs::remove(f, ec);
+  remove_vtk_outputs(dir_);
 }
 
 void RunDirectory::write_run_id(const std::string& run_id) const { write_file_atomically(dir_ + "/run_id", run_id + "\n"); }
@@ -267,8 +270,16 @@ void RunDirectory::write_snapshot(const Snapshot& snap, const SiloSimulation& si
   if (std::find(snapshots_.begin(), snapshots_.end(), path) == snapshots_.end()) snapshots_.push_back(path);
   std::sort(snapshots_.begin(), snapshots_.end());
   write_xdmf_index(dir_, snapshots_);
+  if (sim.config().vtk) {
+    write_vtk_snapshot(dir_, snap);
+    write_vtk_collections(dir_);
+    if (!walls_written_) write_walls_vtp(dir_ + "/walls.vtp", sim.config());
+    walls_written_ = true;
+  }
 }
 
-void RunDirectory::write_checkpoint(const SiloSimulation& sim) const { sim.write_checkpoint(checkpoint_path()); }
+void RunDirectory::write_checkpoint(const SiloSimulation& sim, const std::function<void(ArchiveWriter&)>& extra) const {
+  sim.write_checkpoint(checkpoint_path(), extra);
+}
 
 }  // namespace hourglass::dem

@@ -1,12 +1,14 @@
 #pragma once
 // The files of a run's output directory (the analysis depends on this layout):
 //   config.toml, run_id, run_info.json, run.log, discharge.csv, snapshots/snap_<12-digit step>.h5,
-//   snapshots.xdmf, checkpoint.h5, .lock
+//   snapshots.xdmf, checkpoint.h5, .lock; with output.vtk also particles.pvd, contacts.pvd,
+//   vtk/*.vtp and walls.vtp (written with the first snapshot)
 // Every file is written to a temporary name and renamed, except discharge.csv and run.log, which
 // are appended line by line and flushed, so a crash loses at most the line or snapshot being
 // written. One process at a time works in a directory: lock() holds an flock on DIR/.lock.
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -63,13 +65,14 @@ class RunDirectory {
   void open_discharge_log(bool resume, std::int64_t step);
   void append(const DischargeRecord& rec);
   void write_snapshot(const Snapshot& snap, const SiloSimulation& sim);
-  void write_checkpoint(const SiloSimulation& sim) const;
+  void write_checkpoint(const SiloSimulation& sim, const std::function<void(ArchiveWriter&)>& extra = {}) const;
 
  private:
   std::string dir_;
   int lock_fd_ = -1;
   std::ofstream log_, run_log_;
   std::vector<std::string> snapshots_;
+  bool walls_written_ = false;
 };
 
 // Writes `text` to `path` through a temporary file and a rename; the temporary is removed when
