@@ -4,9 +4,11 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev
+  libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev zlib1g-dev
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
+  python3-setuptools python3-wheel python3-pip python3-venv python3-nbclient python3-nbformat python3-ipykernel
+  ccache
 )
 # ParaView (pvpython) for the test that opens every output with ParaView's default readers
 # (python/tests/test_paraview.py): 150 MB download, ~830 MB installed, about 2 min. Set
