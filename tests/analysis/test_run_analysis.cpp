@@ -282,6 +282,16 @@ void unexplained_nulls(const Json& j, const std::string& path, bool explained, s
   }
 }
 
+// Adds members to a run_info.json (a later value of a repeated key wins when read).
+void append_to_run_info(const fs::path& dir, const std::string& members) {
+  std::ifstream in(dir / "run_info.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.insert(text.rfind('}'), ", " + members);
+  std::ofstream(dir / "run_info.json") << text;
+}
+
 bool has_line(const Json& list, const std::string& fragment) {
   for (const auto& w : list.items())
     if (w.string().find(fragment) != std::string::npos) return true;
@@ -315,6 +325,12 @@ TEST(RunAnalysis, RefusesToMergeRunsOfDifferentConfigs) {
   }
   const std::string msg2 = error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); });
   EXPECT_NE(msg2.find("run_info.json gravity (9.81"), std::string::npos) << msg2;
+  // A key changed on resume (--allow-changed) is recorded in run_info.json's config_changes.
+  append_to_run_info(r5, "\"gravity\": 9.81, \"config_changes\": [{\"step\": 100, \"key\": \"run.discharge_time\", "
+                         "\"before\": \"0.5\", \"after\": \"2\"}]");
+  const std::string msg3 = error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); });
+  EXPECT_NE(msg3.find("run.discharge_time (absent in"), std::string::npos) << msg3;
+  EXPECT_NE(msg3.find("2 in"), std::string::npos) << msg3;
 }
 
 TEST(RunAnalysis, OutletAndInitialStateMayDifferAndNumbersAgree) {
@@ -349,14 +365,17 @@ TEST(RunAnalysis, UnfinishedRunsAreAnalysedWithAWarning) {
   // In a sweep directory, R04 has its end marker and R05 has none.
   std::ofstream(sweep.root / "sweep.json") << "{}";
   std::ofstream(sweep.root / "R04" / ".sweep_done") << "finished\n";
+  append_to_run_info(sweep.root / "R05", "\"status\": \"stopped\", \"error\": null");
   std::vector<std::string> warned;
   const Json doc = analyze_sweep(sweep.dirs(), small_settings(), {}, [&](const std::string& w) { warned.push_back(w); });
   EXPECT_TRUE(has_line(doc.at("warnings"), "R05: unfinished: discharge.csv ends at t = ")) << doc.at("warnings").dump();
   EXPECT_TRUE(has_line(doc.at("warnings"), "R05: no end marker"));
+  EXPECT_TRUE(has_line(doc.at("warnings"), "R05: run_info.json says status 'stopped': the run did not finish"));
   EXPECT_FALSE(has_line(doc.at("warnings"), "R04: no end marker"));
   EXPECT_FALSE(has_line(doc.at("warnings"), "R04: unfinished"));
-  ASSERT_GE(warned.size(), 2u);
-  EXPECT_NE(warned[0].find("R05: unfinished"), std::string::npos) << warned[0];
+  // The same warnings reach the caller's stderr, before the analysis of the runs.
+  ASSERT_GE(warned.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(warned[k].rfind("R05: ", 0), 0u) << warned[k];
   const Json& r5 = doc.at("runs").items()[1];
   EXPECT_TRUE(has_line(r5.at("warnings"), "unfinished"));
   EXPECT_EQ(r5.at("steady_window").numbers()[1], t_cut);  // analysed up to where the log ends

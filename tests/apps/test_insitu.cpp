@@ -249,8 +249,8 @@ TEST(InSitu, ResumedRunGivesTheUninterruptedOutputsWithoutSnapshotFiles) {
     return c;
   }());
   EXPECT_EQ(refused.status, 2);
-  EXPECT_NE(refused.output.find("in-situ settings ([cg], [acceleration], output.snapshot_*) differ"), std::string::npos)
-      << refused.output;
+  // The run identity's config check (docs/config_run.md, "Run identity") refuses it first.
+  EXPECT_NE(refused.output.find("cg.statistics.blocks (checkpoint 3, now 4)"), std::string::npos) << refused.output;
 
   std::vector<std::string> resume = run_args(deck, cut, false);
   resume.insert(resume.end(), {"--resume", (cut / "checkpoint.h5").string()});

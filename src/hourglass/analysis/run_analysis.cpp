@@ -91,6 +91,14 @@ RunInfo read_run_info(const std::string& dir) {
   } else {
     r.warnings.push_back("no config.toml: its run could be compared with the others through run_info.json only");
   }
+  // Keys changed on resume (--allow-changed) are in run_info.json, not in config.toml.
+  if (j.contains("config_changes") && j.at("config_changes").is_array())
+    for (const auto& change : j.at("config_changes").items())
+      r.config_values[change.at("key").string()] = change.at("after").string();
+  // `hourglass run` records how it ended; a killed run still says "running".
+  if (j.contains("status") && j.at("status").is_string() && j.at("status").string() != "finished")
+    r.warnings.push_back(fmt::format("run_info.json says status '{}'{}: the run did not finish", j.at("status").string(),
+                                     j.contains("error") && j.at("error").is_string() ? " (" + j.at("error").string() + ")" : ""));
   // Unfinished: the log of a finished run ends with a row at t_end (the run's discharge_time).
   const DischargeLog log = read_discharge_log(dir + "/discharge.csv");
   if (log.size() == 0) throw IoError(dir + "/discharge.csv: no rows (the run never logged)");
