@@ -576,16 +576,30 @@ class Engine {
         const bool far = c_rmin[ci] >= h;
         const auto& fixed_rule = far ? rule_lowest : rule;
         const auto& piece_rule = far ? rule_lower : rule;
-        // Samples along the segment, close enough that the reach of a field point (a tube of
-        // radius h about its ring) cannot be entered and left between two of them except at a
-        // grazing incidence, where the kernel's contribution is negligible.
+        // Samples along the segment, a quarter of h apart: what happens between two of them is
+        // bounded (see the rings' loop), and only where a bound cannot decide are the reach
+        // crossings searched for exactly.
         const int ns = std::min(std::max(2, static_cast<int>(std::ceil(4.0 * len / h))), 32);
-        const double sample_gap = len / ns;
+        const double sample_gap = len / ns, gap2_4 = 0.25 * sample_gap * sample_gap;
         double srho[34], sz[34];
         for (int q = 0; q <= ns; ++q) {
           const double s = static_cast<double>(q) / ns;
           srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
           sz[q] = a[2] + s * d[2];
+        }
+        // rho(s) is convex, rho'' = L_xy^2 rho_c^2 / rho^3 (rho_c: the line's distance from the
+        // axis), largest where rho is smallest: its bound on each sample interval.
+        double rho_pp[33];
+        {
+          const double rc2 = rho2_2 > 0.0 ? std::max(0.0, rho2_0 - 0.25 * rho2_1 * rho2_1 / rho2_2) : 0.0;
+          const double sc = rho2_2 > 0.0 ? -0.5 * rho2_1 / rho2_2 : -1.0;
+          for (int q = 0; q < ns; ++q) {
+            const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
+            const double rmin = std::min(srho[q], srho[q + 1]);
+            if (rho2_2 == 0.0) rho_pp[q] = 0.0;
+            else if (sc >= s0 && sc <= s1) rho_pp[q] = rc2 > 0.0 ? rho2_2 / std::sqrt(rc2) : std::numeric_limits<double>::infinity();
+            else rho_pp[q] = rho2_2 * rc2 / (rmin * rmin * rmin);
+          }
         }
         // The fixed Gauss nodes (composite over the branch's cuts) serve every ring that has the
         // whole branch within reach; their Gaussian factor splits into a row's and a column's part.
@@ -616,19 +630,21 @@ class Engine {
         k_.gauss_factors(node_dz2.size(), node_dz2.data(), node_gauss_z.data(), 1.0);
         const double* t = &p.ct[9 * ci];
         // Every piece of a row has at most this many nodes.
-        const std::size_t row_nodes = static_cast<std::size_t>(2 * ns + ncut + 1) * rule.x.size();
+        const std::size_t row_nodes = static_cast<std::size_t>(kMaxRoots + ncut + 1) * rule.x.size();
         batch.clear();
         std::size_t n_piece_nodes = 0;
         for (int kr = r0; kr <= r1; ++kr) {
           const double r = r_at[static_cast<std::size_t>(kr)];
-          // The rows within reach of some sample: a ring at height zf has sample q within reach
-          // iff |zf - z_q| < sqrt(h^2 - (rho_q - r)^2); rows outside their hull have none.
+          // The rows within reach of the branch: every point of it lies within half a sample gap
+          // of a sample (in the meridional plane too), so a ring at height zf within reach of
+          // some point has a sample q with |zf - z_q| < sqrt(hs^2 - (rho_q - r)^2), hs = h + gap/2.
           double sdr2[34];
+          const double hs2 = (h + 0.5 * sample_gap) * (h + 0.5 * sample_gap);
           double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
           for (int q = 0; q <= ns; ++q) {
             sdr2[q] = (srho[q] - r) * (srho[q] - r);
-            if (sdr2[q] < h2) {
-              const double half = std::sqrt(h2 - sdr2[q]);
+            if (sdr2[q] < hs2) {
+              const double half = std::sqrt(hs2 - sdr2[q]);
               z_lo = std::min(z_lo, sz[q] - half);
               z_hi = std::max(z_hi, sz[q] + half);
             }
@@ -651,6 +667,12 @@ class Engine {
             col_rr[g] = r * fixed.rho[static_cast<std::size_t>(g)];
           }
           const double r2_h2 = r * r - h2, r2x4 = 4.0 * r * r;
+          // g'' = 2 len^2 - 2 r rho'' >= -K: between two samples g exceeds the larger of them by
+          // at most K (ds)^2 / 8 (the bump below), so two samples within reach by more than that
+          // have every point between them within reach.
+          double bump[33];
+          const double ds2 = 1.0 / (static_cast<double>(ns) * ns);
+          for (int q = 0; q < ns; ++q) bump[q] = r > 0.0 ? std::max(0.0, r * rho_pp[q] - len * len) * 0.25 * ds2 : 0.0;
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
           // between the crossings of the reach, each with its own nodes).
           for (int kz = row_lo; kz <= row_hi; ++kz) {
@@ -659,55 +681,58 @@ class Engine {
             // f < 0: the whole ring is within reach. Where either changes sign along the segment
             // the integrand has a square-root edge; the pieces between such points are smooth.
             double g[34], f[34];
-            int n_in = 0, n_full = 0;
-            double dmin2 = h2;
+            int n_in = 0;
+            double dmin2 = h2 + gap2_4;
             for (int q = 0; q <= ns; ++q) {
               const double dz2 = (sz[q] - zf) * (sz[q] - zf);
               g[q] = sdr2[q] + dz2 - h2;
               n_in += g[q] < 0.0;
               dmin2 = std::min(dmin2, g[q] + h2);
             }
-            if (n_in == 0) continue;
+            // g'' <= 2 len^2, so between two samples g is at least the smaller of them minus
+            // gap^2 / 4: samples all that far out of reach mean the whole branch is.
+            if (n_in == 0 && dmin2 >= h2 + gap2_4) continue;
             if (whole_rings)
-              for (int q = 0; q <= ns; ++q) {
-                f[q] = (srho[q] + r) * (srho[q] + r) + (sz[q] - zf) * (sz[q] - zf) - h2;
-                n_full += f[q] < 0.0;
-              }
+              for (int q = 0; q <= ns; ++q) f[q] = (srho[q] + r) * (srho[q] + r) + (sz[q] - zf) * (sz[q] - zf) - h2;
             else
               std::fill(f, f + ns + 1, 1.0);
-            if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
-              batch.inside.push_back({kr, kz, column});
-              continue;
-            }
-            // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
-            double bp[2 * 32 + kMaxCuts + 2];
-            bool bx[2 * 32 + kMaxCuts + 2];  // bp is a crossing of the reach
+            // Cut [0, 1] at every crossing of the reach (a root of g or f); integrate the pieces
+            // within reach. A sample interval that the bounds above leave undecided is searched
+            // for every root of g f (a quartic in s; at r = 0, where g = f, the quadratic g).
+            double bp[kMaxRoots + kMaxCuts + 2];
+            bool bx[kMaxRoots + kMaxCuts + 2];  // bp is a crossing of the reach
             int nb = 0;
             bx[nb] = false, bp[nb++] = 0.0;
             for (int c = 0; c < ncut; ++c) bx[nb] = false, bp[nb++] = cuts[c];
+            const int nb_fixed = nb;
             const double ez = a[2] - zf;
-            const ReachQuartic quartic{rho2_0 + ez * ez + r2_h2, rho2_1 + 2.0 * ez * d[2], rho2_2 + d[2] * d[2],
-                                       r2x4 * rho2_0,            r2x4 * rho2_1,            r2x4 * rho2_2};
+            const ReachPoly poly = ReachPoly::of(rho2_0 + ez * ez + r2_h2, rho2_1 + 2.0 * ez * d[2], rho2_2 + d[2] * d[2],
+                                                 r2x4 * rho2_0, r2x4 * rho2_1, r2x4 * rho2_2);
             for (int q = 0; q < ns; ++q) {
+              const double g0 = g[q], g1 = g[q + 1];
+              if (g0 >= 0.0 && g1 >= 0.0 && std::min(g0, g1) >= gap2_4) continue;  // out of reach throughout
+              if (g0 < 0.0 && g1 < 0.0 && std::max(g0, g1) + bump[q] < 0.0 && (!whole_rings || (f[q] < 0.0 && f[q + 1] < 0.0)))
+                continue;  // within reach throughout (f < 0 at both ends: f is convex), no edge
               const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
-              const bool g_changes = (g[q] < 0.0) != (g[q + 1] < 0.0), f_changes = (f[q] < 0.0) != (f[q + 1] < 0.0);
-              if (g_changes != f_changes) {
-                // g f changes sign here: its root is the one crossing of the interval.
-                bx[nb] = true, bp[nb++] = bracketed_newton(quartic, s0, s1, g_changes ? g[q] : f[q],
-                                                           g_changes ? g[q + 1] : f[q + 1],
-                                                           (g[q + 1] < 0.0) == (f[q + 1] < 0.0));
-              } else if (g_changes) {
-                // Both change sign (near the axis, rare): g f does not; each on its own.
-                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, -1.0}, s0, s1, g[q], g[q + 1],
-                                                           g[q + 1] >= 0.0);
-                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, 1.0}, s0, s1, f[q], f[q + 1],
-                                                           f[q + 1] >= 0.0);
+              const double p0 = poly.at(s0), p1 = poly.at(s1);
+              if (bump[q] == 0.0 && !whole_rings && (g0 < 0.0) != (g1 < 0.0)) {
+                // g convex here and f > 0: one crossing, of g.
+                if (nb < nb_fixed + kMaxRoots) bx[nb] = true, bp[nb++] = bracketed_newton(poly, s0, s1, p0, p1, p1 >= 0.0);
+                continue;
               }
+              reach_roots(poly, s0, s1, p0, p1, kRootDepth, bp, bx, nb, nb_fixed + kMaxRoots);
+            }
+            if (nb == nb_fixed) {
+              if (n_in == ns + 1) {  // no edge: the whole branch is within reach
+                batch.inside.push_back({kr, kz, column});
+                continue;
+              }
+              if (n_in == 0) continue;  // a dip towards the reach that stays outside it
+              // (else a sample on an edge, to round-off: the pieces below sort it out)
             }
             bx[nb] = false, bp[nb++] = 1.0;
-            // In order already unless there are cuts or two crossings in one interval (only where
-            // whole rings are in reach); otherwise mostly in order: insertion sort.
-            if (ncut > 0 || whole_rings)
+            // Roots come in order; the branch's cuts are merged in by insertion sort.
+            if (ncut > 0)
               for (int i = 1; i < nb; ++i)
                 for (int j = i; j > 0 && bp[j] < bp[j - 1]; --j) {
                   std::swap(bp[j], bp[j - 1]);
@@ -726,11 +751,8 @@ class Engine {
               if (whole_rings) {
                 const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
                 if (rm * rm + zm * zm >= h2) continue;
-              } else {
-                // f > 0 here, so g < 0 where g f is.
-                double value = 0.0, slope = 0.0;
-                quartic(sm, value, slope);
-                if (value >= 0.0) continue;
+              } else if (poly.at(sm) >= 0.0) {
+                continue;  // f > 0 here, so g < 0 where g f is (at r = 0 the polynomial is g)
               }
               // Gauss-Legendre over the piece; where an end is a crossing of the reach the
               // integrand has a square-root edge, which a map with a vanishing derivative at that
@@ -854,32 +876,52 @@ class Engine {
   //   f = (rho + r)^2 + dz^2 - h^2   (its farthest point),
   // rho and dz the segment point's distance from the axis and height above the ring. With rho^2
   // and dz^2 quadratic in s, g f = A^2 - 4 r^2 rho^2, A = rho^2 + r^2 + dz^2 - h^2, is a quartic:
-  // Newton on it needs no square root. It changes sign where exactly one of g and f does.
-  struct ReachQuartic {
-    double a0, a1, a2, b0, b1, b2;  // A = a0 + a1 s + a2 s^2,  4 r^2 rho^2 = b0 + b1 s + b2 s^2
+  // its real roots are all the crossings (at most four), and finding them needs no square root.
+  // At r = 0, g = f = A: the polynomial is then A itself (g f = A^2 has only double roots).
+  struct ReachPoly {
+    double c[5];  // P(s) = c0 + c1 s + ... + c4 s^4
+    // A = a0 + a1 s + a2 s^2,  4 r^2 rho^2 = b0 + b1 s + b2 s^2
+    static ReachPoly of(double a0, double a1, double a2, double b0, double b1, double b2) {
+      if (b0 == 0.0 && b1 == 0.0 && b2 == 0.0) return {{a0, a1, a2, 0.0, 0.0}};
+      return {{a0 * a0 - b0, 2.0 * a0 * a1 - b1, a1 * a1 + 2.0 * a0 * a2 - b2, 2.0 * a1 * a2, a2 * a2}};
+    }
+    double at(double s) const { return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * c[4]))); }
     void operator()(double s, double& value, double& slope) const {
-      const double A = a0 + s * (a1 + s * a2);
-      value = A * A - (b0 + s * (b1 + s * b2));
-      slope = 2.0 * A * (a1 + 2.0 * s * a2) - (b1 + 2.0 * s * b2);
+      value = at(s);
+      slope = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * 4.0 * c[4]));
     }
   };
-  // g (sign = -1) or f (sign = +1) itself, for an interval where both change sign.
-  struct RingDistance {
-    const double *a, *d;
-    double r, zf, h2, sign;
-    void operator()(double s, double& value, double& slope) const {
-      const double x = a[0] + s * d[0], y = a[1] + s * d[1];
-      const double rho = std::sqrt(x * x + y * y), dz = a[2] + s * d[2] - zf;
-      value = (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
-      slope = rho > 0.0 ? 2.0 * (rho + sign * r) * (x * d[0] + y * d[1]) / rho + 2.0 * dz * d[2] : 0.0;
+  static constexpr int kMaxRoots = 8;    // a quartic has 4; room for a root found twice at a sample
+  static constexpr int kRootDepth = 40;  // bisections: intervals down to 2^-40 of a sample gap
+  // Every root of P in (s0, s1) (p0, p1: P there), appended to bp in order. With P's Taylor
+  // coefficients c_k at the midpoint and half-width e, |P - c0| <= sum |c_k| e^k excludes a root,
+  // and |P' - c1| < |c1| makes P monotone (one root where the ends differ in sign, by Newton);
+  // otherwise the interval is halved. A double root (tangency, no sign change) ends at the depth.
+  static void reach_roots(const ReachPoly& P, double s0, double s1, double p0, double p1, int depth, double* bp, bool* bx,
+                          int& nb, int nb_max) {
+    const double m = 0.5 * (s0 + s1), e = 0.5 * (s1 - s0);
+    const double* c = P.c;
+    const double t1 = c[1] + m * (2.0 * c[2] + m * (3.0 * c[3] + m * 4.0 * c[4]));
+    const double t2 = c[2] + m * (3.0 * c[3] + m * 6.0 * c[4]);
+    const double t3 = c[3] + m * 4.0 * c[4];
+    const double a1 = std::abs(t1) * e, a2 = std::abs(t2) * e * e, a3 = std::abs(t3) * e * e * e,
+                 a4 = std::abs(c[4]) * e * e * e * e;
+    const double pm = P.at(m);
+    if (std::abs(pm) > a1 + a2 + a3 + a4) return;
+    const bool change = (p0 < 0.0) != (p1 < 0.0);
+    if (a1 > 2.0 * a2 + 3.0 * a3 + 4.0 * a4 || depth == 0) {
+      if (change && nb < nb_max) bx[nb] = true, bp[nb++] = bracketed_newton(P, s0, s1, p0, p1, p1 >= 0.0);
+      return;
     }
-  };
+    reach_roots(P, s0, m, p0, pm, depth - 1, bp, bx, nb, nb_max);
+    reach_roots(P, m, s1, pm, p1, depth - 1, bp, bx, nb, nb_max);
+  }
   // The root in (s0, s1) of a function that changes sign there (v0, v1: the crossing function's
   // samples at the ends, for the secant start; positive_at_s1: the sign of F at s1). Newton, kept
-  // inside the bracket (bisection when a step would leave it), until a step is below 1e-2 (the
-  // next one is then good to ~1e-4): mostly two steps. The integrand has a square-root edge there,
-  // so an error e in s costs ~e^1.5 of the piece's integral (measured on the benchmark packing:
-  // 2.6e-6 of the largest component against a 1e-7 stop, 20 times below the quadrature error).
+  // inside the bracket (bisection when a step would leave it), until a step is below 1e-3 (the
+  // next one is then good to ~1e-6). The integrand has a square-root edge there, so an error e in
+  // s costs ~e^1.5 of the piece's integral (a stop at 1e-2, good to ~1e-4, cost 1e-5 of the
+  // maximum on single contacts: tests/cg/test_axis_contact.cpp).
   template <class F>
   static double bracketed_newton(const F& fn, double s0, double s1, double v0, double v1, bool positive_at_s1) {
     double s = (s0 * v1 - s1 * v0) / (v1 - v0);
@@ -891,7 +933,7 @@ class Engine {
       else s0 = s;
       double next = slope != 0.0 ? s - value / slope : 0.5 * (s0 + s1);
       if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
-      if (std::abs(next - s) < 1e-2 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-4
+      if (std::abs(next - s) < 1e-3 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-6
       s = next;
     }
     return s;
