@@ -214,7 +214,8 @@ void compare_rings(KernelKind kernel, double cutoff, double tol, int n_angles = 
     for (std::size_t a = 0; a < 3; ++a) mom[3 * k + a] = P[a] = f.field("momentum_density").at(k, a);
     for (std::size_t a = 0; a < 9; ++a) {
       sc[9 * k + a] = f.field("contact_stress").at(k, a);
-      mvv[9 * k + a] = -f.field("kinetic_stress").at(k, a) + (rho[k] > 0 ? P[a / 3] * P[a % 3] / rho[k] : 0.0);
+      // (one snapshot: the mean-flow kinetic stress is -(sum m v v phi - P P / rho) of the rings)
+      mvv[9 * k + a] = -f.field("kinetic_stress_mean_flow").at(k, a) + (rho[k] > 0 ? P[a / 3] * P[a % 3] / rho[k] : 0.0);
     }
   }
   auto check = [&](const char* what, const std::vector<double>& got, const std::vector<double>& want) {

@@ -118,6 +118,7 @@ TEST(Output, RoundTripAndParaViewSidecar) {
   for (GridKind kind : {GridKind::axisymmetric, GridKind::cartesian, GridKind::planar, GridKind::points}) {
     Settings s = sample_settings(kind);
     s.block_size = 1;
+    if (kind == GridKind::axisymmetric) s.axisymmetric_kinetic = AxisymmetricKinetic::ring_velocity;
     Accumulator acc(s);
     acc.add(snap);
     acc.add(snap);
@@ -130,6 +131,7 @@ TEST(Output, RoundTripAndParaViewSidecar) {
     EXPECT_EQ(g.grid().size(), f.grid().size());
     EXPECT_EQ(g.snapshots, 2u);
     EXPECT_EQ(g.settings.width, 0.5);
+    EXPECT_EQ(g.settings.axisymmetric_kinetic, s.axisymmetric_kinetic);
     EXPECT_EQ(g.metadata.at("note"), "round trip");
     EXPECT_NE(g.metadata.at("pressure_definition").find("not divided by D"), std::string::npos);
     expect_same_fields(f, g, 0.0);
@@ -413,6 +415,9 @@ TEST(BadInputs, EachGivesAClearError) {
   nan.position[4] = std::nan("");
   s.fields.contact_stress = false;
   has(error_of([&] { coarse_grain(s, nan); }), "non-finite");
+  // 19. an unknown kinetic-stress variant of the axisymmetric grid
+  has(config_error("block_size = 1", "block_size = 1\n[fields]\naxisymmetric_kinetic = \"ring\""),
+      "fields.axisymmetric_kinetic");
 }
 
 // Writes one file per grid kind for tests/cg/check_paraview_cg.py (not run by CI):

@@ -800,6 +800,7 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   set.set("cg_contact_integral", st.contact_integral);
   set.set("cg_segment_order", static_cast<double>(st.segment_order > 0 ? st.segment_order : (st.contact_integral == "nodes" ? 3 : 6)));
   set.set("kinetic_stress", st.kinetic_stress);
+  set.set("cg_axisymmetric_kinetic", cg::to_string(cg::Settings{}.axisymmetric_kinetic));  // the azimuthal average used
   set.set("pressure_convention", "-tr(sigma), positive under compression");
   set.set("grid_spacing", st.grid_spacing_rp * rp);
   set.set("blocks", static_cast<double>(st.blocks));

@@ -19,6 +19,7 @@
 #include <omp.h>
 
 #include "hourglass/cg/quadrature.hpp"
+#include "hourglass/cg/ring_kinetic.hpp"
 #include "hourglass/core/error.hpp"
 
 namespace hourglass::cg {
@@ -27,18 +28,18 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
-// Per-point channels of one snapshot's raw sums.
+
+// Per-point channels of one snapshot's sums.
 struct Layout {
   int vd = 3;                      // vector components
   int rho = 0, vol = 1, mom = 2;   // offsets
-  int mvv = 0, sc = 0, nraw = 0;   // sum m v v phi, contact stress
-  int kin = 0, nsum = 0;           // instantaneous kinetic stress (derived per snapshot)
+  int mvv = 0, sc = 0, kin = 0;    // sum m v v phi, contact stress, kinetic stress of the snapshot
+  int nraw = 0;                    // (kin: from the others per point, or by the axisymmetric engine)
   explicit Layout(int vdim) : vd(vdim) {
     mvv = mom + vd;
     sc = mvv + vd * vd;
-    nraw = sc + vd * vd;
-    kin = nraw;
-    nsum = kin + vd * vd;
+    kin = sc + vd * vd;
+    nraw = kin + vd * vd;
   }
 };
 
@@ -52,20 +53,6 @@ struct Prepared {
   std::size_t np() const { return mass.size(); }
   std::size_t nc() const { return n_contacts; }
 };
-
-// Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
-inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int& last) {
-  if (ax.n == 1) {
-    first = (ax.lo > x_lo && ax.lo < x_hi) ? 0 : 1;
-    last = 0;
-    return;
-  }
-  const double dx = ax.spacing();
-  const double f = std::ceil((x_lo - ax.lo) / dx);
-  const double l = std::floor((x_hi - ax.lo) / dx);
-  first = static_cast<int>(std::max(0.0, std::min(f, static_cast<double>(ax.n))));
-  last = static_cast<int>(std::min(static_cast<double>(ax.n - 1), std::max(l, -1.0)));
-}
 
 inline double radial(double x, double y) { return std::sqrt(x * x + y * y); }
 
@@ -128,7 +115,8 @@ struct Slabs {
 
 // The engine's per-snapshot work arrays, kept between snapshots for the same reason.
 struct Scratch {
-  std::vector<double> rho_p, c_rmin, c_rmax;
+  std::vector<double> rho_p, psi_p, c_rmin, c_rmax;
+  RingAngles angles;
   Slabs slabs;
   std::vector<std::vector<double>> slab_stress;  // per slab: contact stress of its buffer rows
 };
@@ -179,11 +167,11 @@ class Engine {
       bool inside = true;
       int f = 0, l = 0;
       for (int a = 0; a < D; ++a) {
-        axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, f, l);
+        ax[static_cast<std::size_t>(a)].indices_within(x[a] - h, x[a] + h, f, l);
         if (f > l) inside = false;
       }
       if (!inside) continue;
-      axis_range(ax[slow], x[slow] - h, x[slow] + h, f, l);
+      ax[slow].indices_within(x[slow] - h, x[slow] + h, f, l);
       slabs.put(slabs.particles, i, f, l);
     }
     const bool contacts = s_.fields.contact_stress;
@@ -194,11 +182,11 @@ class Engine {
         bool inside = true;
         int f = 0, l = 0;
         for (int d = 0; d < D; ++d) {
-          axis_range(ax[static_cast<std::size_t>(d)], std::min(a[d], b[d]) - h, std::max(a[d], b[d]) + h, f, l);
+          ax[static_cast<std::size_t>(d)].indices_within(std::min(a[d], b[d]) - h, std::max(a[d], b[d]) + h, f, l);
           if (f > l) inside = false;
         }
         if (!inside) continue;
-        axis_range(ax[slow], std::min(a[slow], b[slow]) - h, std::max(a[slow], b[slow]) + h, f, l);
+        ax[slow].indices_within(std::min(a[slow], b[slow]) - h, std::max(a[slow], b[slow]) + h, f, l);
         slabs.put(slabs.contacts, c, f, l);
       }
     }
@@ -210,7 +198,7 @@ class Engine {
       int lo[3], hi[3];
       for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
         const double* x = &p.pos[3 * i];
-        for (int a = 0; a < D; ++a) axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, lo[a], hi[a]);
+        for (int a = 0; a < D; ++a) ax[static_cast<std::size_t>(a)].indices_within(x[a] - h, x[a] + h, lo[a], hi[a]);
         lo[slow] = std::max(lo[slow], k_begin);
         hi[slow] = std::min(hi[slow], k_end);
         if constexpr (D == 3) {
@@ -247,7 +235,7 @@ class Engine {
         double d[3] = {b[0] - a[0], b[1] - a[1], D == 3 ? b[2] - a[2] : 0.0};
         const double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         for (int q = 0; q < D; ++q)
-          axis_range(ax[static_cast<std::size_t>(q)], std::min(a[q], b[q]) - h, std::max(a[q], b[q]) + h, lo[q], hi[q]);
+          ax[static_cast<std::size_t>(q)].indices_within(std::min(a[q], b[q]) - h, std::max(a[q], b[q]) + h, lo[q], hi[q]);
         lo[slow] = std::max(lo[slow], k_begin);
         hi[slow] = std::min(hi[slow], k_end);
         const int k_lo = D == 3 ? lo[2] : 0, k_hi = D == 3 ? hi[2] : 0;
@@ -420,14 +408,19 @@ class Engine {
     Slabs& slabs = scratch.slabs;
     slabs.make(az.n, (az.n + std::max(4, margin) - 1) / std::max(4, margin));
     std::vector<double>& rho_p = scratch.rho_p;
+    std::vector<double>& psi_p = scratch.psi_p;
+    const bool ring_kinetic = s_.fields.kinetic_stress && s_.axisymmetric_kinetic == AxisymmetricKinetic::exact;
+    if (ring_kinetic && scratch.angles.n.size() != static_cast<std::size_t>(ar.n)) scratch.angles.make(ar, k_.width());
     if (rho_p.size() < p.np()) rho_p.resize(p.np());
+    if (ring_kinetic && psi_p.size() < p.np()) psi_p.resize(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
       const double rho = radial(x[0], x[1]);
       rho_p[i] = rho;
+      if (ring_kinetic) psi_p[i] = std::atan2(x[1], x[0]);
       if (rho <= r_lo || rho >= r_hi) continue;
       int f = 0, l = 0;
-      axis_range(az, x[2] - h, x[2] + h, f, l);
+      az.indices_within(x[2] - h, x[2] + h, f, l);
       slabs.put(slabs.particles, i, f, l);
     }
     if (contacts)
@@ -436,7 +429,7 @@ class Engine {
         const double* a = &p.ca[3 * c];
         const double* b = &p.cb[3 * c];
         int f = 0, l = 0;
-        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
+        az.indices_within(std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
         if (f > l) continue;
         const double mid = dz_row > 0.0 ? (0.5 * (a[2] + b[2]) - az.lo) / dz_row : 0.0;
         const int k_mid = static_cast<int>(std::clamp(std::round(mid), 0.0, static_cast<double>(az.n - 1)));
@@ -472,8 +465,8 @@ class Engine {
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b) mvv[a * 3 + b] = m * vc[a] * vc[b];
         int r0, r1, z0, z1;
-        axis_range(ar, rho - h, rho + h, r0, r1);
-        axis_range(az, x[2] - h, x[2] + h, z0, z1);
+        ar.indices_within(rho - h, rho + h, r0, r1);
+        az.indices_within(x[2] - h, x[2] + h, z0, z1);
         z0 = std::max(z0, k_begin);
         z1 = std::min(z1, k_end);
         if (z1 < z0) continue;
@@ -505,6 +498,10 @@ class Engine {
           ring_tensor(mvv, j, 1.0, out + lay_.mvv);
         }
       }
+      if (ring_kinetic)
+        ring_kinetic_rows(k_, ar, az, scratch.angles, {p.pos.data(), p.vel.data(), p.mass.data(), rho_p.data(), psi_p.data()},
+                          slabs.particles[static_cast<std::size_t>(sl)], k_begin, k_end, &raw[static_cast<std::size_t>(lay_.kin)],
+                          nraw);
       if (!contacts) continue;
       // This slab's contact stress, rows buf_first .. buf_last (every row its contacts reach).
       const int b_first = buf_first[static_cast<std::size_t>(sl)];
@@ -524,8 +521,8 @@ class Engine {
           for (std::size_t q = 0; q < rule.x.size(); ++q) {
             const Node nd = node_at(a, d, &p.ct[9 * ci], rule.x[q], rule.w[q]);
             int r0, r1, z0, z1;
-            axis_range(ar, nd.rho - h, nd.rho + h, r0, r1);
-            axis_range(az, nd.z - h, nd.z + h, z0, z1);
+            ar.indices_within(nd.rho - h, nd.rho + h, r0, r1);
+            az.indices_within(nd.z - h, nd.z + h, z0, z1);
             if (z1 < z0) continue;
             for (int kz = z0; kz <= z1; ++kz) {
               const double dz = az.at(kz) - nd.z;
@@ -566,8 +563,8 @@ class Engine {
         const double* b = &p.cb[3 * ci];
         const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         int r0, r1, z0, z1;
-        axis_range(ar, c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
-        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
+        ar.indices_within(c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
+        az.indices_within(std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
         if (z1 < z0 || r1 < r0) continue;
         const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         // rho^2 along the segment: rho2_0 + rho2_1 s + rho2_2 s^2
@@ -1100,10 +1097,10 @@ struct Accumulator::Impl {
     s.validate();
     npts = s.grid.size();
     build_outputs();
-    const auto nsum = static_cast<std::size_t>(lay.nsum);
-    raw.assign(npts * static_cast<std::size_t>(lay.nraw), 0.0);
-    total.assign(npts * nsum, 0.0);
-    block.assign(npts * nsum, 0.0);
+    const auto nraw = static_cast<std::size_t>(lay.nraw);
+    raw.assign(npts * nraw, 0.0);
+    total.assign(npts * nraw, 0.0);
+    block.assign(npts * nraw, 0.0);
     out_sum.assign(npts * nout, 0.0);
     out_sumsq.assign(npts * nout, 0.0);
   }
@@ -1135,8 +1132,15 @@ struct Accumulator::Impl {
           "walls with b = r_i - contact point",
           tensor);
     if (s.fields.kinetic_stress) {
+      const bool axi = s.grid.kind == GridKind::axisymmetric;
       add("kinetic_stress", st_u,
-          "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), time-averaged", tensor);
+          !axi ? "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), time-averaged"
+          : s.axisymmetric_kinetic == AxisymmetricKinetic::exact
+              ? "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), averaged over the "
+                "azimuth (V of the 3D field at each angle) and time"
+              : "sigma^k = -sum m_i v'_i v'_i phi over the ring, v' = v - P_ring / rho_ring (the ring's velocity; "
+                "includes rho Var_theta(V)), time-averaged",
+          tensor);
       add("kinetic_stress_mean_flow", st_u, "sigma^k with v' = v - <V>, <V> the time-averaged velocity", tensor);
     }
     if (s.fields.contact_stress)
@@ -1196,11 +1200,11 @@ struct Accumulator::Impl {
   }
 
   void close_block() {
-    const auto nsum = static_cast<std::size_t>(lay.nsum);
+    const auto nraw = static_cast<std::size_t>(lay.nraw);
     const double n = static_cast<double>(n_in_block);
     std::vector<double> tmp(nout);
     for (std::size_t k = 0; k < npts; ++k) {
-      derive(&block[k * nsum], n, tmp.data());
+      derive(&block[k * nraw], n, tmp.data());
       for (std::size_t o = 0; o < nout; ++o) {
         out_sum[k * nout + o] += tmp[o];
         out_sumsq[k * nout + o] += tmp[o] * tmp[o];
@@ -1384,23 +1388,25 @@ void Accumulator::Impl::add(const Snapshot& snap) {
     const LucyKernel k(s.width, s.cutoff, s.grid.kernel_dim());
     Engine<LucyKernel>(s, k, lay).run(p, scratch, raw, threads);
   }
-  const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
+  const auto nraw = static_cast<std::size_t>(lay.nraw);
   const int vd = lay.vd;
+  // Eq. 2 at the field point, -(sum m v v phi - P P / rho), unless the engine averaged it over
+  // the rings (axisymmetric, exact).
+  const bool kin_done = s.grid.kind == GridKind::axisymmetric && s.fields.kinetic_stress &&
+                        s.axisymmetric_kinetic == AxisymmetricKinetic::exact;
   for (std::size_t k = 0; k < npts; ++k) {
-    const double* r = &raw[k * nraw];
-    double* tot = &total[k * nsum];
-    double* blk = &block[k * nsum];
+    double* r = &raw[k * nraw];
+    const double rho = r[lay.rho];
+    if (!kin_done)
+      for (int a = 0; a < vd; ++a)
+        for (int b = 0; b < vd; ++b)
+          r[lay.kin + a * vd + b] = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
+    double* tot = &total[k * nraw];
+    double* blk = &block[k * nraw];
     for (std::size_t c = 0; c < nraw; ++c) {
       tot[c] += r[c];
       blk[c] += r[c];
     }
-    const double rho = r[lay.rho];
-    for (int a = 0; a < vd; ++a)
-      for (int b = 0; b < vd; ++b) {
-        const double kin = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
-        tot[lay.kin + a * vd + b] += kin;
-        blk[lay.kin + a * vd + b] += kin;
-      }
   }
   if (n_snap == 0) t_first = snap.time;
   t_last = snap.time;
@@ -1426,9 +1432,9 @@ FieldSet Accumulator::result() const {
   fs.blocks = m.n_blocks;
   fs.time_first = m.t_first;
   fs.time_last = m.t_last;
-  const auto nsum = static_cast<std::size_t>(m.lay.nsum);
+  const auto nraw = static_cast<std::size_t>(m.lay.nraw);
   std::vector<double> means(m.npts * m.nout);
-  for (std::size_t k = 0; k < m.npts; ++k) m.derive(&m.total[k * nsum], static_cast<double>(m.n_snap), &means[k * m.nout]);
+  for (std::size_t k = 0; k < m.npts; ++k) m.derive(&m.total[k * nraw], static_cast<double>(m.n_snap), &means[k * m.nout]);
   const double nb = static_cast<double>(m.n_blocks);
   for (const auto& o : m.outputs) {
     Field f;
@@ -1456,7 +1462,13 @@ FieldSet Accumulator::result() const {
   fs.metadata["pressure_definition"] =
       "p = -trace(sigma): minus the sum of the D diagonal components (not divided by D); positive under compression";
   fs.metadata["kinetic_stress_convention"] =
-      "kinetic_stress: V(r, t) of the same snapshot (Eq. 2); kinetic_stress_mean_flow: time-averaged V";
+      m.s.grid.kind != GridKind::axisymmetric
+          ? "kinetic_stress: V(r, t) of the same snapshot (Eq. 2); kinetic_stress_mean_flow: time-averaged V"
+      : m.s.axisymmetric_kinetic == AxisymmetricKinetic::exact
+          ? "kinetic_stress: V(r, t) of the same snapshot (Eq. 2), exactly averaged over the azimuth; "
+            "kinetic_stress_mean_flow: the ring- and time-averaged V"
+          : "kinetic_stress: the ring's velocity of the same snapshot (axisymmetric_kinetic = ring_velocity); "
+            "kinetic_stress_mean_flow: the ring- and time-averaged V";
   fs.metadata["stress_sign"] = "sigma = -sum f (x) b ...: negative diagonal under compression";
   return fs;
 }

@@ -81,6 +81,9 @@ Settings settings_from_config(const ConfigSection& root, std::size_t n_snapshots
   s.fields.momentum = fields.boolean("momentum", true);
   s.fields.kinetic_stress = fields.boolean("kinetic_stress", true);
   s.fields.contact_stress = fields.boolean("contact_stress", true);
+  s.axisymmetric_kinetic = fields.string("axisymmetric_kinetic", "exact", {"exact", "ring_velocity"}) == "ring_velocity"
+                               ? AxisymmetricKinetic::ring_velocity
+                               : AxisymmetricKinetic::exact;
 
   const ConfigSection stats = root.section("statistics");
   if (stats.has("blocks") && stats.has("block_size"))

@@ -4,7 +4,8 @@
 //   [kernel]   type = "gaussian" | "lucy", width [m] > 0, cutoff [1] in [1, 10]
 //   [grid]     kind = "cartesian" | "planar" | "axisymmetric" | "line"
 //              per axis <a>_min, <a>_max [m], and <a>_points [1] or spacing [m] (see docs)
-//   [fields]   momentum, kinetic_stress, contact_stress (booleans)
+//   [fields]   momentum, kinetic_stress, contact_stress (booleans),
+//              axisymmetric_kinetic = "exact" | "ring_velocity"
 //   [statistics] blocks [1] (split the snapshots into this many blocks) or block_size
 #include "hourglass/cg/settings.hpp"
 #include "hourglass/io/config.hpp"

@@ -10,6 +10,8 @@
 //   contact_stress              sigma^c_ab = -sum f_a b_b int phi ds (Eq. 1)         [Pa]
 //   kinetic_stress              sigma^k = -sum m v'v' phi, v' = v - V(r, t) of the same
 //                               snapshot (Eq. 2), then time-averaged                 [Pa]
+//                               (axisymmetric: averaged over the azimuth with V of the 3D
+//                               field at each angle, or the ring's V: Settings::axisymmetric_kinetic)
 //   kinetic_stress_mean_flow    the same with v' = v - <V>, <V> the time-averaged velocity [Pa]
 //   contact_pressure, kinetic_pressure, kinetic_pressure_mean_flow
 //                               p = -trace(sigma): minus the SUM of the D diagonal

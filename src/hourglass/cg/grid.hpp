@@ -14,7 +14,9 @@
 // Point ordering (and the layout of every field array): the first axis varies fastest, i.e.
 // index = i0 + n0 * (i1 + n1 * i2), components innermost. For axisymmetric grids axis 0 is r and
 // axis 1 is z; for planar grids axis 0 / 1 are the plane's two coordinates (x, z) or (x, y).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -34,6 +36,19 @@ struct Axis {
   int n = 1;                  // number of points, lo and hi included
   double at(int k) const { return n == 1 ? lo : lo + (hi - lo) * static_cast<double>(k) / (n - 1); }
   double spacing() const { return n == 1 ? 0.0 : (hi - lo) / (n - 1); }
+  // Indices [first, last] of the points between x_lo and x_hi; empty if first > last.
+  void indices_within(double x_lo, double x_hi, int& first, int& last) const {
+    if (n == 1) {
+      first = (lo > x_lo && lo < x_hi) ? 0 : 1;
+      last = 0;
+      return;
+    }
+    const double dx = spacing();
+    const double f = std::ceil((x_lo - lo) / dx);
+    const double l = std::floor((x_hi - lo) / dx);
+    first = static_cast<int>(std::max(0.0, std::min(f, static_cast<double>(n))));
+    last = static_cast<int>(std::min(static_cast<double>(n - 1), std::max(l, -1.0)));
+  }
   // An axis from lo to hi with the given spacing (hi is rounded to a whole number of steps).
   static Axis with_spacing(double lo, double hi, double spacing);
 };

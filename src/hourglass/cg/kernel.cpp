@@ -232,6 +232,15 @@ RingMoments GaussianKernel::ring_direct(double dm2, double rr) const {
   return m;
 }
 
+void GaussianKernel::values(std::size_t n, const double* r2, double* out) const {
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d2 = r2[i];
+    // (a product with the cut's indicator: a select here is not vectorised)
+    out[i] = norm_ * exp_nonpositive(-std::min(d2, h2_) * inv_2w2_) * static_cast<double>(d2 < h2_);
+  }
+}
+
 void GaussianKernel::gauss_factors(std::size_t n, const double* d2, double* out, double scale) const {
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) out[i] = scale * exp_nonpositive(-std::min(d2[i], h2_) * inv_2w2_);

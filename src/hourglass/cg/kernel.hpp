@@ -77,6 +77,10 @@ class GaussianKernel {
   double radius2() const { return h2_; }
   double norm() const { return norm_; }
   double value(double r2) const { return r2 < h2_ ? norm_ * std::exp(-r2 * inv_2w2_) : 0.0; }
+  // out[i] = value(r2[i]) to ~1 ulp, vectorised (exp_nonpositive).
+  void values(std::size_t n, const double* r2, double* out) const;
+  // The profile without the cut (at the cut's edge: the size of the kernel's jump there).
+  double value_continued(double r2) const { return norm_ * std::exp(-r2 * inv_2w2_); }
   // Closed form: N exp(-perp^2 / 2w^2) sqrt(pi/2) w / L [erf(...) - erf(...)], clipped to the
   // part of the segment inside the cut-off sphere.
   double segment(double q_dot_d, double q2, double l2) const;
@@ -221,6 +225,11 @@ class LucyKernel {
     const double a = 1.0 - q;
     return norm_ * (1.0 + 3.0 * q) * a * a * a;
   }
+  void values(std::size_t n, const double* r2, double* out) const {
+    for (std::size_t i = 0; i < n; ++i) out[i] = value(r2[i]);
+  }
+  // Continuous at h: the continuation past it is zero.
+  double value_continued(double r2) const { return value(r2); }
   // Closed form (a polynomial plus an asinh term) on the part of the segment inside the support.
   double segment(double q_dot_d, double q2, double l2) const;
   RingMoments ring(double dm2, double rr) const;

@@ -210,6 +210,7 @@ void write_fields(const FieldSet& fs, const std::string& path) {
     put_double_attr(root, "block_size", static_cast<double>(s.block_size), path);
     put_double_attr(root, "segment_order", s.segment_order, path);
     put_string_attr(root, "contact_integral", to_string(s.contact_integral), path);
+    put_string_attr(root, "axisymmetric_kinetic", to_string(s.axisymmetric_kinetic), path);
     put_double_attr(root, "snapshots", static_cast<double>(fs.snapshots), path);
     put_double_attr(root, "blocks", static_cast<double>(fs.blocks), path);
     put_double_attr(root, "time_first", fs.time_first, path);
@@ -348,6 +349,11 @@ FieldSet read_fields(const std::string& path) {
   s.segment_order = static_cast<int>(get_double_attr(root, "segment_order", path));
   if (has_attr(root, "contact_integral"))
     s.contact_integral = get_string_attr(root, "contact_integral", path) == "nodes" ? ContactIntegral::nodes : ContactIntegral::exact;
+  // Files written before the key existed hold the ring-velocity variant.
+  s.axisymmetric_kinetic = has_attr(root, "axisymmetric_kinetic") &&
+                                   get_string_attr(root, "axisymmetric_kinetic", path) == "exact"
+                               ? AxisymmetricKinetic::exact
+                               : AxisymmetricKinetic::ring_velocity;
   fs.snapshots = static_cast<std::size_t>(get_double_attr(root, "snapshots", path));
   fs.blocks = static_cast<std::size_t>(get_double_attr(root, "blocks", path));
   fs.time_first = get_double_attr(root, "time_first", path);

@@ -9,6 +9,7 @@
 namespace hourglass::cg {
 
 std::string to_string(ContactIntegral c) { return c == ContactIntegral::exact ? "exact" : "nodes"; }
+std::string to_string(AxisymmetricKinetic k) { return k == AxisymmetricKinetic::exact ? "exact" : "ring_velocity"; }
 
 void Settings::validate() const {
   if (!(width > 0.0) || !std::isfinite(width))

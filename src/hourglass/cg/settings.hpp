@@ -26,6 +26,16 @@ enum class ContactIntegral {
 };
 std::string to_string(ContactIntegral c);
 
+// The kinetic stress on axisymmetric grids (other grids evaluate Eq. 2 at the field point).
+enum class AxisymmetricKinetic {
+  exact,          // the azimuthal average of Eq. 2: v' = v - V with V = P / rho of the 3D field at
+                  // each point of the ring (a quadrature over the ring's angles, see
+                  // ring_kinetic.hpp)
+  ring_velocity,  // v' relative to the ring's velocity P_ring / rho_ring: cheaper, and adds
+                  // rho Var_theta(V), the azimuthal variance of the snapshot's velocity field
+};
+std::string to_string(AxisymmetricKinetic k);
+
 struct Settings {
   KernelKind kernel = KernelKind::gaussian;
   double width = 0.0;   // w [m]: the Gaussian's standard deviation (Lucy: support h = cutoff * w)
@@ -41,6 +51,7 @@ struct Settings {
   // (axisymmetric grids; Lucy kernel in Cartesian grids).
   int segment_order = 6;
   ContactIntegral contact_integral = ContactIntegral::exact;
+  AxisymmetricKinetic axisymmetric_kinetic = AxisymmetricKinetic::exact;
   // OpenMP threads (0: the OpenMP default). Results do not depend on it: each field point sums
   // its contributions in particle order whatever the thread count.
   int threads = 0;
