@@ -19,6 +19,7 @@
 #include <omp.h>
 
 #include "hourglass/cg/quadrature.hpp"
+#include "hourglass/cg/ring_kinetic.hpp"
 #include "hourglass/core/error.hpp"
 
 namespace hourglass::cg {
@@ -27,18 +28,18 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
-// Per-point channels of one snapshot's raw sums.
+
+// Per-point channels of one snapshot's sums.
 struct Layout {
   int vd = 3;                      // vector components
   int rho = 0, vol = 1, mom = 2;   // offsets
-  int mvv = 0, sc = 0, nraw = 0;   // sum m v v phi, contact stress
-  int kin = 0, nsum = 0;           // instantaneous kinetic stress (derived per snapshot)
+  int mvv = 0, sc = 0, kin = 0;    // sum m v v phi, contact stress, kinetic stress of the snapshot
+  int nraw = 0;                    // (kin: from the others per point, or by the axisymmetric engine)
   explicit Layout(int vdim) : vd(vdim) {
     mvv = mom + vd;
     sc = mvv + vd * vd;
-    nraw = sc + vd * vd;
-    kin = nraw;
-    nsum = kin + vd * vd;
+    kin = sc + vd * vd;
+    nraw = kin + vd * vd;
   }
 };
 
@@ -52,20 +53,6 @@ struct Prepared {
   std::size_t np() const { return mass.size(); }
   std::size_t nc() const { return n_contacts; }
 };
-
-// Index range [first, last] of the axis points within (x - h, x + h); empty if first > last.
-inline void axis_range(const Axis& ax, double x_lo, double x_hi, int& first, int& last) {
-  if (ax.n == 1) {
-    first = (ax.lo > x_lo && ax.lo < x_hi) ? 0 : 1;
-    last = 0;
-    return;
-  }
-  const double dx = ax.spacing();
-  const double f = std::ceil((x_lo - ax.lo) / dx);
-  const double l = std::floor((x_hi - ax.lo) / dx);
-  first = static_cast<int>(std::max(0.0, std::min(f, static_cast<double>(ax.n))));
-  last = static_cast<int>(std::min(static_cast<double>(ax.n - 1), std::max(l, -1.0)));
-}
 
 inline double radial(double x, double y) { return std::sqrt(x * x + y * y); }
 
@@ -128,7 +115,8 @@ struct Slabs {
 
 // The engine's per-snapshot work arrays, kept between snapshots for the same reason.
 struct Scratch {
-  std::vector<double> rho_p, c_rmin, c_rmax;
+  std::vector<double> rho_p, psi_p, c_rmin, c_rmax;
+  RingAngles angles;
   Slabs slabs;
   std::vector<std::vector<double>> slab_stress;  // per slab: contact stress of its buffer rows
 };
@@ -179,11 +167,11 @@ class Engine {
       bool inside = true;
       int f = 0, l = 0;
       for (int a = 0; a < D; ++a) {
-        axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, f, l);
+        ax[static_cast<std::size_t>(a)].indices_within(x[a] - h, x[a] + h, f, l);
         if (f > l) inside = false;
       }
       if (!inside) continue;
-      axis_range(ax[slow], x[slow] - h, x[slow] + h, f, l);
+      ax[slow].indices_within(x[slow] - h, x[slow] + h, f, l);
       slabs.put(slabs.particles, i, f, l);
     }
     const bool contacts = s_.fields.contact_stress;
@@ -194,11 +182,11 @@ class Engine {
         bool inside = true;
         int f = 0, l = 0;
         for (int d = 0; d < D; ++d) {
-          axis_range(ax[static_cast<std::size_t>(d)], std::min(a[d], b[d]) - h, std::max(a[d], b[d]) + h, f, l);
+          ax[static_cast<std::size_t>(d)].indices_within(std::min(a[d], b[d]) - h, std::max(a[d], b[d]) + h, f, l);
           if (f > l) inside = false;
         }
         if (!inside) continue;
-        axis_range(ax[slow], std::min(a[slow], b[slow]) - h, std::max(a[slow], b[slow]) + h, f, l);
+        ax[slow].indices_within(std::min(a[slow], b[slow]) - h, std::max(a[slow], b[slow]) + h, f, l);
         slabs.put(slabs.contacts, c, f, l);
       }
     }
@@ -210,7 +198,7 @@ class Engine {
       int lo[3], hi[3];
       for (std::uint32_t i : slabs.particles[static_cast<std::size_t>(sl)]) {
         const double* x = &p.pos[3 * i];
-        for (int a = 0; a < D; ++a) axis_range(ax[static_cast<std::size_t>(a)], x[a] - h, x[a] + h, lo[a], hi[a]);
+        for (int a = 0; a < D; ++a) ax[static_cast<std::size_t>(a)].indices_within(x[a] - h, x[a] + h, lo[a], hi[a]);
         lo[slow] = std::max(lo[slow], k_begin);
         hi[slow] = std::min(hi[slow], k_end);
         if constexpr (D == 3) {
@@ -247,7 +235,7 @@ class Engine {
         double d[3] = {b[0] - a[0], b[1] - a[1], D == 3 ? b[2] - a[2] : 0.0};
         const double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         for (int q = 0; q < D; ++q)
-          axis_range(ax[static_cast<std::size_t>(q)], std::min(a[q], b[q]) - h, std::max(a[q], b[q]) + h, lo[q], hi[q]);
+          ax[static_cast<std::size_t>(q)].indices_within(std::min(a[q], b[q]) - h, std::max(a[q], b[q]) + h, lo[q], hi[q]);
         lo[slow] = std::max(lo[slow], k_begin);
         hi[slow] = std::min(hi[slow], k_end);
         const int k_lo = D == 3 ? lo[2] : 0, k_hi = D == 3 ? hi[2] : 0;
@@ -420,14 +408,19 @@ class Engine {
     Slabs& slabs = scratch.slabs;
     slabs.make(az.n, (az.n + std::max(4, margin) - 1) / std::max(4, margin));
     std::vector<double>& rho_p = scratch.rho_p;
+    std::vector<double>& psi_p = scratch.psi_p;
+    const bool ring_kinetic = s_.fields.kinetic_stress && s_.axisymmetric_kinetic == AxisymmetricKinetic::exact;
+    if (ring_kinetic && scratch.angles.n.size() != static_cast<std::size_t>(ar.n)) scratch.angles.make(ar, k_.width());
     if (rho_p.size() < p.np()) rho_p.resize(p.np());
+    if (ring_kinetic && psi_p.size() < p.np()) psi_p.resize(p.np());
     for (std::size_t i = 0; i < p.np(); ++i) {
       const double* x = &p.pos[3 * i];
       const double rho = radial(x[0], x[1]);
       rho_p[i] = rho;
+      if (ring_kinetic) psi_p[i] = std::atan2(x[1], x[0]);
       if (rho <= r_lo || rho >= r_hi) continue;
       int f = 0, l = 0;
-      axis_range(az, x[2] - h, x[2] + h, f, l);
+      az.indices_within(x[2] - h, x[2] + h, f, l);
       slabs.put(slabs.particles, i, f, l);
     }
     if (contacts)
@@ -436,7 +429,7 @@ class Engine {
         const double* a = &p.ca[3 * c];
         const double* b = &p.cb[3 * c];
         int f = 0, l = 0;
-        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
+        az.indices_within(std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, f, l);
         if (f > l) continue;
         const double mid = dz_row > 0.0 ? (0.5 * (a[2] + b[2]) - az.lo) / dz_row : 0.0;
         const int k_mid = static_cast<int>(std::clamp(std::round(mid), 0.0, static_cast<double>(az.n - 1)));
@@ -472,8 +465,8 @@ class Engine {
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b) mvv[a * 3 + b] = m * vc[a] * vc[b];
         int r0, r1, z0, z1;
-        axis_range(ar, rho - h, rho + h, r0, r1);
-        axis_range(az, x[2] - h, x[2] + h, z0, z1);
+        ar.indices_within(rho - h, rho + h, r0, r1);
+        az.indices_within(x[2] - h, x[2] + h, z0, z1);
         z0 = std::max(z0, k_begin);
         z1 = std::min(z1, k_end);
         if (z1 < z0) continue;
@@ -505,6 +498,10 @@ class Engine {
           ring_tensor(mvv, j, 1.0, out + lay_.mvv);
         }
       }
+      if (ring_kinetic)
+        ring_kinetic_rows(k_, ar, az, scratch.angles, {p.pos.data(), p.vel.data(), p.mass.data(), rho_p.data(), psi_p.data()},
+                          slabs.particles[static_cast<std::size_t>(sl)], k_begin, k_end, &raw[static_cast<std::size_t>(lay_.kin)],
+                          nraw);
       if (!contacts) continue;
       // This slab's contact stress, rows buf_first .. buf_last (every row its contacts reach).
       const int b_first = buf_first[static_cast<std::size_t>(sl)];
@@ -524,8 +521,8 @@ class Engine {
           for (std::size_t q = 0; q < rule.x.size(); ++q) {
             const Node nd = node_at(a, d, &p.ct[9 * ci], rule.x[q], rule.w[q]);
             int r0, r1, z0, z1;
-            axis_range(ar, nd.rho - h, nd.rho + h, r0, r1);
-            axis_range(az, nd.z - h, nd.z + h, z0, z1);
+            ar.indices_within(nd.rho - h, nd.rho + h, r0, r1);
+            az.indices_within(nd.z - h, nd.z + h, z0, z1);
             if (z1 < z0) continue;
             for (int kz = z0; kz <= z1; ++kz) {
               const double dz = az.at(kz) - nd.z;
@@ -566,8 +563,8 @@ class Engine {
         const double* b = &p.cb[3 * ci];
         const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         int r0, r1, z0, z1;
-        axis_range(ar, c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
-        axis_range(az, std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
+        ar.indices_within(c_rmin[ci] - h, c_rmax[ci] + h, r0, r1);
+        az.indices_within(std::min(a[2], b[2]) - h, std::max(a[2], b[2]) + h, z0, z1);
         if (z1 < z0 || r1 < r0) continue;
         const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         // rho^2 along the segment: rho2_0 + rho2_1 s + rho2_2 s^2
@@ -576,16 +573,30 @@ class Engine {
         const bool far = c_rmin[ci] >= h;
         const auto& fixed_rule = far ? rule_lowest : rule;
         const auto& piece_rule = far ? rule_lower : rule;
-        // Samples along the segment, close enough that the reach of a field point (a tube of
-        // radius h about its ring) cannot be entered and left between two of them except at a
-        // grazing incidence, where the kernel's contribution is negligible.
+        // Samples along the segment, a quarter of h apart: what happens between two of them is
+        // bounded (see the rings' loop), and only where a bound cannot decide are the reach
+        // crossings searched for exactly.
         const int ns = std::min(std::max(2, static_cast<int>(std::ceil(4.0 * len / h))), 32);
-        const double sample_gap = len / ns;
+        const double sample_gap = len / ns, gap2_4 = 0.25 * sample_gap * sample_gap;
         double srho[34], sz[34];
         for (int q = 0; q <= ns; ++q) {
           const double s = static_cast<double>(q) / ns;
           srho[q] = radial(a[0] + s * d[0], a[1] + s * d[1]);
           sz[q] = a[2] + s * d[2];
+        }
+        // rho(s) is convex, rho'' = L_xy^2 rho_c^2 / rho^3 (rho_c: the line's distance from the
+        // axis), largest where rho is smallest: its bound on each sample interval.
+        double rho_pp[33];
+        {
+          const double rc2 = rho2_2 > 0.0 ? std::max(0.0, rho2_0 - 0.25 * rho2_1 * rho2_1 / rho2_2) : 0.0;
+          const double sc = rho2_2 > 0.0 ? -0.5 * rho2_1 / rho2_2 : -1.0;
+          for (int q = 0; q < ns; ++q) {
+            const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
+            const double rmin = std::min(srho[q], srho[q + 1]);
+            if (rho2_2 == 0.0) rho_pp[q] = 0.0;
+            else if (sc >= s0 && sc <= s1) rho_pp[q] = rc2 > 0.0 ? rho2_2 / std::sqrt(rc2) : std::numeric_limits<double>::infinity();
+            else rho_pp[q] = rho2_2 * rc2 / (rmin * rmin * rmin);
+          }
         }
         // The fixed Gauss nodes (composite over the branch's cuts) serve every ring that has the
         // whole branch within reach; their Gaussian factor splits into a row's and a column's part.
@@ -616,19 +627,21 @@ class Engine {
         k_.gauss_factors(node_dz2.size(), node_dz2.data(), node_gauss_z.data(), 1.0);
         const double* t = &p.ct[9 * ci];
         // Every piece of a row has at most this many nodes.
-        const std::size_t row_nodes = static_cast<std::size_t>(2 * ns + ncut + 1) * rule.x.size();
+        const std::size_t row_nodes = static_cast<std::size_t>(kMaxRoots + ncut + 1) * rule.x.size();
         batch.clear();
         std::size_t n_piece_nodes = 0;
         for (int kr = r0; kr <= r1; ++kr) {
           const double r = r_at[static_cast<std::size_t>(kr)];
-          // The rows within reach of some sample: a ring at height zf has sample q within reach
-          // iff |zf - z_q| < sqrt(h^2 - (rho_q - r)^2); rows outside their hull have none.
+          // The rows within reach of the branch: every point of it lies within half a sample gap
+          // of a sample (in the meridional plane too), so a ring at height zf within reach of
+          // some point has a sample q with |zf - z_q| < sqrt(hs^2 - (rho_q - r)^2), hs = h + gap/2.
           double sdr2[34];
+          const double hs2 = (h + 0.5 * sample_gap) * (h + 0.5 * sample_gap);
           double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
           for (int q = 0; q <= ns; ++q) {
             sdr2[q] = (srho[q] - r) * (srho[q] - r);
-            if (sdr2[q] < h2) {
-              const double half = std::sqrt(h2 - sdr2[q]);
+            if (sdr2[q] < hs2) {
+              const double half = std::sqrt(hs2 - sdr2[q]);
               z_lo = std::min(z_lo, sz[q] - half);
               z_hi = std::max(z_hi, sz[q] + half);
             }
@@ -651,6 +664,12 @@ class Engine {
             col_rr[g] = r * fixed.rho[static_cast<std::size_t>(g)];
           }
           const double r2_h2 = r * r - h2, r2x4 = 4.0 * r * r;
+          // g'' = 2 len^2 - 2 r rho'' >= -K: between two samples g exceeds the larger of them by
+          // at most K (ds)^2 / 8 (the bump below), so two samples within reach by more than that
+          // have every point between them within reach.
+          double bump[33];
+          const double ds2 = 1.0 / (static_cast<double>(ns) * ns);
+          for (int q = 0; q < ns; ++q) bump[q] = r > 0.0 ? std::max(0.0, r * rho_pp[q] - len * len) * 0.25 * ds2 : 0.0;
           // Sort the column's rings: whole branch within reach (the fixed nodes) or not (pieces
           // between the crossings of the reach, each with its own nodes).
           for (int kz = row_lo; kz <= row_hi; ++kz) {
@@ -659,55 +678,58 @@ class Engine {
             // f < 0: the whole ring is within reach. Where either changes sign along the segment
             // the integrand has a square-root edge; the pieces between such points are smooth.
             double g[34], f[34];
-            int n_in = 0, n_full = 0;
-            double dmin2 = h2;
+            int n_in = 0;
+            double dmin2 = h2 + gap2_4;
             for (int q = 0; q <= ns; ++q) {
               const double dz2 = (sz[q] - zf) * (sz[q] - zf);
               g[q] = sdr2[q] + dz2 - h2;
               n_in += g[q] < 0.0;
               dmin2 = std::min(dmin2, g[q] + h2);
             }
-            if (n_in == 0) continue;
+            // g'' <= 2 len^2, so between two samples g is at least the smaller of them minus
+            // gap^2 / 4: samples all that far out of reach mean the whole branch is.
+            if (n_in == 0 && dmin2 >= h2 + gap2_4) continue;
             if (whole_rings)
-              for (int q = 0; q <= ns; ++q) {
-                f[q] = (srho[q] + r) * (srho[q] + r) + (sz[q] - zf) * (sz[q] - zf) - h2;
-                n_full += f[q] < 0.0;
-              }
+              for (int q = 0; q <= ns; ++q) f[q] = (srho[q] + r) * (srho[q] + r) + (sz[q] - zf) * (sz[q] - zf) - h2;
             else
               std::fill(f, f + ns + 1, 1.0);
-            if (n_in == ns + 1 && (n_full == 0 || n_full == ns + 1)) {
-              batch.inside.push_back({kr, kz, column});
-              continue;
-            }
-            // Cut [0, 1] at every sign change of g and f; integrate the pieces within reach.
-            double bp[2 * 32 + kMaxCuts + 2];
-            bool bx[2 * 32 + kMaxCuts + 2];  // bp is a crossing of the reach
+            // Cut [0, 1] at every crossing of the reach (a root of g or f); integrate the pieces
+            // within reach. A sample interval that the bounds above leave undecided is searched
+            // for every root of g f (a quartic in s; at r = 0, where g = f, the quadratic g).
+            double bp[kMaxRoots + kMaxCuts + 2];
+            bool bx[kMaxRoots + kMaxCuts + 2];  // bp is a crossing of the reach
             int nb = 0;
             bx[nb] = false, bp[nb++] = 0.0;
             for (int c = 0; c < ncut; ++c) bx[nb] = false, bp[nb++] = cuts[c];
+            const int nb_fixed = nb;
             const double ez = a[2] - zf;
-            const ReachQuartic quartic{rho2_0 + ez * ez + r2_h2, rho2_1 + 2.0 * ez * d[2], rho2_2 + d[2] * d[2],
-                                       r2x4 * rho2_0,            r2x4 * rho2_1,            r2x4 * rho2_2};
+            const ReachPoly poly = ReachPoly::of(rho2_0 + ez * ez + r2_h2, rho2_1 + 2.0 * ez * d[2], rho2_2 + d[2] * d[2],
+                                                 r2x4 * rho2_0, r2x4 * rho2_1, r2x4 * rho2_2);
             for (int q = 0; q < ns; ++q) {
+              const double g0 = g[q], g1 = g[q + 1];
+              if (g0 >= 0.0 && g1 >= 0.0 && std::min(g0, g1) >= gap2_4) continue;  // out of reach throughout
+              if (g0 < 0.0 && g1 < 0.0 && std::max(g0, g1) + bump[q] < 0.0 && (!whole_rings || (f[q] < 0.0 && f[q + 1] < 0.0)))
+                continue;  // within reach throughout (f < 0 at both ends: f is convex), no edge
               const double s0 = static_cast<double>(q) / ns, s1 = static_cast<double>(q + 1) / ns;
-              const bool g_changes = (g[q] < 0.0) != (g[q + 1] < 0.0), f_changes = (f[q] < 0.0) != (f[q + 1] < 0.0);
-              if (g_changes != f_changes) {
-                // g f changes sign here: its root is the one crossing of the interval.
-                bx[nb] = true, bp[nb++] = bracketed_newton(quartic, s0, s1, g_changes ? g[q] : f[q],
-                                                           g_changes ? g[q + 1] : f[q + 1],
-                                                           (g[q + 1] < 0.0) == (f[q + 1] < 0.0));
-              } else if (g_changes) {
-                // Both change sign (near the axis, rare): g f does not; each on its own.
-                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, -1.0}, s0, s1, g[q], g[q + 1],
-                                                           g[q + 1] >= 0.0);
-                bx[nb] = true, bp[nb++] = bracketed_newton(RingDistance{a, d, r, zf, h2, 1.0}, s0, s1, f[q], f[q + 1],
-                                                           f[q + 1] >= 0.0);
+              const double p0 = poly.at(s0), p1 = poly.at(s1);
+              if (bump[q] == 0.0 && !whole_rings && (g0 < 0.0) != (g1 < 0.0)) {
+                // g convex here and f > 0: one crossing, of g.
+                if (nb < nb_fixed + kMaxRoots) bx[nb] = true, bp[nb++] = bracketed_newton(poly, s0, s1, p0, p1, p1 >= 0.0);
+                continue;
               }
+              reach_roots(poly, s0, s1, p0, p1, kRootDepth, bp, bx, nb, nb_fixed + kMaxRoots);
+            }
+            if (nb == nb_fixed) {
+              if (n_in == ns + 1) {  // no edge: the whole branch is within reach
+                batch.inside.push_back({kr, kz, column});
+                continue;
+              }
+              if (n_in == 0) continue;  // a dip towards the reach that stays outside it
+              // (else a sample on an edge, to round-off: the pieces below sort it out)
             }
             bx[nb] = false, bp[nb++] = 1.0;
-            // In order already unless there are cuts or two crossings in one interval (only where
-            // whole rings are in reach); otherwise mostly in order: insertion sort.
-            if (ncut > 0 || whole_rings)
+            // Roots come in order; the branch's cuts are merged in by insertion sort.
+            if (ncut > 0)
               for (int i = 1; i < nb; ++i)
                 for (int j = i; j > 0 && bp[j] < bp[j - 1]; --j) {
                   std::swap(bp[j], bp[j - 1]);
@@ -726,11 +748,8 @@ class Engine {
               if (whole_rings) {
                 const double rm = radial(a[0] + sm * d[0], a[1] + sm * d[1]) - r, zm = a[2] + sm * d[2] - zf;
                 if (rm * rm + zm * zm >= h2) continue;
-              } else {
-                // f > 0 here, so g < 0 where g f is.
-                double value = 0.0, slope = 0.0;
-                quartic(sm, value, slope);
-                if (value >= 0.0) continue;
+              } else if (poly.at(sm) >= 0.0) {
+                continue;  // f > 0 here, so g < 0 where g f is (at r = 0 the polynomial is g)
               }
               // Gauss-Legendre over the piece; where an end is a crossing of the reach the
               // integrand has a square-root edge, which a map with a vanishing derivative at that
@@ -854,32 +873,52 @@ class Engine {
   //   f = (rho + r)^2 + dz^2 - h^2   (its farthest point),
   // rho and dz the segment point's distance from the axis and height above the ring. With rho^2
   // and dz^2 quadratic in s, g f = A^2 - 4 r^2 rho^2, A = rho^2 + r^2 + dz^2 - h^2, is a quartic:
-  // Newton on it needs no square root. It changes sign where exactly one of g and f does.
-  struct ReachQuartic {
-    double a0, a1, a2, b0, b1, b2;  // A = a0 + a1 s + a2 s^2,  4 r^2 rho^2 = b0 + b1 s + b2 s^2
+  // its real roots are all the crossings (at most four), and finding them needs no square root.
+  // At r = 0, g = f = A: the polynomial is then A itself (g f = A^2 has only double roots).
+  struct ReachPoly {
+    double c[5];  // P(s) = c0 + c1 s + ... + c4 s^4
+    // A = a0 + a1 s + a2 s^2,  4 r^2 rho^2 = b0 + b1 s + b2 s^2
+    static ReachPoly of(double a0, double a1, double a2, double b0, double b1, double b2) {
+      if (b0 == 0.0 && b1 == 0.0 && b2 == 0.0) return {{a0, a1, a2, 0.0, 0.0}};
+      return {{a0 * a0 - b0, 2.0 * a0 * a1 - b1, a1 * a1 + 2.0 * a0 * a2 - b2, 2.0 * a1 * a2, a2 * a2}};
+    }
+    double at(double s) const { return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * c[4]))); }
     void operator()(double s, double& value, double& slope) const {
-      const double A = a0 + s * (a1 + s * a2);
-      value = A * A - (b0 + s * (b1 + s * b2));
-      slope = 2.0 * A * (a1 + 2.0 * s * a2) - (b1 + 2.0 * s * b2);
+      value = at(s);
+      slope = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * 4.0 * c[4]));
     }
   };
-  // g (sign = -1) or f (sign = +1) itself, for an interval where both change sign.
-  struct RingDistance {
-    const double *a, *d;
-    double r, zf, h2, sign;
-    void operator()(double s, double& value, double& slope) const {
-      const double x = a[0] + s * d[0], y = a[1] + s * d[1];
-      const double rho = std::sqrt(x * x + y * y), dz = a[2] + s * d[2] - zf;
-      value = (rho + sign * r) * (rho + sign * r) + dz * dz - h2;
-      slope = rho > 0.0 ? 2.0 * (rho + sign * r) * (x * d[0] + y * d[1]) / rho + 2.0 * dz * d[2] : 0.0;
+  static constexpr int kMaxRoots = 8;    // a quartic has 4; room for a root found twice at a sample
+  static constexpr int kRootDepth = 40;  // bisections: intervals down to 2^-40 of a sample gap
+  // Every root of P in (s0, s1) (p0, p1: P there), appended to bp in order. With P's Taylor
+  // coefficients c_k at the midpoint and half-width e, |P - c0| <= sum |c_k| e^k excludes a root,
+  // and |P' - c1| < |c1| makes P monotone (one root where the ends differ in sign, by Newton);
+  // otherwise the interval is halved. A double root (tangency, no sign change) ends at the depth.
+  static void reach_roots(const ReachPoly& P, double s0, double s1, double p0, double p1, int depth, double* bp, bool* bx,
+                          int& nb, int nb_max) {
+    const double m = 0.5 * (s0 + s1), e = 0.5 * (s1 - s0);
+    const double* c = P.c;
+    const double t1 = c[1] + m * (2.0 * c[2] + m * (3.0 * c[3] + m * 4.0 * c[4]));
+    const double t2 = c[2] + m * (3.0 * c[3] + m * 6.0 * c[4]);
+    const double t3 = c[3] + m * 4.0 * c[4];
+    const double a1 = std::abs(t1) * e, a2 = std::abs(t2) * e * e, a3 = std::abs(t3) * e * e * e,
+                 a4 = std::abs(c[4]) * e * e * e * e;
+    const double pm = P.at(m);
+    if (std::abs(pm) > a1 + a2 + a3 + a4) return;
+    const bool change = (p0 < 0.0) != (p1 < 0.0);
+    if (a1 > 2.0 * a2 + 3.0 * a3 + 4.0 * a4 || depth == 0) {
+      if (change && nb < nb_max) bx[nb] = true, bp[nb++] = bracketed_newton(P, s0, s1, p0, p1, p1 >= 0.0);
+      return;
     }
-  };
+    reach_roots(P, s0, m, p0, pm, depth - 1, bp, bx, nb, nb_max);
+    reach_roots(P, m, s1, pm, p1, depth - 1, bp, bx, nb, nb_max);
+  }
   // The root in (s0, s1) of a function that changes sign there (v0, v1: the crossing function's
   // samples at the ends, for the secant start; positive_at_s1: the sign of F at s1). Newton, kept
-  // inside the bracket (bisection when a step would leave it), until a step is below 1e-2 (the
-  // next one is then good to ~1e-4): mostly two steps. The integrand has a square-root edge there,
-  // so an error e in s costs ~e^1.5 of the piece's integral (measured on the benchmark packing:
-  // 2.6e-6 of the largest component against a 1e-7 stop, 20 times below the quadrature error).
+  // inside the bracket (bisection when a step would leave it), until a step is below 1e-3 (the
+  // next one is then good to ~1e-6). The integrand has a square-root edge there, so an error e in
+  // s costs ~e^1.5 of the piece's integral (a stop at 1e-2, good to ~1e-4, cost 1e-5 of the
+  // maximum on single contacts: tests/cg/test_axis_contact.cpp).
   template <class F>
   static double bracketed_newton(const F& fn, double s0, double s1, double v0, double v1, bool positive_at_s1) {
     double s = (s0 * v1 - s1 * v0) / (v1 - v0);
@@ -891,7 +930,7 @@ class Engine {
       else s0 = s;
       double next = slope != 0.0 ? s - value / slope : 0.5 * (s0 + s1);
       if (!(next > s0 && next < s1)) next = 0.5 * (s0 + s1);
-      if (std::abs(next - s) < 1e-2 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-4
+      if (std::abs(next - s) < 1e-3 || s1 - s0 < 1e-12) return next;  // next is then good to ~1e-6
       s = next;
     }
     return s;
@@ -1058,10 +1097,10 @@ struct Accumulator::Impl {
     s.validate();
     npts = s.grid.size();
     build_outputs();
-    const auto nsum = static_cast<std::size_t>(lay.nsum);
-    raw.assign(npts * static_cast<std::size_t>(lay.nraw), 0.0);
-    total.assign(npts * nsum, 0.0);
-    block.assign(npts * nsum, 0.0);
+    const auto nraw = static_cast<std::size_t>(lay.nraw);
+    raw.assign(npts * nraw, 0.0);
+    total.assign(npts * nraw, 0.0);
+    block.assign(npts * nraw, 0.0);
     out_sum.assign(npts * nout, 0.0);
     out_sumsq.assign(npts * nout, 0.0);
   }
@@ -1093,8 +1132,15 @@ struct Accumulator::Impl {
           "walls with b = r_i - contact point",
           tensor);
     if (s.fields.kinetic_stress) {
+      const bool axi = s.grid.kind == GridKind::axisymmetric;
       add("kinetic_stress", st_u,
-          "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), time-averaged", tensor);
+          !axi ? "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), time-averaged"
+          : s.axisymmetric_kinetic == AxisymmetricKinetic::exact
+              ? "sigma^k = -sum m_i v'_i v'_i phi, v' = v - V(r, t) of the same snapshot (Eq. 2), averaged over the "
+                "azimuth (V of the 3D field at each angle) and time"
+              : "sigma^k = -sum m_i v'_i v'_i phi over the ring, v' = v - P_ring / rho_ring (the ring's velocity; "
+                "includes rho Var_theta(V)), time-averaged",
+          tensor);
       add("kinetic_stress_mean_flow", st_u, "sigma^k with v' = v - <V>, <V> the time-averaged velocity", tensor);
     }
     if (s.fields.contact_stress)
@@ -1154,11 +1200,11 @@ struct Accumulator::Impl {
   }
 
   void close_block() {
-    const auto nsum = static_cast<std::size_t>(lay.nsum);
+    const auto nraw = static_cast<std::size_t>(lay.nraw);
     const double n = static_cast<double>(n_in_block);
     std::vector<double> tmp(nout);
     for (std::size_t k = 0; k < npts; ++k) {
-      derive(&block[k * nsum], n, tmp.data());
+      derive(&block[k * nraw], n, tmp.data());
       for (std::size_t o = 0; o < nout; ++o) {
         out_sum[k * nout + o] += tmp[o];
         out_sumsq[k * nout + o] += tmp[o] * tmp[o];
@@ -1343,26 +1389,32 @@ void Accumulator::Impl::compute(const Snapshot& snap) {
     const LucyKernel k(s.width, s.cutoff, s.grid.kernel_dim());
     Engine<LucyKernel>(s, k, lay).run(p, scratch, raw, threads);
   }
+  const auto nraw = static_cast<std::size_t>(lay.nraw);
+  const int vd = lay.vd;
+  // Eq. 2 at the field point, -(sum m v v phi - P P / rho), unless the engine averaged it over
+  // the rings (axisymmetric, exact). Done here so that a Sample carries it.
+  const bool kin_done = s.grid.kind == GridKind::axisymmetric && s.fields.kinetic_stress &&
+                        s.axisymmetric_kinetic == AxisymmetricKinetic::exact;
+  if (!kin_done)
+    for (std::size_t k = 0; k < npts; ++k) {
+      double* r = &raw[k * nraw];
+      const double rho = r[lay.rho];
+      for (int a = 0; a < vd; ++a)
+        for (int b = 0; b < vd; ++b)
+          r[lay.kin + a * vd + b] = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
+    }
 }
 
 void Accumulator::Impl::accumulate(const double* all, double time) {
-  const auto nraw = static_cast<std::size_t>(lay.nraw), nsum = static_cast<std::size_t>(lay.nsum);
-  const int vd = lay.vd;
+  const auto nraw = static_cast<std::size_t>(lay.nraw);
   for (std::size_t k = 0; k < npts; ++k) {
     const double* r = &all[k * nraw];
-    double* tot = &total[k * nsum];
-    double* blk = &block[k * nsum];
+    double* tot = &total[k * nraw];
+    double* blk = &block[k * nraw];
     for (std::size_t c = 0; c < nraw; ++c) {
       tot[c] += r[c];
       blk[c] += r[c];
     }
-    const double rho = r[lay.rho];
-    for (int a = 0; a < vd; ++a)
-      for (int b = 0; b < vd; ++b) {
-        const double kin = rho > 0.0 ? -(r[lay.mvv + a * vd + b] - r[lay.mom + a] * r[lay.mom + b] / rho) : 0.0;
-        tot[lay.kin + a * vd + b] += kin;
-        blk[lay.kin + a * vd + b] += kin;
-      }
   }
   if (n_snap == 0) t_first = time;
   t_last = time;
@@ -1434,9 +1486,9 @@ FieldSet Accumulator::result() const {
   fs.blocks = m.n_blocks;
   fs.time_first = m.t_first;
   fs.time_last = m.t_last;
-  const auto nsum = static_cast<std::size_t>(m.lay.nsum);
+  const auto nraw = static_cast<std::size_t>(m.lay.nraw);
   std::vector<double> means(m.npts * m.nout);
-  for (std::size_t k = 0; k < m.npts; ++k) m.derive(&m.total[k * nsum], static_cast<double>(m.n_snap), &means[k * m.nout]);
+  for (std::size_t k = 0; k < m.npts; ++k) m.derive(&m.total[k * nraw], static_cast<double>(m.n_snap), &means[k * m.nout]);
   const double nb = static_cast<double>(m.n_blocks);
   for (const auto& o : m.outputs) {
     Field f;
@@ -1464,7 +1516,13 @@ FieldSet Accumulator::result() const {
   fs.metadata["pressure_definition"] =
       "p = -trace(sigma): minus the sum of the D diagonal components (not divided by D); positive under compression";
   fs.metadata["kinetic_stress_convention"] =
-      "kinetic_stress: V(r, t) of the same snapshot (Eq. 2); kinetic_stress_mean_flow: time-averaged V";
+      m.s.grid.kind != GridKind::axisymmetric
+          ? "kinetic_stress: V(r, t) of the same snapshot (Eq. 2); kinetic_stress_mean_flow: time-averaged V"
+      : m.s.axisymmetric_kinetic == AxisymmetricKinetic::exact
+          ? "kinetic_stress: V(r, t) of the same snapshot (Eq. 2), exactly averaged over the azimuth; "
+            "kinetic_stress_mean_flow: the ring- and time-averaged V"
+          : "kinetic_stress: the ring's velocity of the same snapshot (axisymmetric_kinetic = ring_velocity); "
+            "kinetic_stress_mean_flow: the ring- and time-averaged V";
   fs.metadata["stress_sign"] = "sigma = -sum f (x) b ...: negative diagonal under compression";
   return fs;
 }
