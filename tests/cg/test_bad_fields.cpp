@@ -135,6 +135,10 @@ TEST(BadFields, ResolutionBoundIsHalfTheCellDiagonal) {
   EXPECT_FALSE(kernel_resolution_problem(s).empty());
   s.width = 0.05;
   EXPECT_TRUE(kernel_resolution_problem(s).empty());
+  // A free list of probes has no spacing to resolve.
+  s.grid = GridSpec::point_list({{0, 0, 0}, {5, 0, 0}, {5, 7, 0}});
+  s.width = 1e-9;
+  EXPECT_TRUE(kernel_resolution_problem(s).empty());
 }
 
 namespace {

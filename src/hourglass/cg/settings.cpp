@@ -10,6 +10,7 @@
 namespace hourglass::cg {
 
 std::string to_string(ContactIntegral c) { return c == ContactIntegral::exact ? "exact" : "nodes"; }
+std::string to_string(AxisymmetricKinetic k) { return k == AxisymmetricKinetic::exact ? "exact" : "ring_velocity"; }
 
 void Settings::validate() const {
   if (!(width > 0.0) || !std::isfinite(width))
@@ -28,10 +29,13 @@ std::string kernel_resolution_problem(const Settings& st) {
   const GridSpec& g = st.grid;
   double half_diagonal = 0.0;
   if (g.kind == GridKind::points) {
-    // Only a line (evenly spaced points) has a spacing; a free list of probes has none.
-    double widest = 0.0;
-    for (std::size_t k = 1; k < g.points.size(); ++k) widest = std::max(widest, norm(g.points[k] - g.points[k - 1]));
-    half_diagonal = 0.5 * widest;
+    // Only a line (evenly spaced points along one direction) has a spacing; a free list of probes
+    // has none and is not checked.
+    if (g.points.size() < 2) return {};
+    const Vec3 step = g.points[1] - g.points[0];
+    for (std::size_t k = 2; k < g.points.size(); ++k)
+      if (norm(g.points[k] - g.points[k - 1] - step) > 1e-9 * norm(step)) return {};
+    half_diagonal = 0.5 * norm(step);
   } else {
     double sq = 0.0;
     for (int a = 0; a < g.regular_axes(); ++a) {

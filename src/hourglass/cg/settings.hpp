@@ -26,6 +26,16 @@ enum class ContactIntegral {
 };
 std::string to_string(ContactIntegral c);
 
+// The kinetic stress on axisymmetric grids (other grids evaluate Eq. 2 at the field point).
+enum class AxisymmetricKinetic {
+  exact,          // the azimuthal average of Eq. 2: v' = v - V with V = P / rho of the 3D field at
+                  // each point of the ring (a quadrature over the ring's angles, see
+                  // ring_kinetic.hpp)
+  ring_velocity,  // v' relative to the ring's velocity P_ring / rho_ring: cheaper, and adds
+                  // rho Var_theta(V), the azimuthal variance of the snapshot's velocity field
+};
+std::string to_string(AxisymmetricKinetic k);
+
 struct Settings {
   KernelKind kernel = KernelKind::gaussian;
   double width = 0.0;   // w [m]: the Gaussian's standard deviation (Lucy: support h = cutoff * w)
@@ -41,6 +51,7 @@ struct Settings {
   // (axisymmetric grids; Lucy kernel in Cartesian grids).
   int segment_order = 6;
   ContactIntegral contact_integral = ContactIntegral::exact;
+  AxisymmetricKinetic axisymmetric_kinetic = AxisymmetricKinetic::exact;
   // OpenMP threads (0: the OpenMP default). Results do not depend on it: each field point sums
   // its contributions in particle order whatever the thread count.
   int threads = 0;
@@ -50,8 +61,9 @@ struct Settings {
 
 // Why the kernel cannot resolve the grid, or "" when it can: the support c w must reach a grid
 // point from anywhere inside a grid cell (half the cell's diagonal over the regular axes with more
-// than one point, or half the largest gap between consecutive points of a line), or grains there
-// touch no field point and their mass is lost (all of it: zero fields for 1e-9 m on a mm grid).
+// than one point, or half the step of a line's evenly spaced points; other point lists are not
+// checked), or grains there touch no field point and their mass is lost (all of it: zero fields
+// for 1e-9 m on a mm grid).
 std::string kernel_resolution_problem(const Settings& settings);
 
 }  // namespace hourglass::cg
