@@ -159,3 +159,11 @@ def coarse_grain(
     threads: int = 0,
 ) -> Dict[str, Any]:
     """Fields of one snapshot on a grid (CoarseGrainer fed this snapshot alone)."""
+
+# ---- files (io.cpp) ----------------------------------------------------------------------------
+
+def crc32c(data: Any) -> int:
+    """CRC-32C (Castagnoli) of a C-contiguous buffer's bytes: the 'crc32c' attribute of our HDF5 datasets."""
+
+def write_snapshot(path: str, snapshot: Dict[str, Any]) -> None:
+    """Writes a snapshot dict (as read_snapshot returns; shapes and dtypes checked) as an hourglass snapshot file."""

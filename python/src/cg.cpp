@@ -9,11 +9,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "hourglass/cg/accumulator.hpp"
 #include "hourglass/core/error.hpp"
@@ -25,8 +27,6 @@ using namespace pybind11::literals;
 namespace hourglass::python {
 namespace {
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
 using Keys = std::vector<std::string>;
 
 std::string join(const Keys& keys) {
@@ -127,68 +127,76 @@ cg::GridSpec grid_of(const py::dict& g) {
   return cg::GridSpec::point_list(std::move(v), dim_of(g), plane_of(g, "grid (points)"));
 }
 
-std::vector<double> flat(const py::handle& a, std::size_t expected, const char* what) {
-  const Doubles arr = py::reinterpret_borrow<py::object>(a).cast<Doubles>();
-  if (static_cast<std::size_t>(arr.size()) != expected)
-    throw Error(std::string(what) + ": expected " + std::to_string(expected) + " values, got " + std::to_string(arr.size()));
-  return std::vector<double>(arr.data(), arr.data() + arr.size());
-}
-
-std::vector<std::int64_t> flat_ids(const py::handle& a, std::size_t expected, const char* what) {
-  const Ints arr = py::reinterpret_borrow<py::object>(a).cast<Ints>();
-  if (static_cast<std::size_t>(arr.size()) != expected)
-    throw Error(std::string(what) + ": expected " + std::to_string(expected) + " values, got " + std::to_string(arr.size()));
-  return std::vector<std::int64_t>(arr.data(), arr.data() + arr.size());
+template <class T>
+std::vector<T> copy_of(const py::array_t<T, py::array::c_style | py::array::forcecast>& a) {
+  return std::vector<T>(a.data(), a.data() + a.size());
 }
 
 const Keys kSnapshotKeys = {"position", "velocity", "angular_velocity", "radius", "mass", "id",
                             "time", "step", "dim", "pair_contacts", "wall_contacts"};
 
-// A snapshot dict (hourglass.read_snapshot's keys) for settings `s`: velocity is required when
-// momentum or kinetic stress is asked for, contacts when contact stress is.
-Snapshot snapshot_of(const py::dict& d, const cg::Settings& settings) {
+}  // namespace
+
+// A snapshot dict (hourglass.read_snapshot's keys). Keys, shapes and dtypes are checked here
+// (positions (N, 3), never (3, N): arrays.hpp); finiteness and signs of the values by the engine,
+// as for any snapshot. Velocity defaults to zero (snapshot_for says when it may not).
+Snapshot snapshot_of(const py::dict& d) {
   check_keys(d, kSnapshotKeys, "snapshot");
   Snapshot s;
-  const Doubles pos = required(d, "position", "snapshot").cast<Doubles>();
-  const std::size_t n = static_cast<std::size_t>(pos.size()) / 3;
-  s.position = flat(d["position"], 3 * n, "position");
-  if (d.contains("velocity")) {
-    s.velocity = flat(d["velocity"], 3 * n, "velocity");
-  } else if (settings.fields.momentum) {
-    throw ConfigError("snapshot: the key 'velocity' (N, 3) is required for momentum and kinetic stress "
-                      "(pass momentum=False, kinetic_stress=False for density alone)");
-  } else {
-    s.velocity.assign(3 * n, 0.0);
-  }
-  if (d.contains("angular_velocity")) s.angular_velocity = flat(d["angular_velocity"], 3 * n, "angular_velocity");
-  s.radius = flat(required(d, "radius", "snapshot"), n, "radius");
-  s.mass = flat(required(d, "mass", "snapshot"), n, "mass");
-  if (d.contains("id")) s.id = flat_ids(d["id"], n, "id");
-  else for (std::size_t k = 0; k < n; ++k) s.id.push_back(static_cast<std::int64_t>(k));
+  const Doubles pos = vector_rows(required(d, "position", "snapshot"), -1, "snapshot 'position'");
+  const py::ssize_t n = pos.shape(0);
+  s.position = copy_of(pos);
+  s.velocity = d.contains("velocity") ? copy_of(vector_rows(d["velocity"], n, "snapshot 'velocity'"))
+                                      : std::vector<double>(3 * static_cast<std::size_t>(n), 0.0);
+  if (d.contains("angular_velocity"))
+    s.angular_velocity = copy_of(vector_rows(d["angular_velocity"], n, "snapshot 'angular_velocity'"));
+  s.radius = copy_of(values(required(d, "radius", "snapshot"), n, "snapshot 'radius'"));
+  s.mass = copy_of(values(required(d, "mass", "snapshot"), n, "snapshot 'mass'"));
+  if (d.contains("id")) s.id = copy_of(integers(d["id"], n, "snapshot 'id'"));
+  else for (py::ssize_t k = 0; k < n; ++k) s.id.push_back(static_cast<std::int64_t>(k));
   s.time = d.contains("time") ? d["time"].cast<double>() : 0.0;
+  if (!std::isfinite(s.time)) throw Error("snapshot 'time' must be finite");
   s.step = d.contains("step") ? d["step"].cast<std::int64_t>() : 0;
   s.dim = d.contains("dim") ? d["dim"].cast<int>() : 3;
+  if (s.dim != 2 && s.dim != 3) throw Error("snapshot 'dim' must be 2 or 3, not " + std::to_string(s.dim));
   if (d.contains("pair_contacts")) {
     const py::dict c = d["pair_contacts"].cast<py::dict>();
-    check_keys(c, {"i", "j", "force", "branch"}, "snapshot['pair_contacts']");
-    const std::size_t m = static_cast<std::size_t>(required(c, "i", "snapshot['pair_contacts']").cast<Ints>().size());
-    s.pair_contacts.i = flat_ids(c["i"], m, "pair_contacts.i");
-    s.pair_contacts.j = flat_ids(required(c, "j", "snapshot['pair_contacts']"), m, "pair_contacts.j");
-    s.pair_contacts.force = flat(required(c, "force", "snapshot['pair_contacts']"), 3 * m, "pair_contacts.force");
-    s.pair_contacts.branch = flat(required(c, "branch", "snapshot['pair_contacts']"), 3 * m, "pair_contacts.branch");
+    const std::string what = "snapshot['pair_contacts']";
+    check_keys(c, {"i", "j", "force", "branch"}, what);
+    const Int64s i = integers(required(c, "i", what), -1, "pair_contacts 'i'");
+    const py::ssize_t m = i.shape(0);
+    s.pair_contacts.i = copy_of(i);
+    s.pair_contacts.j = copy_of(integers(required(c, "j", what), m, "pair_contacts 'j'"));
+    s.pair_contacts.force = copy_of(vector_rows(required(c, "force", what), m, "pair_contacts 'force'"));
+    s.pair_contacts.branch = copy_of(vector_rows(required(c, "branch", what), m, "pair_contacts 'branch'"));
     s.has_contacts = true;
   }
   if (d.contains("wall_contacts")) {
     const py::dict c = d["wall_contacts"].cast<py::dict>();
-    check_keys(c, {"id", "wall", "force", "point"}, "snapshot['wall_contacts']");
-    const std::size_t m = static_cast<std::size_t>(required(c, "id", "snapshot['wall_contacts']").cast<Ints>().size());
-    s.wall_contacts.id = flat_ids(c["id"], m, "wall_contacts.id");
-    const auto walls = flat_ids(required(c, "wall", "snapshot['wall_contacts']"), m, "wall_contacts.wall");
+    const std::string what = "snapshot['wall_contacts']";
+    check_keys(c, {"id", "wall", "force", "point"}, what);
+    const Int64s id = integers(required(c, "id", what), -1, "wall_contacts 'id'");
+    const py::ssize_t m = id.shape(0);
+    s.wall_contacts.id = copy_of(id);
+    const auto walls = copy_of(integers(required(c, "wall", what), m, "wall_contacts 'wall'"));
     s.wall_contacts.wall.assign(walls.begin(), walls.end());
-    s.wall_contacts.force = flat(required(c, "force", "snapshot['wall_contacts']"), 3 * m, "wall_contacts.force");
-    s.wall_contacts.point = flat(required(c, "point", "snapshot['wall_contacts']"), 3 * m, "wall_contacts.point");
+    s.wall_contacts.force = copy_of(vector_rows(required(c, "force", what), m, "wall_contacts 'force'"));
+    s.wall_contacts.point = copy_of(vector_rows(required(c, "point", what), m, "wall_contacts 'point'"));
     s.has_contacts = true;
   }
+  return s;
+}
+
+namespace {
+
+// The snapshot for settings `s`: velocity is required when momentum or kinetic stress is asked
+// for, contacts when contact stress is.
+Snapshot snapshot_for(const py::dict& d, const cg::Settings& settings) {
+  check_keys(d, kSnapshotKeys, "snapshot");  // a typo is named before what it left out
+  if (!d.contains("velocity") && settings.fields.momentum)
+    throw ConfigError("snapshot: the key 'velocity' (N, 3) is required for momentum and kinetic stress "
+                      "(pass momentum=False, kinetic_stress=False for density alone)");
+  Snapshot s = snapshot_of(d);
   if (settings.fields.contact_stress && !s.has_contacts)
     throw ConfigError("snapshot: contact stress is asked for (contact_stress=True, the default, as in the TOML) but "
                       "the snapshot has no 'pair_contacts' or 'wall_contacts': pass contact_stress=False for "
@@ -326,7 +334,7 @@ void bind_cg(py::module_& m) {
            "kinetic_stress"_a = true, "contact_stress"_a = true, "contact_integral"_a = "exact",
            "segment_order"_a = py::none(), "block_size"_a = 1, "threads"_a = 0)
       .def(
-          "add", [](cg::Accumulator& acc, const py::dict& snap) { acc.add(snapshot_of(snap, acc.settings())); },
+          "add", [](cg::Accumulator& acc, const py::dict& snap) { acc.add(snapshot_for(snap, acc.settings())); },
           "snapshot"_a, kAddDoc)
       .def_property_readonly("snapshots", &cg::Accumulator::snapshots, "Number of snapshots added.")
       .def(
@@ -341,7 +349,7 @@ void bind_cg(py::module_& m) {
         const Options o{width, cutoff, kernel, momentum, kinetic_stress, contact_stress, contact_integral,
                         segment_order, 1, threads};
         const cg::Settings s = settings_of(grid, o);
-        return result_of(cg::coarse_grain(s, snapshot_of(snap, s)));
+        return result_of(cg::coarse_grain(s, snapshot_for(snap, s)));
       },
       "snapshot"_a, "grid"_a, "width"_a, "cutoff"_a = 3.0, "kernel"_a = "gaussian", "momentum"_a = true,
       "kinetic_stress"_a = true, "contact_stress"_a = true, "contact_integral"_a = "exact",

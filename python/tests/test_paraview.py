@@ -70,12 +70,12 @@ def run(deck, out, overrides):
 
 CG_GRIDS = {
     "cartesian": 'kind = "cartesian"\nx_min = -0.1\nx_max = 0.1\nx_points = 5\ny_min = -0.1\ny_max = 0.1\n'
-                 'y_points = 4\nz_min = 0.0\nz_max = 0.1\nz_points = 3\n',
+                 'y_points = 5\nz_min = 0.0\nz_max = 0.1\nz_points = 3\n',
     "axisymmetric": 'kind = "axisymmetric"\nr_min = 0.0\nr_max = 0.15\nr_points = 6\nz_min = 0.0\nz_max = 0.12\n'
                     'z_points = 5\n',
     "line": 'kind = "line"\nstart = [0.0, 0.0, 0.0]\nend = [0.0, 0.0, 0.12]\npoints = 7\n',
-    "planar": 'kind = "planar"\nplane = "xz"\nx_min = -0.01\nx_max = 0.01\nx_points = 6\nz_min = 0.0\n'
-              'z_max = 0.01\nz_points = 4\n',
+    "planar": 'kind = "planar"\nplane = "xz"\nx_min = -0.01\nx_max = 0.01\nx_points = 11\nz_min = 0.0\n'
+              'z_max = 0.01\nz_points = 7\n',
 }
 
 

@@ -1,5 +1,6 @@
 #include "hourglass/cg/settings.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -21,6 +22,35 @@ void Settings::validate() const {
     throw ConfigError(fmt::format("segment quadrature order must be in [2, 32] ([1, 32] for contact_integral = nodes) (got {})", segment_order));
   if (threads < 0) throw ConfigError("threads must be >= 0 (0: OpenMP default)");
   grid.validate();
+  if (const std::string why = kernel_resolution_problem(*this); !why.empty()) throw ConfigError(why);
+}
+
+std::string kernel_resolution_problem(const Settings& st) {
+  const GridSpec& g = st.grid;
+  double half_diagonal = 0.0;
+  if (g.kind == GridKind::points) {
+    // Only a line (evenly spaced points along one direction) has a spacing; a free list of probes
+    // has none and is not checked.
+    if (g.points.size() < 2) return {};
+    const Vec3 step = g.points[1] - g.points[0];
+    for (std::size_t k = 2; k < g.points.size(); ++k)
+      if (norm(g.points[k] - g.points[k - 1] - step) > 1e-9 * norm(step)) return {};
+    half_diagonal = 0.5 * norm(step);
+  } else {
+    double sq = 0.0;
+    for (int a = 0; a < g.regular_axes(); ++a) {
+      const double h = g.axes[static_cast<std::size_t>(a)].spacing();
+      sq += h * h;
+    }
+    half_diagonal = 0.5 * std::sqrt(sq);
+  }
+  const double reach = st.cutoff * st.width;
+  if (!(reach < half_diagonal * (1.0 - 1e-12))) return {};  // round-off in the spacing is no reason
+  return fmt::format("kernel width {:g} m with cut-off {:g} reaches {:g} m, less than half a grid cell's diagonal "
+                     "({:g} m): grains in part of every cell reach no grid point, so their mass and momentum are "
+                     "missing from the fields (all of it for a width far below the spacing); use a width of at "
+                     "least {:g} m or a finer grid",
+                     st.width, st.cutoff, reach, half_diagonal, half_diagonal / st.cutoff);
 }
 
 }  // namespace hourglass::cg

@@ -59,4 +59,11 @@ struct Settings {
   void validate() const;  // throws ConfigError naming the bad setting
 };
 
+// Why the kernel cannot resolve the grid, or "" when it can: the support c w must reach a grid
+// point from anywhere inside a grid cell (half the cell's diagonal over the regular axes with more
+// than one point, or half the step of a line's evenly spaced points; other point lists are not
+// checked), or grains there touch no field point and their mass is lost (all of it: zero fields
+// for 1e-9 m on a mm grid).
+std::string kernel_resolution_problem(const Settings& settings);
+
 }  // namespace hourglass::cg
