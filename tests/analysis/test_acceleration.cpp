@@ -239,3 +239,53 @@ TEST(Acceleration, RestoredSumsGiveTheSameProfile) {
   AxialAccelerationAccumulator tall(more);
   EXPECT_THROW(tall.restore(acc.sums()), hourglass::Error);
 }
+
+// Grains in free fall from rest at height z0: u^2 = 2 g (z0 - z) is linear in z, so the quadratic
+// extrapolation is exact and (u(0)^2 - u(top)^2) / (2 g R) must equal the top bin's height over R,
+// which is also what the integral of a/g = 1 over all bins gives (F held at 1 down to h = 0).
+TEST(Gamma, SpeedIdentityEqualsTheIntegralInFreeFall) {
+  const double g = 9.81, R = 0.1, w = 0.02, z0 = 0.5, dt = 1e-3;
+  AxialBinning b;
+  b.bin_width = w;
+  b.n_bins = 15;
+  AxialAccelerationAccumulator acc(b);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> zs(0.0, 0.3), xs(-0.4 * w, 0.4 * w);
+  const std::size_t n = 20000;
+  std::vector<std::int64_t> id(n);
+  std::vector<double> pa(3 * n), va(3 * n), pb(3 * n), vb(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    id[i] = static_cast<std::int64_t>(i);
+    // placed so that the midpoint of the pair is at zm: it falls from zm + u dt/2 (to second order)
+    const double zm = zs(rng), um = std::sqrt(2.0 * g * (z0 - zm));
+    const double ua = um - 0.5 * g * dt, ub = um + 0.5 * g * dt;
+    const double za = zm + 0.5 * (ua + ub) * 0.5 * dt, zb = zm - 0.5 * (ua + ub) * 0.5 * dt;
+    pa[3 * i] = pb[3 * i] = xs(rng);
+    pa[3 * i + 1] = pb[3 * i + 1] = xs(rng);
+    pa[3 * i + 2] = za;
+    pb[3 * i + 2] = zb;
+    va[3 * i + 2] = -ua;
+    vb[3 * i + 2] = -ub;
+  }
+  acc.add_pair(id, pa, va, id, pb, vb, dt);
+  const AccelerationProfile prof = acc.profile();
+  std::vector<double> h, f, s;
+  for (std::size_t k = 0; k < prof.z.size(); ++k) {
+    h.push_back(prof.z[k] / R);
+    f.push_back(prof.mean[k] / g);
+    s.push_back(std::max(prof.error[k] / g, 1e-6));
+    EXPECT_NEAR(prof.mean[k] / g, 1.0, 1e-9);
+  }
+  GammaOptions all;
+  all.consecutive = h.size() + 1;
+  const GammaResult lagrangian = integrate_gamma(h, f, s, all);
+  const SpeedIdentity ke = gamma_from_axis_speeds(prof, g, R, 0.0);
+  EXPECT_NEAR(lagrangian.gamma, h.back(), 1e-9);
+  EXPECT_NEAR(ke.h_top, h.back(), 1e-12);
+  // The bins' mean speed is the mean of sqrt(z0 - z) over the bin, not its value at the centre:
+  // a bias of order (w / (z0 - z))^2 / 96, below 2e-4 here.
+  EXPECT_NEAR(ke.u_outlet, std::sqrt(2.0 * g * z0), 2e-3 * std::sqrt(2.0 * g * z0));
+  EXPECT_NEAR(ke.gamma, lagrangian.gamma, 2e-3 * lagrangian.gamma);
+  EXPECT_GT(ke.error, 0.0);
+  EXPECT_THROW(gamma_from_axis_speeds(AccelerationProfile{}, g, R, 0.0), hourglass::Error);
+}

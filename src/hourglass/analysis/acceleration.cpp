@@ -20,15 +20,19 @@ AxialAccelerationAccumulator::AxialAccelerationAccumulator(AxialBinning binning)
   sums_.sum.assign(binning_.n_bins, 0.0);
   sums_.sum_sq.assign(binning_.n_bins, 0.0);
   sums_.count.assign(binning_.n_bins, 0);
+  sums_.speed.assign(binning_.n_bins, 0.0);
+  sums_.speed_sq.assign(binning_.n_bins, 0.0);
 }
 
 void AxialAccelerationAccumulator::restore(const Sums& s) {
   const std::size_t nb = binning_.n_bins;
-  if (s.sum.size() < nb || s.sum_sq.size() < nb || s.count.size() < nb)
+  if (s.sum.size() < nb || s.sum_sq.size() < nb || s.count.size() < nb || s.speed.size() < nb || s.speed_sq.size() < nb)
     throw Error("acceleration sums: " + std::to_string(s.count.size()) + " bins stored, " + std::to_string(nb) + " needed");
   sums_.sum.assign(s.sum.begin(), s.sum.begin() + static_cast<std::ptrdiff_t>(nb));
   sums_.sum_sq.assign(s.sum_sq.begin(), s.sum_sq.begin() + static_cast<std::ptrdiff_t>(nb));
   sums_.count.assign(s.count.begin(), s.count.begin() + static_cast<std::ptrdiff_t>(nb));
+  sums_.speed.assign(s.speed.begin(), s.speed.begin() + static_cast<std::ptrdiff_t>(nb));
+  sums_.speed_sq.assign(s.speed_sq.begin(), s.speed_sq.begin() + static_cast<std::ptrdiff_t>(nb));
   sums_.pairs = s.pairs;
   sums_.rejected = s.rejected;
 }
@@ -71,6 +75,9 @@ std::size_t AxialAccelerationAccumulator::add_pair(std::span<const std::int64_t>
     const double a = -(vzb - vza) / dt;
     sums_.sum[bin] += a;
     sums_.sum_sq[bin] += a * a;
+    const double u = -0.5 * (vza + vzb);
+    sums_.speed[bin] += u;
+    sums_.speed_sq[bin] += u * u;
     ++sums_.count[bin];
     ++added;
   }
@@ -85,15 +92,20 @@ AccelerationProfile AxialAccelerationAccumulator::profile() const {
   p.z.resize(nb);
   p.mean.assign(nb, nan);
   p.error.assign(nb, nan);
+  p.speed.assign(nb, nan);
+  p.speed_error.assign(nb, nan);
   p.count = sums_.count;
   for (std::size_t b = 0; b < nb; ++b) {
     p.z[b] = binning_.z_bottom + (static_cast<double>(b) + 0.5) * binning_.bin_width;
     const auto n = static_cast<double>(sums_.count[b]);
     if (sums_.count[b] == 0) continue;
     p.mean[b] = sums_.sum[b] / n;
+    p.speed[b] = sums_.speed[b] / n;
     if (sums_.count[b] < 2) continue;
     const double variance = std::max(0.0, (sums_.sum_sq[b] - n * p.mean[b] * p.mean[b]) / (n - 1.0));
     p.error[b] = std::sqrt(variance / n);
+    const double speed_variance = std::max(0.0, (sums_.speed_sq[b] - n * p.speed[b] * p.speed[b]) / (n - 1.0));
+    p.speed_error[b] = std::sqrt(speed_variance / n);
   }
   return p;
 }
@@ -167,6 +179,34 @@ GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f
     const std::size_t i0 = usable[k - 1], i1 = usable[k];
     out.tail_beyond_cut += 0.5 * (h[i1] - h[i0]) * (f[i0] + f[i1]);
   }
+  return out;
+}
+
+SpeedIdentity gamma_from_axis_speeds(const AccelerationProfile& p, double g, double radius, double z_bottom) {
+  if (!(g > 0.0) || !(radius > 0.0)) throw Error("gamma from axis speeds: g and R must be positive");
+  std::vector<std::size_t> usable;
+  for (std::size_t b = 0; b < p.z.size(); ++b)
+    if (p.count[b] >= 2 && std::isfinite(p.speed[b]) && std::isfinite(p.speed_error[b])) usable.push_back(b);
+  if (usable.size() < 3 || usable[0] != 0 || usable[1] != 1 || usable[2] != 2)
+    throw Error("gamma from axis speeds: the three lowest bins need two samples each");
+  SpeedIdentity out;
+  // Lagrange weights of the quadratic through the first three centres, at the outlet plane.
+  double u0 = 0.0, var0 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    double w = 1.0;
+    for (int j = 0; j < 3; ++j)
+      if (j != i) w *= (z_bottom - p.z[static_cast<std::size_t>(j)]) / (p.z[static_cast<std::size_t>(i)] - p.z[static_cast<std::size_t>(j)]);
+    u0 += w * p.speed[static_cast<std::size_t>(i)];
+    var0 += w * w * p.speed_error[static_cast<std::size_t>(i)] * p.speed_error[static_cast<std::size_t>(i)];
+  }
+  const std::size_t top = usable.back();
+  out.u_outlet = u0;
+  out.u_outlet_error = std::sqrt(var0);
+  out.u_top = p.speed[top];
+  out.u_top_error = p.speed_error[top];
+  out.h_top = (p.z[top] - z_bottom) / radius;
+  out.gamma = (u0 * u0 - out.u_top * out.u_top) / (2.0 * g * radius);
+  out.error = std::hypot(u0 * out.u_outlet_error, out.u_top * out.u_top_error) / (g * radius);
   return out;
 }
 

@@ -24,6 +24,8 @@ struct AccelerationProfile {
   std::vector<double> z;        // [m] bin centres
   std::vector<double> mean;     // [m/s^2] mean downward acceleration; NaN in an empty bin
   std::vector<double> error;    // [m/s^2] standard error of the mean; NaN with fewer than 2 samples
+  std::vector<double> speed;        // [m/s] mean downward speed -v_z of the same samples (at their midpoints)
+  std::vector<double> speed_error;  // [m/s] its standard error
   std::vector<std::size_t> count;
 };
 
@@ -47,7 +49,8 @@ class AxialAccelerationAccumulator {
 
   // The per-bin sums behind profile(), for checkpoints and for in-situ sampling (analysis/insitu).
   struct Sums {
-    std::vector<double> sum, sum_sq;  // of a, a^2 per bin [m/s^2, m^2/s^4]
+    std::vector<double> sum, sum_sq;      // of a, a^2 per bin [m/s^2, m^2/s^4]
+    std::vector<double> speed, speed_sq;  // of the downward speed -(v_a + v_b)_z / 2 and its square
     std::vector<std::size_t> count;
     std::size_t pairs = 0, rejected = 0;
   };
@@ -105,6 +108,19 @@ struct GammaResult {
 // h must be finite and increase strictly (Error otherwise: reversed or shuffled bins are a mix-up).
 GammaResult integrate_gamma(std::span<const double> h, std::span<const double> f, std::span<const double> sigma,
                             const GammaOptions& options = {});
+
+// The kinetic-energy side of the paper's v dv = g R F(h) dh: (u(0)^2 - u(top)^2) / (2 g R) from the
+// bins' mean downward speeds u, with u(0) the quadratic through the first three bin centres taken to
+// the outlet plane and u(top) the highest bin with two samples or more. For one grain's path it equals
+// the integral of a/g; for the bin means the two differ by the kinetic-stress (Reynolds) term of the
+// momentum balance (docs/gamma.md).
+struct SpeedIdentity {
+  double gamma = 0.0, error = 0.0;
+  double u_outlet = 0.0, u_outlet_error = 0.0;  // [m/s] at z = z_bottom
+  double u_top = 0.0, u_top_error = 0.0;        // [m/s]
+  double h_top = 0.0;                           // height of the top bin [units of R]
+};
+SpeedIdentity gamma_from_axis_speeds(const AccelerationProfile& profile, double g, double outlet_radius, double z_bottom);
 
 // v_c = sqrt(2 gamma g R) and its error from gamma's.
 struct OutletVelocityPrediction {

@@ -85,6 +85,8 @@ cg::Accumulator::State get_state(const ArchiveReader& r, const std::string& p) {
 void put_sums(ArchiveWriter& w, const std::string& p, const AxialAccelerationAccumulator::Sums& s) {
   put_doubles(w, p + "/sum", s.sum);
   put_doubles(w, p + "/sum_sq", s.sum_sq);
+  put_doubles(w, p + "/speed", s.speed);
+  put_doubles(w, p + "/speed_sq", s.speed_sq);
   const std::vector<std::int64_t> count(s.count.begin(), s.count.end());
   if (!count.empty()) w.put(p + "/count", std::span<const std::int64_t>(count));
   w.put_scalar(p + "/pairs", static_cast<std::int64_t>(s.pairs));
@@ -95,12 +97,15 @@ AxialAccelerationAccumulator::Sums get_sums(const ArchiveReader& r, const std::s
   AxialAccelerationAccumulator::Sums s;
   s.sum = r.doubles(p + "/sum");
   s.sum_sq = r.doubles(p + "/sum_sq");
+  s.speed = r.doubles(p + "/speed");
+  s.speed_sq = r.doubles(p + "/speed_sq");
   for (std::int64_t c : r.int64s(p + "/count")) {
     if (c < 0) throw Error(fmt::format("'{}/count' holds a negative count", p));
     s.count.push_back(static_cast<std::size_t>(c));
   }
-  if (s.sum.size() != s.count.size() || s.sum_sq.size() != s.count.size())
-    throw Error(fmt::format("'{}': sum, sum_sq and count differ in length", p));
+  if (s.sum.size() != s.count.size() || s.sum_sq.size() != s.count.size() || s.speed.size() != s.count.size() ||
+      s.speed_sq.size() != s.count.size())
+    throw Error(fmt::format("'{}': sum, sum_sq, speed, speed_sq and count differ in length", p));
   s.pairs = count_of(r, p + "/pairs");
   s.rejected = count_of(r, p + "/rejected");
   return s;

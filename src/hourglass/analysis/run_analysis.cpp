@@ -732,6 +732,8 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     acc.set("a_over_g", Json(a_over_g));
     acc.set("error", Json(err));
     acc.set("count", Json(count));
+    acc.set("speed", Json(prof.speed));
+    acc.set("speed_error", Json(prof.speed_error));
     acc.set("pairs", static_cast<double>(acceleration.pairs()));
     acc.set("rejected", static_cast<double>(acceleration.rejected()));
     acc.set("dt", dt_s);
@@ -770,6 +772,40 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
   }
   gam.set("value", gamma);
   gam.set("error", gamma_err);
+  // The same integral over every bin (no cut), and the kinetic-energy side of v dv = g R F dh from
+  // the bins' speeds: the two estimators of gamma side by side (docs/gamma.md).
+  {
+    Json full = Json::object();
+    try {
+      GammaOptions all_bins;
+      all_bins.consecutive = h_over_R.size() + 1;
+      const GammaResult gr = integrate_gamma(h_over_R, f, sf, all_bins);
+      full.set("value", gr.gamma);
+      full.set("error", gr.error);
+      full.set("h_top", gr.h_cut);
+    } catch (const Error& e) {
+      full.set("value", kNaN);
+      full.set("error", kNaN);
+      full.set("h_top", kNaN);
+      explain(full, "gamma.full_range", e.what(), warnings);
+    }
+    gam.set("full_range", full);
+    Json ke = Json::object();
+    try {
+      const SpeedIdentity id = gamma_from_axis_speeds(prof, g, R, 0.0);
+      ke.set("value", id.gamma);
+      ke.set("error", id.error);
+      ke.set("u_outlet", id.u_outlet);
+      ke.set("u_outlet_error", id.u_outlet_error);
+      ke.set("u_top", id.u_top);
+      ke.set("u_top_error", id.u_top_error);
+      ke.set("h_top", id.h_top);
+    } catch (const Error& e) {
+      for (const char* k : {"value", "error", "u_outlet", "u_outlet_error", "u_top", "u_top_error", "h_top"}) ke.set(k, kNaN);
+      explain(ke, "gamma.speed_identity", e.what(), warnings);
+    }
+    gam.set("speed_identity", ke);
+  }
   run.set("gamma", gam);
 
   // --- outlet velocity at (r, z) = (0, 0) against sqrt(2 gamma g R)
