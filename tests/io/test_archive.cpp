@@ -237,3 +237,60 @@ TEST(Archive, WriterRefusesMisuse) {
   EXPECT_NE(io_error_of([&] { w.put_scalar("late", 1.0); }).find("already committed"), std::string::npos);
   EXPECT_NE(io_error_of([&] { w.commit(); }).find("committed twice"), std::string::npos);
 }
+
+TEST(Archive, ManyDatasetsStayUnderHdf5ChecksumsSoDamageNeverCrashes) {
+  // Found by fuzz/fuzz_checkpoint (docs/reliability.md): a damaged checkpoint could crash
+  // HDF5 itself (a free of a wild pointer inside H5Lvisit): with more than 8 datasets the root
+  // group's links went to HDF5's dense storage, part of which carries no checksum, so a damaged
+  // link was decoded. The writer keeps every link in the group's object header, which is
+  // checksummed; then each flipped byte is refused or harmless, and the reader never crashes.
+  TempDir dir;
+  const std::string path = dir.file("c.h5");
+  {
+    ArchiveWriter w(path);
+    for (int k = 0; k < 40; ++k) w.put_scalar("value_" + std::to_string(k), static_cast<std::int64_t>(k));
+    w.commit();
+  }
+  {
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    H5G_info_t info{};
+    ASSERT_GE(H5Gget_info(f, &info), 0);
+    H5Fclose(f);
+    EXPECT_EQ(info.storage_type, H5G_STORAGE_TYPE_COMPACT);
+    EXPECT_EQ(info.nlinks, 40u);
+  }
+  const auto original = io_test::read_bytes(path);
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // in a child, as in EveryFlippedByteIsRefusedOrHarmless, and so a crash is seen
+    int counts[2] = {0, 0};  // tried, wrong data
+    // Every 16th byte: before the fix any such subset of a 40-dataset archive hit the crash.
+    for (std::size_t k = 0; k < original.size(); k += 16) {
+      ++counts[0];
+      auto bytes = original;
+      bytes[k] = static_cast<char>(bytes[k] ^ 0x21);
+      const std::string bad = dir.file("bad.h5");
+      io_test::write_bytes(bad, bytes);
+      try {
+        ArchiveReader r(bad);
+        for (int v = 0; v < 40; ++v)
+          if (r.scalar_int64("value_" + std::to_string(v)) != v) ++counts[1];
+      } catch (const IoError&) {
+      }
+    }
+    (void)!write(pipe_fds[1], counts, sizeof counts);
+    _exit(0);
+  }
+  close(pipe_fds[1]);
+  int counts[2] = {-1, -1};
+  const auto got = read(pipe_fds[0], counts, sizeof counts);
+  close(pipe_fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the reader crashed on a damaged archive (signal "
+                                 << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ")";
+  ASSERT_EQ(got, static_cast<ssize_t>(sizeof counts));
+  EXPECT_EQ(counts[1], 0) << "flipped bytes that gave wrong data";
+}

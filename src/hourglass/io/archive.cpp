@@ -129,9 +129,19 @@ struct ArchiveWriter::Impl {
     if (!names.insert(name).second) throw IoError(fmt::format("{}: dataset '{}' added twice", path, name));
   }
 
+  // The groups above a dataset are made here, not by HDF5's intermediate groups, so that they
+  // keep their links compact (checksummed) as create_group does.
+  void make_parents(const std::string& name) {
+    for (auto slash = name.find('/'); slash != std::string::npos; slash = name.find('/', slash + 1)) {
+      const std::string parent = name.substr(0, slash);
+      if (!io_detail::link_exists(file.get(), parent)) (void)io_detail::create_group(path, file.get(), parent);
+    }
+  }
+
   void put_array(const std::string& name, hid_t type, std::vector<hsize_t> dims, const void* data) {
     check_name(name);
     io_detail::SilenceHdf5 quiet;
+    make_parents(name);
     io_detail::write_dataset(path, file.get(), name, type, dims, data, io_detail::WriteOptions{true}, lcpl.get());
   }
 };
@@ -184,6 +194,7 @@ void ArchiveWriter::put_scalar(const std::string& name, std::int64_t value) {
 void ArchiveWriter::put_string(const std::string& name, const std::string& value) {
   impl_->check_name(name);
   io_detail::SilenceHdf5 quiet;
+  impl_->make_parents(name);
   // Fixed-length, null-padded: h5py reads it as bytes; the recorded length keeps trailing NULs.
   Handle type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));

@@ -18,6 +18,11 @@ namespace hourglass::io_detail {
 
 namespace fs = std::filesystem;
 
+namespace {
+// Links a group keeps in its object header before HDF5 would move them to dense storage.
+constexpr unsigned kMaxCompactLinks = 65535;
+}  // namespace
+
 void Handle::reset() { (void)close(); }
 
 bool Handle::close() {
@@ -248,6 +253,7 @@ void write_double_list_attribute(const std::string& path, hid_t object, const st
 Handle create_group(const std::string& path, hid_t parent, const std::string& name) {
   Handle gcpl(H5Pcreate(H5P_GROUP_CREATE));
   H5Pset_obj_track_times(gcpl.get(), false);
+  H5Pset_link_phase_change(gcpl.get(), kMaxCompactLinks, kMaxCompactLinks);  // as in create_file
   Handle g(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT));
   if (!g.valid()) fail(path, fmt::format("cannot create group '{}'", name));
   return g;
@@ -446,6 +452,11 @@ Handle create_file(const std::string& path, const std::string& reported_path) {
   // The root group too carries no times, so that the same data gives byte-identical files.
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
   H5Pset_obj_track_times(fcpl.get(), false);
+  // Every link of the root group stays in its (checksummed) object header. Past 8 links HDF5
+  // would move them to dense storage, whose heap blocks carry no checksum: a damaged byte there
+  // is decoded, and HDF5 1.10 can then crash (found by fuzz/fuzz_checkpoint).
+  if (H5Pset_link_phase_change(fcpl.get(), kMaxCompactLinks, kMaxCompactLinks) < 0)
+    fail(reported_path, "cannot set the link storage of the file");
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, fcpl.get(), fapl.get()));
   if (!file.valid()) {
     const fs::path dir = fs::path(reported_path).parent_path();
