@@ -229,6 +229,32 @@ TEST(LiggghtsDump, PeriodicBranchUsesMinimumImage) {
   EXPECT_DOUBLE_EQ(f[0].time, 7e-3);
 }
 
+TEST(LiggghtsDump, PeriodicFlagsOfEveryAxisSurviveLongBoundLines) {
+  // Found by fuzz/fuzz_liggghts_dump (a heap-use-after-free): the y and z flags of BOX BOUNDS were
+  // read after the bound lines had replaced the header line, so with bounds written at full
+  // precision (as LAMMPS does) y and z lost "pp" and the branch vectors silently skipped the
+  // minimum image. Pairs across the y and the z boundary must come out wrapped.
+  TempDir dir;
+  const std::string box = "ITEM: BOX BOUNDS pp pp pp\n"
+                          "-5.0000000000000000e-01 5.0000000000000000e-01\n"
+                          "-5.0000000000000000e-01 5.0000000000000000e-01\n"
+                          "0.0000000000000000e+00 1.0000000000000000e+00\n";
+  io_test::write_text(dir.file("a.dump"), "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n3\n" + box +
+                                              "ITEM: ATOMS id x y z vx vy vz radius mass\n"
+                                              "1 0 -0.49 0.01 0 0 0 0.02 1\n2 0 0.49 0.01 0 0 0 0.02 1\n"
+                                              "3 0 -0.49 0.99 0 0 0 0.02 1\n");
+  io_test::write_text(dir.file("p.dump"), "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ENTRIES\n2\n" + box +
+                                              "ITEM: ENTRIES c_c[1] c_c[2] c_c[3] c_c[4] c_c[5] c_c[6]\n"
+                                              "1 2 1 5 0 0\n1 3 1 0 0 5\n");
+  LiggghtsDumpOptions o{dir.file("a.dump"), dir.file("p.dump"), "", {"id", "force"}, {}, 3, 1e-3};
+  const auto f = read_liggghts_dump(o);
+  ASSERT_EQ(f.size(), 1u);
+  const auto& b = f[0].pair_contacts.branch;
+  ASSERT_EQ(b.size(), 6u);
+  EXPECT_NEAR(b[1], 0.02, 1e-12);  // y: not -0.98
+  EXPECT_NEAR(b[5], 0.02, 1e-12);  // z: not -0.98
+}
+
 namespace {
 
 struct BadDump {
@@ -270,6 +296,18 @@ TEST(LiggghtsDump, MalformedInputsNameFileAndLine) {
        "{a}:11: frame of step 10 announces 2 atoms but holds 1"},
       {"triclinic box", "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS xy xz yz pp pp pp\n", "",
        "{a}:5: only orthogonal boxes"},
+      // Found by fuzz/fuzz_liggghts_dump: these gave NaN or infinite positions and branch vectors.
+      {"empty periodic box", "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS pp ff ff\n1 1\n", "",
+       "{a}:6: the box must have a finite, non-zero size: bounds '1 1'"},
+      {"overflowing box", "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n-1e308 1e308\n", "",
+       "{a}:6: the box must have a finite, non-zero size"},
+      {"overflowing scaled position",
+       "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1e300\n0 1\n0 1\n"
+       "ITEM: ATOMS id xs y z vx vy vz radius mass\n1 1e10 0.1 0.1 0 0 0 0.05 1\n",
+       "", "{a}:10: column 'xs': the position overflows"},
+      {"overflowing branch vector",
+       std::string(kHead) + kCols + "1 -1e308 0.1 0.1 0 0 0 0.05 1\n2 1e308 0.1 0.1 0 0 0 0.05 1\n",
+       std::string(kPairHead) + "1 2 0 1 0 0\n", "{p}:10: the branch vector of pair (1, 2) overflows"},
       {"contact with unknown atom", good_atoms(), std::string(kPairHead) + "1 3 0 1 0 0\n",
        "{p}:10: particle id 3 is not in the atoms frame of step 10"},
       {"pair listed twice", good_atoms(),

@@ -79,13 +79,17 @@ bool read_header(LineReader& in, std::string_view count_item, std::string_view d
       io_detail::split_whitespace(item.substr(10), flags);
       if (flags.size() != 3)
         in.fail("only orthogonal boxes are supported (BOX BOUNDS with three boundary flags)");
+      // The flags view `line`, which the bound lines below replace: take all three first.
+      for (int a = 0; a < 3; ++a) h.periodic[a] = flags[a] == "pp";
       for (int a = 0; a < 3; ++a) {
-        h.periodic[a] = flags[a] == "pp";
         std::vector<std::string_view> tok;
         if (!in.next(line)) in.fail("file ends inside BOX BOUNDS");
         io_detail::split_whitespace(line, tok);
         if (tok.size() != 2 || !io_detail::parse_double(tok[0], h.lo[a]) || !io_detail::parse_double(tok[1], h.hi[a]))
           in.fail(fmt::format("expected two numbers (lower and upper bound), found '{}'", line));
+        // An empty or overflowing box would turn scaled coordinates and periodic images into NaN.
+        if (!(h.hi[a] > h.lo[a]) || !std::isfinite(h.hi[a] - h.lo[a]))
+          in.fail(fmt::format("the box must have a finite, non-zero size: bounds '{}'", line));
       }
       h.has_box = true;
     } else if (starts_with(item, data_item)) {
@@ -324,6 +328,7 @@ struct LiggghtsDumpReader::Impl {
       for (int a = 0; a < 3; ++a) {
         double x = number(atoms, static_cast<std::size_t>(c_x[a]), col(c_x[a]));
         if (scaled[a]) x = h.lo[a] + x * (h.hi[a] - h.lo[a]);
+        if (!std::isfinite(x)) atoms.fail(fmt::format("column '{}': the position overflows", col(c_x[a])));
         s.position[3 * k + a] = x;
         s.velocity[3 * k + a] = number(atoms, static_cast<std::size_t>(c_v[a]), col(c_v[a]));
         if (n_omega == 3) s.angular_velocity[3 * k + a] = number(atoms, static_cast<std::size_t>(c_w[a]), col(c_w[a]));
@@ -390,6 +395,7 @@ struct LiggghtsDumpReader::Impl {
           const double len = ah.hi[a] - ah.lo[a];
           d -= len * std::round(d / len);
         }
+        if (!std::isfinite(d)) in.fail(fmt::format("the branch vector of pair ({}, {}) overflows", i, j));
         p.branch[3 * k + a] = d;
       }
     }
