@@ -239,6 +239,21 @@ TEST(TrackingCsv, MalformedInputsNameFileAndLine) {
     EXPECT_NE(msg.find(path + ":" + c.expected), std::string::npos) << c.what << "\n  got: " << msg;
     if (std::getenv("HOURGLASS_SHOW_MESSAGES")) std::printf("%-22s %s\n", c.what, msg.c_str());
   }
+  // Found by fuzz/fuzz_tracking_csv: finite values and scales gave infinite velocities.
+  const std::vector<std::pair<Bad, double>> overflows = {
+      {{"scaled coordinate", h + "0,0,1,1e300,0.2\n", "2: column 'x': the value in SI units overflows"}, 1e10},
+      {{"differenced velocity", h + "0,0,1,1,1\n1,1e-300,1,1e300,1\n", "2: id 1 in frame 0: the velocity differenced along its track overflows"}, 1.0},
+      {{"given velocity", "frame,time,id,x,y,vx,vy\n0,0,1,1,1,1e300,0\n", "2: column 'vx': the value in SI units overflows"}, 1e10},
+  };
+  for (const auto& [c, length_scale] : overflows) {
+    TempDir dir;
+    const std::string path = dir.file("bad.csv");
+    io_test::write_text(path, c.csv);
+    TrackingCsvOptions o = options(path);
+    o.length_scale = length_scale;
+    const std::string msg = io_error_of([&] { read_tracking_csv(o); });
+    EXPECT_NE(msg.find(path + ":" + c.expected), std::string::npos) << c.what << "\n  got: " << msg;
+  }
   TempDir dir;
   TrackingCsvOptions o = options(dir.file("none.csv"));
   EXPECT_NE(io_error_of([&] { read_tracking_csv(o); }).find("none.csv: cannot open"), std::string::npos);

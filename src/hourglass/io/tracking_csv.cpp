@@ -144,13 +144,19 @@ struct TrackingCsvReader::Impl {
     r.line = in.line_number();
     r.frame = integer(c_frame, "frame");
     r.id = integer(c_id, "id");
-    r.time = number(c_time, "time") * options.time_scale;
-    r.x = number(c_x, "x") * options.length_scale;
-    r.y = number(c_y, "y") * options.length_scale;
+    // A finite value times a finite scale can still overflow.
+    auto scaled = [&](int c, const char* name, double scale) {
+      const double v = number(c, name) * scale;
+      if (!std::isfinite(v)) in.fail(fmt::format("column '{}': the value in SI units overflows", name));
+      return v;
+    };
+    r.time = scaled(c_time, "time", options.time_scale);
+    r.x = scaled(c_x, "x", options.length_scale);
+    r.y = scaled(c_y, "y", options.length_scale);
     if (has_velocity) {
       const double v_scale = options.length_scale / options.time_scale;
-      r.vx = number(c_vx, "vx") * v_scale;
-      r.vy = number(c_vy, "vy") * v_scale;
+      r.vx = scaled(c_vx, "vx", v_scale);
+      r.vy = scaled(c_vy, "vy", v_scale);
     }
     return r;
   }
@@ -252,6 +258,9 @@ struct TrackingCsvReader::Impl {
           vx = vy = 0.0;
         }
       }
+      if (!std::isfinite(vx) || !std::isfinite(vy))
+        in.fail_at(f.line[k], fmt::format("id {} in frame {}: the velocity differenced along its track overflows",
+                                          f.id[k], f.number));
       s.id.push_back(f.id[k]);
       s.position.insert(s.position.end(), {f.x[k], f.y[k], 0.0});
       s.velocity.insert(s.velocity.end(), {vx, vy, 0.0});
