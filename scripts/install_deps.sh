@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs hourglass's build and run dependencies from Debian 12 packages (see README.md for what
 # each one is for). Runs apt-get as root, or through sudo when invoked as a normal user.
+# With --fuzz, also what scripts/fuzz.sh needs (clang, libFuzzer, clang's OpenMP runtime), which
+# the normal build and CI do not.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -8,6 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
 )
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev libomp-dev); fi
 as_root=()
 if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi
 missing=()
