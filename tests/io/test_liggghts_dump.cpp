@@ -308,6 +308,14 @@ TEST(LiggghtsDump, MalformedInputsNameFileAndLine) {
       {"overflowing branch vector",
        std::string(kHead) + kCols + "1 -1e308 0.1 0.1 0 0 0 0.05 1\n2 1e308 0.1 0.1 0 0 0 0.05 1\n",
        std::string(kPairHead) + "1 2 0 1 0 0\n", "{p}:10: the branch vector of pair (1, 2) overflows"},
+      // Found by fuzz/fuzz_liggghts_dump: the arrays were sized to the announced count at once.
+      {"huge atom count", "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n1000000000000\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n" +
+                              std::string(kCols) + kAtom1,
+       "", "{a}:10: file ends after 1 of the 1000000000000 atoms"},
+      {"huge entry count", good_atoms(),
+       "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ENTRIES\n1000000000000\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+       "ITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]\n1 2 0 1 0 0\n",
+       "{p}:10: file ends after 1 of the 1000000000000 entries"},
       {"contact with unknown atom", good_atoms(), std::string(kPairHead) + "1 3 0 1 0 0\n",
        "{p}:10: particle id 3 is not in the atoms frame of step 10"},
       {"pair listed twice", good_atoms(),

@@ -214,6 +214,13 @@ int column_of(const LineReader& in, const FrameHeader& h, const std::vector<Role
   in.fail_at(h.columns_line, fmt::format("no column holds the {}", what));
 }
 
+// Rows a frame's arrays hold before `read` rows have been read, of `announced`. The arrays grow
+// with the rows actually read, never at once to the count the header announces: a corrupt count
+// then gives "file ends after ..." instead of a huge allocation (found by fuzz_liggghts_dump).
+std::size_t rows_ahead(std::size_t read, std::size_t announced) {
+  return std::min(announced, std::max<std::size_t>(2 * read, 4096));
+}
+
 // A pair (smaller id first) and the line that listed it: sorted afterwards to find repeats,
 // which is several times faster than a hash set for a million contacts.
 struct PairKey {
@@ -311,16 +318,20 @@ struct LiggghtsDumpReader::Impl {
     const int c_mass = need({"mass"});
 
     const auto n = static_cast<std::size_t>(h.count);
-    s.id.resize(n);
-    s.position.resize(3 * n);
-    s.velocity.resize(3 * n);
-    s.angular_velocity.resize(n_omega == 3 ? 3 * n : 0);
-    s.radius.resize(n);
-    s.mass.resize(n);
+    auto make_room = [&](std::size_t rows) {
+      s.id.resize(rows);
+      s.position.resize(3 * rows);
+      s.velocity.resize(3 * rows);
+      s.angular_velocity.resize(n_omega == 3 ? 3 * rows : 0);
+      s.radius.resize(rows);
+      s.mass.resize(rows);
+    };
+    make_room(0);
     index_of.clear();
-    index_of.reserve(n);
+    index_of.reserve(std::min<std::size_t>(n, 1 << 20));
     auto col = [&](int c) { return h.columns[static_cast<std::size_t>(c)]; };
     for (std::size_t k = 0; k < n; ++k) {
+      if (k == s.id.size()) make_room(rows_ahead(k, n));
       read_row(atoms, h, static_cast<std::int64_t>(k), "atoms");
       const std::int64_t id = integer(atoms, static_cast<std::size_t>(c_id), "id");
       if (!index_of.emplace(id, k).second) atoms.fail(fmt::format("atom id {} appears twice in the frame of step {}", id, h.step));
@@ -374,12 +385,16 @@ struct LiggghtsDumpReader::Impl {
       cf[a] = static_cast<std::size_t>(column_of(in, h, roles, fr[a], "contact force (keyword 'force')"));
     auto& p = s.pair_contacts;
     const auto m = static_cast<std::size_t>(h.count);
-    p.i.resize(m);
-    p.j.resize(m);
-    p.force.resize(3 * m);
-    p.branch.resize(3 * m);
+    auto make_room = [&](std::size_t rows) {
+      p.i.resize(rows);
+      p.j.resize(rows);
+      p.force.resize(3 * rows);
+      p.branch.resize(3 * rows);
+    };
+    make_room(0);
     seen_pairs.clear();
     for (std::size_t k = 0; k < m; ++k) {
+      if (k == p.i.size()) make_room(rows_ahead(k, m));
       read_row(in, h, static_cast<std::int64_t>(k), "entries");
       const std::int64_t i = integer(in, ci, h.columns[ci]);
       const std::int64_t j = integer(in, cj, h.columns[cj]);
@@ -423,11 +438,15 @@ struct LiggghtsDumpReader::Impl {
     }
     auto& w = s.wall_contacts;
     const auto m = static_cast<std::size_t>(h.count);
-    w.id.resize(m);
-    w.wall.resize(m);
-    w.force.resize(3 * m);
-    w.point.resize(3 * m);
+    auto make_room = [&](std::size_t rows) {
+      w.id.resize(rows);
+      w.wall.resize(rows);
+      w.force.resize(3 * rows);
+      w.point.resize(3 * rows);
+    };
+    make_room(0);
     for (std::size_t k = 0; k < m; ++k) {
+      if (k == w.id.size()) make_room(rows_ahead(k, m));
       read_row(in, h, static_cast<std::int64_t>(k), "entries");
       const std::int64_t id = integer(in, cp, h.columns[cp]);
       (void)atom_row(in, id, h.step);
