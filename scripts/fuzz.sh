@@ -36,8 +36,11 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   -DHOURGLASS_BUILD_FUZZ=ON -DHOURGLASS_BUILD_TESTS=OFF -DHOURGLASS_BUILD_PYTHON=OFF -DHOURGLASS_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}"
 
-# Leaks inside HDF5 itself are not ours (fuzz/lsan.supp says which and why).
+# Leaks inside HDF5 itself are not ours (fuzz/lsan.supp says which and why). A malloc that
+# cannot be served returns NULL as in a normal build (HDF5 checks it and fails cleanly); a C++
+# `new` that cannot be served, or any allocation above 2 GB, is still a finding.
 export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export ASAN_OPTIONS="allocator_may_return_null=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 failed=0
 total_execs=0
 summary=()

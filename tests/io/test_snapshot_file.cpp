@@ -327,6 +327,16 @@ TEST(SnapshotFile, MissingGarbageAndTruncatedFilesGiveIoErrorWithPath) {
   }
 }
 
+TEST(SnapshotFile, DamagedFileWhoseLookupFailsSaysWhy) {
+  // Found by fuzz/fuzz_snapshot_file: a damaged file of another writer (HDF5's default format,
+  // no checksums) whose group heap claims an impossible size. HDF5 cannot allocate it and the
+  // lookup fails; the error said "missing dataset", as if the file simply lacked it. It now adds
+  // HDF5's reason.
+  const std::string path = std::string(HOURGLASS_SOURCE_DIR) + "/fuzz/corpus/fuzz_snapshot_file/regress_other_writer_huge_local_heap.h5";
+  const std::string msg = io_error_of([&] { read_snapshot_file(path); });
+  EXPECT_NE(msg.find(path + ": missing dataset 'particles/all/id/value' (HDF5: "), std::string::npos) << msg;
+}
+
 TEST(SnapshotFile, FlippedByteInPositionsIsDetectedByItsChecksum) {
   TempDir dir;
   const std::string path = dir.file("s.h5");

@@ -273,14 +273,15 @@ bool link_exists(hid_t parent, const std::string& name) {
 }
 
 Handle open_group(const std::string& path, hid_t parent, const std::string& name) {
-  if (!link_exists(parent, name)) throw IoError(fmt::format("{}: missing group '{}'", path, name));
+  // fail() adds HDF5's reason when the lookup itself failed (a damaged file), not just found nothing.
+  if (!link_exists(parent, name)) fail(path, fmt::format("missing group '{}'", name));
   Handle g(H5Gopen2(parent, name.c_str(), H5P_DEFAULT));
   if (!g.valid()) fail(path, fmt::format("cannot open group '{}'", name));
   return g;
 }
 
 Handle open_dataset(const std::string& path, hid_t parent, const std::string& name) {
-  if (!link_exists(parent, name)) throw IoError(fmt::format("{}: missing dataset '{}'", path, name));
+  if (!link_exists(parent, name)) fail(path, fmt::format("missing dataset '{}'", name));  // as in open_group
   Handle d(H5Dopen2(parent, name.c_str(), H5P_DEFAULT));
   if (!d.valid()) fail(path, fmt::format("cannot open dataset '{}' (corrupt file?)", name));
   return d;
