@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs hourglass's build and run dependencies from Debian 12 packages (see README.md for what
 # each one is for). Runs apt-get as root, or through sudo when invoked as a normal user.
+# With --fuzz, also what scripts/fuzz.sh needs (clang, libFuzzer, clang's OpenMP runtime), which
+# the normal build and CI do not.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -14,6 +16,7 @@ packages=(
 # (python/tests/test_paraview.py): 150 MB download, ~830 MB installed, about 2 min. Set
 # HOURGLASS_NO_PARAVIEW=1 to leave it out; that test is then skipped.
 if [ "${HOURGLASS_NO_PARAVIEW:-0}" != "1" ]; then packages+=(paraview python3-paraview); fi
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev libomp-dev); fi
 as_root=()
 if [ "$(id -u)" -ne 0 ]; then as_root=(sudo); fi
 missing=()

@@ -79,13 +79,17 @@ bool read_header(LineReader& in, std::string_view count_item, std::string_view d
       io_detail::split_whitespace(item.substr(10), flags);
       if (flags.size() != 3)
         in.fail("only orthogonal boxes are supported (BOX BOUNDS with three boundary flags)");
+      // The flags view `line`, which the bound lines below replace: take all three first.
+      for (int a = 0; a < 3; ++a) h.periodic[a] = flags[a] == "pp";
       for (int a = 0; a < 3; ++a) {
-        h.periodic[a] = flags[a] == "pp";
         std::vector<std::string_view> tok;
         if (!in.next(line)) in.fail("file ends inside BOX BOUNDS");
         io_detail::split_whitespace(line, tok);
         if (tok.size() != 2 || !io_detail::parse_double(tok[0], h.lo[a]) || !io_detail::parse_double(tok[1], h.hi[a]))
           in.fail(fmt::format("expected two numbers (lower and upper bound), found '{}'", line));
+        // An empty or overflowing box would turn scaled coordinates and periodic images into NaN.
+        if (!(h.hi[a] > h.lo[a]) || !std::isfinite(h.hi[a] - h.lo[a]))
+          in.fail(fmt::format("the box must have a finite, non-zero size: bounds '{}'", line));
       }
       h.has_box = true;
     } else if (starts_with(item, data_item)) {
@@ -208,6 +212,13 @@ int column_of(const LineReader& in, const FrameHeader& h, const std::vector<Role
   for (std::size_t c = 0; c < roles.size(); ++c)
     if (roles[c] == r) return static_cast<int>(c);
   in.fail_at(h.columns_line, fmt::format("no column holds the {}", what));
+}
+
+// Rows a frame's arrays hold before `read` rows have been read, of `announced`. The arrays grow
+// with the rows actually read, never at once to the count the header announces: a corrupt count
+// then gives "file ends after ..." instead of a huge allocation (found by fuzz_liggghts_dump).
+std::size_t rows_ahead(std::size_t read, std::size_t announced) {
+  return std::min(announced, std::max<std::size_t>(2 * read, 4096));
 }
 
 // A pair (smaller id first) and the line that listed it: sorted afterwards to find repeats,
@@ -355,16 +366,20 @@ struct LiggghtsDumpReader::Impl {
     const auto c_wall = primitive_columns(h);
 
     const auto n = static_cast<std::size_t>(h.count);
-    s.id.resize(n);
-    s.position.resize(3 * n);
-    s.velocity.resize(3 * n);
-    s.angular_velocity.resize(n_omega == 3 ? 3 * n : 0);
-    s.radius.resize(n);
-    s.mass.resize(n);
+    auto make_room = [&](std::size_t rows) {
+      s.id.resize(rows);
+      s.position.resize(3 * rows);
+      s.velocity.resize(3 * rows);
+      s.angular_velocity.resize(n_omega == 3 ? 3 * rows : 0);
+      s.radius.resize(rows);
+      s.mass.resize(rows);
+    };
+    make_room(0);
     index_of.clear();
-    index_of.reserve(n);
+    index_of.reserve(std::min<std::size_t>(n, 1 << 20));
     auto col = [&](int c) { return h.columns[static_cast<std::size_t>(c)]; };
     for (std::size_t k = 0; k < n; ++k) {
+      if (k == s.id.size()) make_room(rows_ahead(k, n));
       read_row(atoms, h, static_cast<std::int64_t>(k), "atoms");
       const std::int64_t id = integer(atoms, static_cast<std::size_t>(c_id), "id");
       if (!index_of.emplace(id, k).second) atoms.fail(fmt::format("atom id {} appears twice in the frame of step {}", id, h.step));
@@ -372,6 +387,7 @@ struct LiggghtsDumpReader::Impl {
       for (int a = 0; a < 3; ++a) {
         double x = number(atoms, static_cast<std::size_t>(c_x[a]), col(c_x[a]));
         if (scaled[a]) x = h.lo[a] + x * (h.hi[a] - h.lo[a]);
+        if (!std::isfinite(x)) atoms.fail(fmt::format("column '{}': the position overflows", col(c_x[a])));
         s.position[3 * k + a] = x;
         s.velocity[3 * k + a] = number(atoms, static_cast<std::size_t>(c_v[a]), col(c_v[a]));
         if (n_omega == 3) s.angular_velocity[3 * k + a] = number(atoms, static_cast<std::size_t>(c_w[a]), col(c_w[a]));
@@ -490,12 +506,16 @@ struct LiggghtsDumpReader::Impl {
       cf[a] = static_cast<std::size_t>(column_of(in, h, roles, fr[a], "contact force (keyword 'force')"));
     auto& p = s.pair_contacts;
     const auto m = static_cast<std::size_t>(h.count);
-    p.i.resize(m);
-    p.j.resize(m);
-    p.force.resize(3 * m);
-    p.branch.resize(3 * m);
+    auto make_room = [&](std::size_t rows) {
+      p.i.resize(rows);
+      p.j.resize(rows);
+      p.force.resize(3 * rows);
+      p.branch.resize(3 * rows);
+    };
+    make_room(0);
     seen_pairs.clear();
     for (std::size_t k = 0; k < m; ++k) {
+      if (k == p.i.size()) make_room(rows_ahead(k, m));
       read_row(in, h, static_cast<std::int64_t>(k), "entries");
       const std::int64_t i = integer(in, ci, h.columns[ci]);
       const std::int64_t j = integer(in, cj, h.columns[cj]);
@@ -511,6 +531,7 @@ struct LiggghtsDumpReader::Impl {
           const double len = ah.hi[a] - ah.lo[a];
           d -= len * std::round(d / len);
         }
+        if (!std::isfinite(d)) in.fail(fmt::format("the branch vector of pair ({}, {}) overflows", i, j));
         p.branch[3 * k + a] = d;
       }
     }
@@ -538,11 +559,15 @@ struct LiggghtsDumpReader::Impl {
     }
     auto& w = s.wall_contacts;
     const auto m = static_cast<std::size_t>(h.count);
-    w.id.resize(m);
-    w.wall.resize(m);
-    w.force.resize(3 * m);
-    w.point.resize(3 * m);
+    auto make_room = [&](std::size_t rows) {
+      w.id.resize(rows);
+      w.wall.resize(rows);
+      w.force.resize(3 * rows);
+      w.point.resize(3 * rows);
+    };
+    make_room(0);
     for (std::size_t k = 0; k < m; ++k) {
+      if (k == w.id.size()) make_room(rows_ahead(k, m));
       read_row(in, h, static_cast<std::int64_t>(k), "entries");
       const std::int64_t id = integer(in, cp, h.columns[cp]);
       (void)atom_row(in, id, h.step);
