@@ -246,7 +246,7 @@ TEST(LiggghtsDump, PeriodicFlagsOfEveryAxisSurviveLongBoundLines) {
   io_test::write_text(dir.file("p.dump"), "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ENTRIES\n2\n" + box +
                                               "ITEM: ENTRIES c_c[1] c_c[2] c_c[3] c_c[4] c_c[5] c_c[6]\n"
                                               "1 2 1 5 0 0\n1 3 1 0 0 5\n");
-  LiggghtsDumpOptions o{dir.file("a.dump"), dir.file("p.dump"), "", {"id", "force"}, {}, 3, 1e-3};
+  LiggghtsDumpOptions o{dir.file("a.dump"), dir.file("p.dump"), "", {"id", "force"}, {}, 3, 1e-3, {}};
   const auto f = read_liggghts_dump(o);
   ASSERT_EQ(f.size(), 1u);
   const auto& b = f[0].pair_contacts.branch;
