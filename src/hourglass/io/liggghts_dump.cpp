@@ -373,6 +373,7 @@ struct LiggghtsDumpReader::Impl {
       s.angular_velocity.resize(n_omega == 3 ? 3 * rows : 0);
       s.radius.resize(rows);
       s.mass.resize(rows);
+      for (auto& f : wall_force) f.resize(3 * rows);
     };
     make_room(0);
     index_of.clear();
@@ -434,7 +435,7 @@ struct LiggghtsDumpReader::Impl {
       if (!known && std::find(unknown_wall_columns.begin(), unknown_wall_columns.end(), id) == unknown_wall_columns.end())
         unknown_wall_columns.push_back(id);
     }
-    wall_force.assign(out.size(), std::vector<double>(3 * static_cast<std::size_t>(h.count)));
+    wall_force.assign(out.size(), {});  // grown with the rows read, as the atoms' arrays
     return out;
   }
 
