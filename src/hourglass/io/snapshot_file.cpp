@@ -9,6 +9,7 @@
 
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/hdf5_detail.hpp"
+#include "hourglass/io/xml_escape.hpp"
 
 #ifndef HOURGLASS_VERSION
 #define HOURGLASS_VERSION "unknown"
@@ -338,19 +339,7 @@ long long step_of_name(const std::string& name) {
   return step;
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+using io_detail::xml_escape;
 
 // A whole (1, N, C) or (1, N) H5MD value dataset. Both ParaView readers take the leading 1 as
 // a time axis of length one; the Xdmf3 reader cannot read hyperslabs of these (ParaView 5.11).

@@ -10,6 +10,7 @@
 
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/hdf5_detail.hpp"
+#include "hourglass/io/xml_escape.hpp"
 
 namespace hourglass {
 
@@ -65,19 +66,7 @@ const char* type_name(VtkArray::Type t) {
   return "";
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+using io_detail::xml_escape;
 
 // The appended-data section: blocks of (UInt64 byte count, bytes), each array's offset counted
 // from the first byte after the '_' marker. Blocks point at the caller's arrays (no copy); the
