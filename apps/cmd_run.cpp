@@ -284,6 +284,7 @@ int run_simulation(const RunOptions& opt) {
   };
   msg.log_only(fmt::format("hourglass run: {} at {} on {}: {}", resume ? "resumed" : "started", prov.started_at,
                            prov.host, prov.command_line));
+  msg.say("hourglass run: " + dem::contact_summary(config));
   // The last checkpoint on disk: kept when the run fails.
   std::string last_checkpoint =
       resume ? fmt::format("{} (t = {:.6g} s, step {})", dir.checkpoint_path(), sim.engine().time(), sim.engine().step_count())

@@ -2,10 +2,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
 
 #include "hourglass/core/rng.hpp"
+#include "hourglass/core/error.hpp"
 #include "hourglass/dem/engine.hpp"
+#include "hourglass/dem/silo_config.hpp"
+#include "hourglass/io/config.hpp"
 
 namespace hd = hourglass::dem;
 
@@ -309,4 +317,53 @@ TEST(Orifice, GrainOnTheRimBouncesOffTheEdgeAndCentreGrainFallsThrough) {
     EXPECT_LT(e.particles.vx(0), 0.0);    // deflected toward the axis
     (void)min_z;
   }
+}
+
+// contact.restitution is the pair restitution of the linear law; nu_n follows from it, and a
+// head-on collision simulated with that nu_n bounces back with it (within the no-tension offset).
+TEST(ContactInputs, RestitutionGivesTheDampingThatReproducesIt) {
+  std::ifstream in(std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string deck = ss.str();
+  const std::string nu_line = "nu_n = 100.0            # 1/s";
+  ASSERT_NE(deck.find(nu_line), std::string::npos);
+  for (const double e : {0.8, 0.9, 0.962}) {
+    std::string d = deck;
+    d.replace(d.find(nu_line), nu_line.size(), fmt::format("restitution = {}", e));
+    const hd::SiloConfig c = hd::parse_silo_config(hourglass::ConfigFile::parse(d, "tiny.toml"));
+    const double m = c.particle_mass();
+    EXPECT_NEAR(hd::linear_dashpot_collision(c.particle.kn, c.particle.nu_n, 0.5 * m).restitution, e, 1e-12);
+    EXPECT_NE(hd::contact_summary(c).find(fmt::format("e = {:.4f}", e)), std::string::npos) << hd::contact_summary(c);
+    hd::EngineSettings s;
+    s.dt = 1e-6;
+    s.gravity[2] = 0.0;
+    s.skin = 0.1 * c.radius;
+    s.particle = c.particle;
+    s.wall = c.wall;
+    for (int k = 0; k < 3; ++k) { s.domain_lo[k] = -0.5; s.domain_hi[k] = 0.5; }
+    hd::Engine eng(s);
+    eng.particles.add(0, -c.radius - 1e-6, 0, 0, c.radius, m);
+    eng.particles.add(1, c.radius + 1e-6, 0, 0, c.radius, m);
+    eng.particles.vx(0) = 0.1;
+    eng.particles.vx(1) = -0.1;
+    eng.run(4000);  // t_c ~ 7.7e-4 s at kn = 1e6 N/m: well past the contact
+    // The closed form lets the dashpot pull at the end of the contact; the engine does not (no
+    // tension), so the grains part a little earlier and a little faster: +0.04 % at e = 0.962,
+    // +1.0 % at 0.8 (+10 % at 0.5; docs/config_run.md).
+    const double simulated = (eng.particles.vx(1) - eng.particles.vx(0)) / 0.2;
+    EXPECT_GE(simulated, e - 1e-4);
+    EXPECT_NEAR(simulated, e, 0.015 * e);
+  }
+  std::string both = deck;
+  both.replace(both.find(nu_line), nu_line.size(), nu_line + "\nrestitution = 0.9");
+  try {
+    hd::parse_silo_config(hourglass::ConfigFile::parse(both, "tiny.toml"));
+    FAIL() << "nu_n and restitution together were accepted";
+  } catch (const hourglass::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("not both"), std::string::npos) << err.what();
+  }
+  std::string bad = deck;
+  bad.replace(bad.find(nu_line), nu_line.size(), "restitution = 0");
+  EXPECT_THROW(hd::parse_silo_config(hourglass::ConfigFile::parse(bad, "tiny.toml")), hourglass::ConfigError);
 }

@@ -116,4 +116,11 @@ inline CollisionFigures linear_dashpot_collision(double kn, double nu_n, double 
   return {tc, std::exp(-0.5 * nu_n * tc)};
 }
 
+// The damping rate nu_n [1/s] whose linear spring-dashpot collision at m_eff has normal restitution
+// e in (0, 1]: the inverse of linear_dashpot_collision, nu_n = -2 ln(e) sqrt(kn/m_eff) / sqrt(pi^2 + ln(e)^2).
+inline double linear_dashpot_nu_n(double kn, double restitution, double m_eff) {
+  const double l = std::log(restitution);
+  return -2.0 * l * std::sqrt(kn / m_eff) / std::sqrt(M_PI * M_PI + l * l);
+}
+
 }  // namespace hourglass::dem

@@ -40,7 +40,17 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   const ConfigSection contact = root.section("contact");
   c.particle.kn = contact.number("kn", 1e8, pos, "N/m");
   c.particle.kt = contact.number("kt", 2.0 / 7.0 * c.particle.kn, nonneg, "N/m");
-  c.particle.nu_n = contact.number("nu_n", 1e3, nonneg, "1/s");
+  // Damping as a rate, or from the pair restitution a user measures (one of the two).
+  if (contact.has("restitution") && contact.has("nu_n"))
+    throw ConfigError(fmt::format("{}: give contact.nu_n or contact.restitution, not both (nu_n follows from the "
+                                  "restitution)", contact.where("restitution")));
+  if (contact.has("restitution")) {
+    const double e = contact.number("restitution", 1.0, Range{0.0, 1.0, true, false}, "(dimensionless)");
+    const double m_pair = 0.5 * c.density * 4.0 / 3.0 * M_PI * c.radius * c.radius * c.radius;
+    c.particle.nu_n = linear_dashpot_nu_n(c.particle.kn, e, m_pair);
+  } else {
+    c.particle.nu_n = contact.number("nu_n", 1e3, nonneg, "1/s");
+  }
   c.particle.nu_t = contact.number("nu_t", c.particle.nu_n / 3.0, nonneg, "1/s");
   c.particle.mu = contact.number("mu", 0.5, Range{0.0, 10.0, false, false}, "(dimensionless)");
   c.wall = c.particle;
@@ -196,6 +206,16 @@ std::vector<Wall> silo_walls(const SiloConfig& c) {
     }
   }
   return walls;
+}
+
+std::string contact_summary(const SiloConfig& c) {
+  const double m = c.particle_mass();
+  const CollisionFigures pair = linear_dashpot_collision(c.particle.kn, c.particle.nu_n, 0.5 * m);
+  const CollisionFigures wall = linear_dashpot_collision(c.wall.kn, c.wall.nu_n, m);
+  return fmt::format("contacts: pair t_c = {:.4g} s, e = {:.4f}; wall t_c = {:.4g} s, e = {:.4f}; nu_n = {:.6g} 1/s; "
+                     "dt = {:g} s (bound t_c/10 = {:.4g} s, {:.1f} steps per pair contact)",
+                     pair.contact_time, pair.restitution, wall.contact_time, wall.restitution, c.particle.nu_n, c.dt,
+                     pair.contact_time / 10.0, pair.contact_time / c.dt);
 }
 
 }  // namespace hourglass::dem

@@ -80,6 +80,10 @@ struct SiloConfig {
 // Reads and validates every key; throws ConfigError naming the key and the allowed range.
 SiloConfig parse_silo_config(const ConfigFile& file);
 
+// One line for the start of a run: the pair and wall contact times and restitutions of the linear
+// law, and the time step against its bound (t_c / 10).
+std::string contact_summary(const SiloConfig& c);
+
 // The walls of the configured geometry, in the order of the wall table of the snapshot files
 // (index 0 is the bottom with its outlet, closed).
 std::vector<Wall> silo_walls(const SiloConfig& c);
