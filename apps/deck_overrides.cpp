@@ -94,6 +94,29 @@ void apply_override(std::vector<Line>& lines, const std::string& assignment) {
   lines.push_back(Line{leaf + " = " + value, label});
 }
 
+// The line-based placement cannot see TOML that hides a header inside a value (a "[section]" line
+// in a multi-line string, say); the parsed deck must then hold the override's value under its key,
+// or the --set is refused rather than left to set something else.
+void check_landed(const std::string& text, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::ostringstream want, got;
+  try {
+    want << toml::parse("v = " + value)["v"];
+  } catch (const toml::parse_error&) {
+    want << toml::table{{"v", value}}["v"];
+  }
+  try {
+    got << toml::parse(text).at_path(key);
+  } catch (const toml::parse_error&) {
+    return;  // reported by the deck's own parse
+  }
+  if (want.str() != got.str())
+    throw ConfigError(fmt::format("--set '{}': the deck's layout hides where '{}' goes (it reads back as '{}'); set it "
+                                  "in the file instead",
+                                  assignment, key, got.str()));
+}
+
 Deck join(const std::vector<Line>& lines) {
   Deck deck;
   for (const auto& l : lines) {
@@ -125,6 +148,7 @@ Deck deck_with_overrides(const std::string& path, const std::vector<std::string>
     } catch (const ConfigError& e) {
       throw ConfigError(fmt::format("--set '{}' makes the deck invalid: {}", o, e.what()));
     }
+    check_landed(deck.text, o);
   }
   return join(lines);
 }

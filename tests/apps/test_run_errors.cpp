@@ -77,6 +77,8 @@ TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
   write_text(scratch / "shifted.toml", shifted);
   const auto kn_at = static_cast<std::ptrdiff_t>(shifted.find("kn = -3.5"));
   const auto kn_line = 1 + std::count(shifted.begin(), shifted.begin() + kn_at, '\n');
+  // A header-like line inside a multi-line string, before the real [outlet] (found by fuzz_config).
+  write_text(scratch / "string_header.toml", "[notes]\ntext = \"\"\"\n[outlet]\n\"\"\"\n" + tiny_text);
   fs::create_directories(scratch / "a_directory.toml");
   const std::string out = " --out " + previous.string();
   const std::string sc = scratch.string();
@@ -88,6 +90,8 @@ TEST(RunErrors, EveryBadInputIsRejectedClearlyAndLeavesOutputsAlone) {
        {"contact.kn", "(line " + std::to_string(kn_line) + ")", "out of range"}},
       {"unknown key by --set", tiny + " --set outlet.radiuss=0.1" + out, {"unknown key 'outlet.radiuss'", "(--set outlet.radiuss=0.1)"}},
       {"--set that breaks the TOML", tiny + " --set run=1" + out, {"--set 'run=1'", "invalid"}},
+      {"--set hidden by a header in a string", sc + "/string_header.toml --set outlet.radius=0.1" + out,
+       {"--set 'outlet.radius=0.1'", "hides where"}},
       {"infinite gravity", tiny + " --set run.gravity=inf" + out, {"run.gravity", "not a finite number"}},
       {"nan time step", tiny + " --set run.dt=nan" + out, {"run.dt", "not a finite number"}},
       {"absurd discharge time", tiny + " --set run.discharge_time=1e15" + out, {"run.discharge_time", "steps"}},
