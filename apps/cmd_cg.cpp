@@ -1,6 +1,8 @@
 // `hourglass cg CONFIG [--out FILE] [--threads N]`: coarse-grain a series of snapshots (our run
 // directories, LIGGGHTS/LAMMPS dumps or 2D tracking CSV) into time-averaged fields. The config
 // format is documented in docs/cg.md and examples/cg_*.toml.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -30,12 +32,13 @@ void add_cg_command(CLI::App& app) {
     cg::Job job = cg::job_from_config(file, *out);
     if (*threads >= 0) job.settings.threads = *threads;
     const auto start = std::chrono::steady_clock::now();
-    auto last = start;
+    auto last = start, last_line = start;
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
     // The input's warnings go to stderr (the first few; all of them into the output's metadata).
     constexpr std::size_t kShown = 20;
     std::size_t warned = 0;
     auto warn = [&](const std::string& w) {
-      if (warned == 0 && !*quiet) fmt::print(stderr, "\n");
+      if (warned == 0 && !*quiet && tty) fmt::print(stderr, "\n");
       if (warned < kShown) fmt::print(stderr, "cg: warning: {}\n", w);
       ++warned;
     };
@@ -44,13 +47,18 @@ void add_cg_command(CLI::App& app) {
       if (*quiet || (now - last < std::chrono::seconds(1) && done != total)) return;
       last = now;
       const double el = std::chrono::duration<double>(now - start).count();
+      // One line rewritten in place on a terminal; whole lines (every 10 s at most) into a log file.
+      if (!tty && now - last_line < std::chrono::seconds(10) && done != total) return;
+      last_line = now;
+      const char* lead = tty ? "\r" : "";
+      const char* tail = tty ? "   " : "\n";
       if (total > 0)
-        fmt::print(stderr, "\rcg: snapshot {}/{} (t = {:.4f} s), {:.1f} s elapsed, ETA {:.0f} s   ", done, total, t, el,
-                   el / static_cast<double>(done) * static_cast<double>(total - done));
+        fmt::print(stderr, "{}cg: snapshot {}/{} (t = {:.4f} s), {:.1f} s elapsed, ETA {:.0f} s{}", lead, done, total, t, el,
+                   el / static_cast<double>(done) * static_cast<double>(total - done), tail);
       else
-        fmt::print(stderr, "\rcg: snapshot {} (t = {:.4f} s), {:.1f} s elapsed   ", done, t, el);
+        fmt::print(stderr, "{}cg: snapshot {} (t = {:.4f} s), {:.1f} s elapsed{}", lead, done, t, el, tail);
     }, warn);
-    if (!*quiet && warned == 0) fmt::print(stderr, "\n");
+    if (!*quiet && warned == 0 && tty) fmt::print(stderr, "\n");
     if (warned > kShown)
       fmt::print(stderr, "cg: warning: ... and {} more (all {} in the output's input_warnings attribute)\n",
                  warned - kShown, warned);

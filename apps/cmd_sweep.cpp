@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -168,13 +169,15 @@ std::vector<std::string> run_jobs(const std::vector<Job>& jobs, int parallel, co
                                   const fs::path& logs) {
   std::map<pid_t, const Job*> running;
   std::vector<std::string> failed;
-  std::size_t next = 0;
+  std::size_t next = 0, finished_runs = 0;
   bool forwarded = false;
+  const auto started = std::chrono::steady_clock::now();
   while (next < jobs.size() || !running.empty()) {
     while (!g_interrupted && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
       const Job& job = jobs[next++];
       const fs::path log = logs / (job.name + ".log");
-      fmt::print(stderr, "hourglass sweep: {}: {} (log: {})\n", job.name, quoted(job.args), log.string());
+      fmt::print(stderr, "hourglass sweep: run {} of {}: {}: {} (log: {})\n", next, jobs.size(), job.name,
+                 quoted(job.args), log.string());
       running[spawn(exe, job.args, log)] = &job;
     }
     if (running.empty()) break;
@@ -196,7 +199,12 @@ std::vector<std::string> run_jobs(const std::vector<Job>& jobs, int parallel, co
     running.erase(it);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
       std::ofstream(job.dir / ".sweep_done") << "finished\n";
-      fmt::print(stderr, "hourglass sweep: {}: finished\n", job.name);
+      ++finished_runs;
+      // ETA from the mean wall time per finished run so far (the runs of a sweep cost alike).
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const double eta = elapsed / static_cast<double>(finished_runs) * static_cast<double>(jobs.size() - finished_runs);
+      fmt::print(stderr, "hourglass sweep: {}: finished ({} of {} done, {:.0f} s elapsed{})\n", job.name, finished_runs,
+                 jobs.size(), elapsed, finished_runs < jobs.size() ? fmt::format(", ETA {:.0f} s", eta) : std::string());
     } else {
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       fmt::print(stderr, "hourglass sweep: {}: exited with status {} (see {})\n", job.name, code,

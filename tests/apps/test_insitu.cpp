@@ -175,8 +175,11 @@ TEST(InSitu, FieldsEqualThePostProcessedPath) {
   // `hourglass cg` with the same keys over the run's snapshots.
   const fs::path cg_deck = dir / "cg.toml";
   write_text(cg_deck, kCgKeys + "[input]\nformat = \"hourglass\"\npath = \"run\"\n[output]\npath = \"post.h5\"\n");
-  const Result cg = shell(std::string(HOURGLASS_BINARY) + " cg " + cg_deck.string() + " --quiet");
+  const Result cg = shell(std::string(HOURGLASS_BINARY) + " cg " + cg_deck.string());
   ASSERT_EQ(cg.status, 0) << cg.output;
+  // Its progress, read through a pipe as a log file would, comes in whole lines.
+  EXPECT_NE(cg.output.find("cg: snapshot"), std::string::npos) << cg.output;
+  EXPECT_EQ(cg.output.find('\r'), std::string::npos) << cg.output;
   const auto insitu = hourglass::cg::read_fields((run / "cg.h5").string());
   const auto post = hourglass::cg::read_fields((dir / "post.h5").string());
   expect_same_fields(insitu, post, "cg.h5");
