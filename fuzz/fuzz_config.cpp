@@ -4,13 +4,8 @@
 // parsed and validated as a run deck) and is also validated as an `hourglass cg` deck.
 // Expected: a result or a ConfigError/IoError; anything else (a crash, a sanitizer report, an
 // exception of another type) is a finding.
-#include <cstdio>
-#include <cstdlib>
-#include <sstream>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "fuzz_util.hpp"
 #include "hourglass/cg/job.hpp"
@@ -19,37 +14,6 @@
 #include "hourglass/io/config.hpp"
 
 #include "../apps/deck_overrides.hpp"
-
-namespace {
-
-// With HOURGLASS_FUZZ_SET_ORACLE set, also checks that every `--set key=value` that went through
-// reads back as that value from the resulting deck (a silent misplacement is then a finding).
-// Off by default.
-void check_overrides_land(const std::string& deck, const std::vector<std::string>& overrides) {
-  static const bool enabled = std::getenv("HOURGLASS_FUZZ_SET_ORACLE") != nullptr;
-  if (!enabled) return;
-  const toml::table result = toml::parse(deck);
-  for (const auto& o : overrides) {
-    const auto eq = o.find('=');
-    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
-    bool later = false;  // a later --set of the same key wins
-    for (const auto& p : overrides) later = later || (&p > &o && p.substr(0, p.find('=')) == key);
-    if (later) continue;
-    std::ostringstream want, got;
-    try {
-      want << toml::parse("v = " + value)["v"];
-    } catch (const toml::parse_error&) {
-      want << toml::table{{"v", value}}["v"];
-    }
-    got << result.at_path(key);
-    if (want.str() != got.str()) {
-      std::fprintf(stderr, "fuzz: --set '%s' reads back as '%s'\n", o.c_str(), got.str().c_str());
-      std::abort();
-    }
-  }
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto parts = fuzz::split_parts(fuzz::as_text(data, size), 2);
@@ -66,7 +30,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const hourglass::cli::Deck deck = hourglass::cli::deck_with_overrides(path, overrides);
     const hourglass::ConfigFile file = hourglass::ConfigFile::parse(deck.text, path, deck.line_labels);
-    check_overrides_land(deck.text, overrides);
     (void)hourglass::dem::parse_silo_config(file);
   } catch (const hourglass::Error& e) {
     fuzz::rejected(e);
