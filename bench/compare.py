@@ -9,6 +9,10 @@ CASE      peer                                          hourglass (its own state
 flow20k   LIGGGHTS in.bench from restart flow_R8_b      20k gas settled 0.55 s, R = 8 r_p open 0.4 s
           (~21.4k grains, 0.4 s after opening)          (as the peer's flow_R8_b), then timed at dt 1e-6
 flow60k   LIGGGHTS in.bench from flow60k_R8_a           60k gas settled >= 1 s, open 0.1 s, timed
+flow20k_hertz  flow20k with Hertz-Mindlin on both sides: LIGGGHTS `hertz` (../shared/peers/liggghts/
+          hertz/common.in, its decks' wall model switched by the same sed as its README), hourglass
+          contact.model = "hertz_mindlin"; E = 2e11 Pa, nu = 0.3, e = 0.962, mu = 0.5 (grains, walls),
+          both from the same linear-law states as flow20k
 closed20k LAMMPS in.lammps_closed on data.settled20k    20k settled column, outlet closed, timed
 closed60k LAMMPS on data.fill60k                        60k settled column, outlet closed, timed
 
@@ -59,6 +63,8 @@ HG_RATE = re.compile(r"([0-9.]+(?:[eE][+-]?\d+)?)\s*particle[- ]steps/s")
 
 CASES = {
     "flow20k": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b", zins=(0.70, 0.80)),
+    "flow20k_hertz": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b", zins=(0.70, 0.80),
+                          hertz=True),
     "flow60k": dict(peer="liggghts", steps=10000, quick_steps=1000, restart="flow60k_R8_a", zins=(2.03, 2.13)),
     "closed20k": dict(peer="lmp", steps=20000, quick_steps=2000, data="data.settled20k"),
     "closed60k": dict(peer="lmp", steps=10000, quick_steps=1000, data="data.fill60k"),
@@ -125,12 +131,33 @@ def timed(prefix, np_, exe_args, mpi, workers=None):
 
 
 # ---------------------------------------------------------------- peer side
+def hertz_dir():
+    """A LIGGGHTS working dir for the Hertz runs: the hertz common.in, the decks' wall model switched
+    (../shared/peers/liggghts/hertz/README.md), meshes/ and restart/ of the scratch dir linked."""
+    d = SCRATCH / "hertz"
+    d.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(PEER_DECKS / "hertz" / "common.in", d / "common.in")
+    deck = (PEER_DECKS / "in.bench").read_text().replace("hooke/stiffness", "hertz")
+    (d / "in.bench_hertz").write_text(deck)
+    for sub in ("meshes", "restart"):
+        if not (d / sub).exists():
+            (d / sub).symlink_to(SCRATCH / sub)
+    return d
+
+
 def run_peer(case, np_, steps, tag):
     c = CASES[case]
     prefix = SCRATCH / "cmp" / tag
     prefix.parent.mkdir(parents=True, exist_ok=True)
     log = SCRATCH / "cmp" / f"log.{tag}"
-    if c["peer"] == "liggghts":
+    cwd = SCRATCH
+    if c.get("hertz"):
+        cwd = hertz_dir()
+        args = ["liggghts", "-log", str(log), "-in", "in.bench_hertz",
+                "-var", "RESTART", f"restart/{c['restart']}.restart", "-var", "PLATE", "meshes/plate_R8.stl",
+                "-var", "NRUN", str(steps), "-var", "THERMO", "5000",
+                "-var", "ZINS0", str(c["zins"][0]), "-var", "ZINS1", str(c["zins"][1])]
+    elif c["peer"] == "liggghts":
         args = ["liggghts", "-log", str(log), "-in", str(PEER_DECKS / "in.bench"),
                 "-var", "RESTART", f"restart/{c['restart']}.restart", "-var", "PLATE", "meshes/plate_R8.stl",
                 "-var", "NRUN", str(steps), "-var", "THERMO", "5000",
@@ -140,7 +167,7 @@ def run_peer(case, np_, steps, tag):
                 "-var", "DATA", c["data"], "-var", "NRUN", str(steps), "-var", "THERMO", "5000"]
     for old in prefix.parent.glob(prefix.name + ".time.*"):
         old.unlink()
-    sh(timed(prefix, np_, args, mpi=True), cwd=SCRATCH, log=str(prefix) + ".out")
+    sh(timed(prefix, np_, args, mpi=True), cwd=cwd, log=str(prefix) + ".out")
     txt = log.read_text(errors="replace")
     loops = LOOP.findall(txt)
     if not loops:
@@ -177,7 +204,22 @@ STATES = {   # name: (values over BASE, state it starts from)
     "settled60k": ({"COUNT": 60000, "HEIGHT": 4.6, "SETTLE_MIN": 1.0, "SETTLE_MAX": 3.0}, None),
     "flow60k": (dict(OPEN_AT_ONCE, COUNT=60000, HEIGHT=4.6, T_DISCHARGE=0.1), "settled60k"),  # peer: 0.1 s
 }
-TIMED = {"flow20k": ("flow20k", {}), "flow60k": ("flow60k", {"COUNT": 60000, "HEIGHT": 4.6}),
+# The Hertz-Mindlin law of the peer's hertz/common.in, in hourglass keys (replaces [contact]).
+HERTZ_CONTACT = """[contact]
+model = "hertz_mindlin"
+particle_material = "steel"
+impact_velocity = 1.0              # m/s (only for the printed t_c and the dt bound)
+
+[[material]]
+name = "steel"
+youngs_modulus = 2.0e11            # Pa
+poisson_ratio = 0.3
+density = 7520.0                   # kg/m^3
+friction = 0.5
+restitution = 0.962
+
+"""
+TIMED = {"flow20k": ("flow20k", {}), "flow20k_hertz": ("flow20k", {}), "flow60k": ("flow60k", {"COUNT": 60000, "HEIGHT": 4.6}),
          "closed20k": ("settled20k", {}), "closed60k": ("settled60k", {"COUNT": 60000, "HEIGHT": 4.6})}
 
 
@@ -193,8 +235,12 @@ def hourglass_binary(arg):
                      "or pass --hourglass PATH")
 
 
-def config_text(values):
+def config_text(values, hertz=False):
     text = (HERE / "hg_cases" / "silo.toml").read_text()
+    if hertz:
+        text, n = re.subn(r"^\[contact\]\n(?:.*\n)*?(?=\[silo\])", HERTZ_CONTACT, text, flags=re.M)
+        if n != 1:
+            raise SystemExit("hg_cases/silo.toml: no [contact] table before [silo] to replace")
     for k, v in values.items():
         text = text.replace(f"@{k}@", str(v))
     left = sorted(set(re.findall(r"@([A-Z0-9_]+)@", text)))
@@ -203,14 +249,14 @@ def config_text(values):
     return text
 
 
-def hg_run(binary, d, values, threads, timed_run=False):
+def hg_run(binary, d, values, threads, timed_run=False, hertz=False):
     """One hourglass run in directory d (fresh); returns (stdout text, wall s, rss list, time-v wall)."""
     d = Path(d)
     if d.exists():
         shutil.rmtree(d)
     d.mkdir(parents=True)
     cfg = d / "config.in.toml"
-    cfg.write_text(config_text(values))
+    cfg.write_text(config_text(values, hertz))
     args = [binary, "run", str(cfg), "--out", str(d / "out"), "--threads", str(threads)]
     wall = sh(timed(d / "hg", 1, args, mpi=False, workers=threads), cwd=d, log=str(d / "hg.out"))
     rss, twall = time_records(d / "hg")
@@ -256,7 +302,7 @@ def run_hourglass(binary, case, threads, steps, tag):
     else:
         values.update(closed_values(steps))
     d = SCRATCH / "cmp" / tag
-    out, wall, rss, twall = hg_run(binary, d, values, threads)
+    out, wall, rss, twall = hg_run(binary, d, values, threads, hertz=CASES.get(case, {}).get("hertz", False))
     info = json.loads((d / "out" / "run_info.json").read_text())
     n = int(info["n_particles"])
     rates = HG_RATE.findall(out)

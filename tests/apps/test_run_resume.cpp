@@ -84,3 +84,35 @@ TEST(RunResume, InterruptedAndResumedRunEqualsUninterrupted) {
   EXPECT_GT(a.pair_contacts.size(), 100u);
   fs::remove_all(scratch);
 }
+
+// A run started from another run's state records initial.state in DIR/config.toml, the deck that
+// --resume asks for: the resume passes over the key (with a note) and continues the run itself.
+TEST(RunResume, ARunStartedFromAStateResumesWithItsRecordedDeck) {
+  const fs::path scratch = fs::temp_directory_path() / ("hourglass_resume_from_state_" + std::to_string(::getpid()));
+  fs::remove_all(scratch);
+  const fs::path fill = scratch / "fill", run = scratch / "run";
+  std::vector<std::string> fill_args = small_run_args(fill);
+  fill_args.insert(fill_args.end(), {"--set", "run.discharge_time=0"});
+  ASSERT_EQ(wait_status(spawn(fill_args)), 0);
+  const std::string deck = std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml";
+  const std::string common = " --threads 1 --set particles.count=700 --set silo.radius=0.15625 --set silo.height=1.0"
+                             " --set outlet.radius=0.078125 --set fill.settle_min_time=0 --set output.snapshot_interval=0"
+                             " --set output.checkpoint_interval=0";
+  const appstest::Result first =
+      appstest::shell(std::string(HOURGLASS_BINARY) + " run " + deck + " --out " + run.string() + common +
+                      " --set run.discharge_time=0.05 --set initial.state='\"" + (fill / "checkpoint.h5").string() + "\"'");
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::string rows_before = read_text(run / "discharge.csv");
+  // Continue it for longer, from its own recorded deck (which names the fill's state).
+  const appstest::Result more = appstest::shell(std::string(HOURGLASS_BINARY) + " run " + (run / "config.toml").string() +
+                                                " --out " + run.string() + " --threads 1 --resume " +
+                                                (run / "checkpoint.h5").string() +
+                                                " --allow-changed run.discharge_time --set run.discharge_time=0.1");
+  ASSERT_EQ(more.status, 0) << more.output;
+  EXPECT_NE(more.output.find("initial.state"), std::string::npos) << more.output;
+  EXPECT_NE(more.output.find("not read on --resume"), std::string::npos) << more.output;
+  const std::string rows_after = read_text(run / "discharge.csv");
+  EXPECT_GT(rows_after.size(), rows_before.size());
+  EXPECT_EQ(rows_after.substr(0, rows_before.size() / 2), rows_before.substr(0, rows_before.size() / 2));
+  fs::remove_all(scratch);
+}
