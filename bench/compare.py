@@ -60,6 +60,9 @@ RSS = re.compile(r"Maximum resident set size \(kbytes\): (\d+)")
 WALL = re.compile(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (?:(\d+):)?(\d+):([0-9.]+)")
 # hourglass's own throughput report; the last match in its output counts
 HG_RATE = re.compile(r"([0-9.]+(?:[eE][+-]?\d+)?)\s*particle[- ]steps/s")
+# The done line's wall-clock rate ("... (R particle-steps/s on N threads; ... CPU: R' particle-steps/s if every
+# thread had its own core ...)"): R is the throughput; R' (per CPU-second) only equals it on an idle machine.
+HG_WALL_RATE = re.compile(r"([0-9.]+(?:[eE][+-]?\d+)?)\s*particle-steps/s on \d+ threads?")
 
 CASES = {
     "flow20k": dict(peer="liggghts", steps=20000, quick_steps=2000, restart="flow_R8_b", zins=(0.70, 0.80)),
@@ -305,7 +308,7 @@ def run_hourglass(binary, case, threads, steps, tag):
     out, wall, rss, twall = hg_run(binary, d, values, threads, hertz=CASES.get(case, {}).get("hertz", False))
     info = json.loads((d / "out" / "run_info.json").read_text())
     n = int(info["n_particles"])
-    rates = HG_RATE.findall(out)
+    rates = HG_WALL_RATE.findall(out) or HG_RATE.findall(out)
     done = STEPS_DONE.findall(out)
     total_steps = int(done[-1][0]) if done else steps
     if rates:
@@ -494,7 +497,7 @@ def cmd_scan(a):
             values = dict(BASE, **geo, DT="1.0e-6", STATE=ck, **closed_values(steps))
             run_dir = SCRATCH / "cmp" / f"{name}_w{threads}"
             out, wall, rss, twall = hg_run(binary, run_dir, values, threads)
-            rates = HG_RATE.findall(out)
+            rates = HG_WALL_RATE.findall(out) or HG_RATE.findall(out)
             pss = float(rates[-1]) if rates else n * steps / (twall or wall)
             rows.append({"n": n, "threads": threads, "steps": steps, "geometry": a.geometry,
                          "silo_radius_m": radius, "gas_height_m": height, "pss": pss,
