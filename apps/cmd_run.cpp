@@ -409,15 +409,9 @@ int run_simulation(const RunOptions& opt) {
                         sim.discharged_mass(), sim.discharged_count(), out_dir));
     return 0;
   } catch (const dem::WatchdogError& stop) {
-    // The exact sums' range check stops a step that blew up before the watchdog looks at the
-    // state: the watchdog's own checks, on the state it left, usually name the cause.
-    std::string what = stop.what();
-    try {
-      sim.check_sanity();
-    } catch (const dem::WatchdogError& cause) {
-      if (what != cause.what()) what = std::string(cause.what()) + " (" + what + ")";
-    } catch (const std::exception&) {
-    }
+    // The watchdog's checks, or the exact sums' range check with the cause the checks found after
+    // it (SiloSimulation::run).
+    const std::string what = stop.what();
     const std::string line = fmt::format(
         "hourglass: error: {}; {}", what,
         last_checkpoint.empty() ? std::string("no checkpoint was written (output.checkpoint_interval = 0 writes one only "

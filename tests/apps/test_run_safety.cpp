@@ -211,6 +211,7 @@ TEST(RunSafety, TheWatchdogStopsBlowUpsAndKeepsTheLastGoodCheckpoint) {
     const char* what;
     std::string sets;
     std::vector<std::string> expected;
+    int threads = 1;
   };
   const std::string soft = " --set outlet.radius=0 --set contact.kn=1e3 --set contact.kt=285.7 --set run.dt=2.38e-3";
   const std::vector<Case> cases = {
@@ -219,11 +220,20 @@ TEST(RunSafety, TheWatchdogStopsBlowUpsAndKeepsTheLastGoodCheckpoint) {
       {"re-insertion at -100 m/s", " --set reinsert.velocity=-100", {"watchdog stopped the run"}},
       {"re-insertion at -100 m/s throws grains out", " --set reinsert.velocity=-100 --set watchdog.max_overlap=0.99",
        {"left the silo", "reinsert.velocity = -100"}},
+      // The exact sums' range check trips ~36 steps before the leak shows (on any thread count);
+      // the run steps on until the watchdog names it.
+      {"soft contacts leak through the closed bottom, 2 threads", soft,
+       {"passed through the closed bottom", "of zero size", "before it, in DEM steps"}, 2},
+      // With nothing to name it, the range check's own message, after the 1000 steps it waits.
+      {"soft contacts, the watchdog's checks off", soft + " --set watchdog.enabled=false",
+       {"the watchdog stopped the run: in DEM steps", "beyond the range of exact sums"}},
   };
   int k = 0;
   for (const auto& c : cases) {
     const fs::path dir = s.dir / ("case" + std::to_string(k++));
-    const Result r = run_cli(tiny() + kSmall + c.sets + " --set run.discharge_time=0.6 --set output.checkpoint_interval=0.1"
+    std::string small = kSmall;
+    small.replace(small.find("--threads 1"), 11, "--threads " + std::to_string(c.threads));
+    const Result r = run_cli(tiny() + small + c.sets + " --set run.discharge_time=0.6 --set output.checkpoint_interval=0.1"
                              " --out " + dir.string(), s.dir);
     EXPECT_EQ(r.status, 4) << c.what << ": " << r.err;
     for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << c.what << ": '" << e << "' not in " << r.err;

@@ -179,10 +179,9 @@ TEST(EngineForces, SpringsSurviveARebuildThatReordersTheGrains) {
   }
 }
 
-// On several threads forces are summed exactly (contributions rounded to a quantum): the state after a run is the same
-// bits on any number of threads and for any split of the grains among them (the default split
-// follows the threads' measured speeds, so it differs from run to run). One thread sums in double
-// precision, in index order; it agrees with them to rounding.
+// Forces are summed exactly (contributions rounded to a quantum): the state after a run is the same
+// bits on any number of threads, one included, and for any split of the grains among them (the
+// default split follows the threads' measured speeds, so it differs from run to run).
 TEST(EngineForces, SameBitsOnAnyThreadCountAndSplit) {
   auto run = [](int threads, std::vector<double> shares) {
     hd::Engine e = make_packing(7, 15);
@@ -205,7 +204,7 @@ TEST(EngineForces, SameBitsOnAnyThreadCountAndSplit) {
   const hd::EngineState two = run(2, {});
   ASSERT_GE(two.rebuilds, 2);
   for (const auto& [threads, shares] : std::vector<std::pair<int, std::vector<double>>>{
-           {2, {0.2, 0.8}}, {2, {0.7, 0.3}}, {2, {0.03, 0.97}}, {2, {0.97, 0.03}}, {3, {}}, {3, {0.1, 0.6, 0.3}}, {5, {}}}) {
+           {1, {}}, {2, {0.2, 0.8}}, {2, {0.7, 0.3}}, {2, {0.03, 0.97}}, {2, {0.97, 0.03}}, {3, {}}, {3, {0.1, 0.6, 0.3}}, {5, {}}}) {
     const hd::EngineState s = run(threads, shares);
     const std::string where = std::to_string(threads) + " threads, " + std::to_string(shares.size()) + " fixed shares";
     ASSERT_EQ(s.particles.id, two.particles.id) << where;
@@ -213,20 +212,6 @@ TEST(EngineForces, SameBitsOnAnyThreadCountAndSplit) {
       ASSERT_EQ(s.particles.column(f), two.particles.column(f)) << hd::ParticleStore::kFieldNames[f] << ", " << where;
     ASSERT_EQ(s.pair_shear, two.pair_shear) << where;
   }
-  const hd::EngineState one = run(1, {});
-  ASSERT_EQ(one.particles.id, two.particles.id);
-  double worst_dx = 0.0, worst_dv = 0.0;
-  for (std::size_t i = 0; i < one.particles.size(); ++i) {
-    worst_dx = std::max({worst_dx, std::abs(one.particles.x(i) - two.particles.x(i)),
-                         std::abs(one.particles.y(i) - two.particles.y(i)), std::abs(one.particles.z(i) - two.particles.z(i))});
-    worst_dv = std::max({worst_dv, std::abs(one.particles.vx(i) - two.particles.vx(i)),
-                         std::abs(one.particles.vy(i) - two.particles.vy(i)), std::abs(one.particles.vz(i) - two.particles.vz(i))});
-  }
-  // The rounded contributions are within half a quantum (2^-31 N here) of the unrounded ones; after
-  // 300 steps that moves grains (which move ~1e-5 m) by ~1e-15 m.
-  EXPECT_LT(worst_dx, 1e-13);  // m
-  EXPECT_LT(worst_dv, 1e-9);   // m/s (velocities ~5e-2 m/s)
-  std::cout << "1 thread against 2: positions within " << worst_dx << " m, velocities within " << worst_dv << " m/s\n";
 }
 
 // On several threads the rebuild before a step is decided from the sweeps of two steps back (no

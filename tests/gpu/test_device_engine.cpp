@@ -1,5 +1,5 @@
 // The device engine's algorithm in host emulation (the same kernels, a serial loop over the index)
-// against the CPU engine on two threads (exact sums): the same bits after many steps, list
+// against the CPU engine on one and two threads (exact sums): the same bits after many steps, list
 // rebuilds, contacts made and broken, for the linear law and Hertz-Mindlin with rolling.
 #include <gtest/gtest.h>
 
@@ -16,9 +16,9 @@ namespace hg = hourglass::gpu;
 
 namespace {
 
-hd::EngineState cpu_run(bool hertz, const std::vector<std::int64_t>& chunks) {
+hd::EngineState cpu_run(bool hertz, const std::vector<std::int64_t>& chunks, int threads = 2) {
   hd::Engine e = hg::test::flowing_box(hertz);
-  e.set_threads(2);
+  e.set_threads(threads);
   for (const std::int64_t n : chunks) e.run(n);
   return e.export_state();
 }
@@ -72,21 +72,21 @@ void expect_flowing(const hd::EngineState& s, std::int64_t rebuilds) {
 
 }  // namespace
 
-TEST(DeviceEngineHost, LinearLawSameBitsAsTheCpuEngineOnTwoThreads) {
+TEST(DeviceEngineHost, LinearLawSameBitsAsTheCpuEngineOnOneAndTwoThreads) {
   const std::vector<std::int64_t> chunks = {1, 600, 899};
   std::int64_t rebuilds = 0;
   const hd::EngineState dev = device_run(false, chunks, &rebuilds);
-  const hd::EngineState cpu = cpu_run(false, chunks);
-  expect_same_bits(dev, cpu, "linear, 1500 steps");
+  for (const int threads : {1, 2})
+    expect_same_bits(dev, cpu_run(false, chunks, threads), "linear, 1500 steps, " + std::to_string(threads) + " threads");
   expect_flowing(dev, rebuilds);
 }
 
-TEST(DeviceEngineHost, HertzMindlinWithRollingSameBitsAsTheCpuEngineOnTwoThreads) {
+TEST(DeviceEngineHost, HertzMindlinWithRollingSameBitsAsTheCpuEngineOnOneAndTwoThreads) {
   const std::vector<std::int64_t> chunks = {500, 1000};
   std::int64_t rebuilds = 0;
   const hd::EngineState dev = device_run(true, chunks, &rebuilds);
-  const hd::EngineState cpu = cpu_run(true, chunks);
-  expect_same_bits(dev, cpu, "Hertz-Mindlin, 1500 steps");
+  for (const int threads : {1, 2})
+    expect_same_bits(dev, cpu_run(true, chunks, threads), "Hertz-Mindlin, 1500 steps, " + std::to_string(threads) + " threads");
   expect_flowing(dev, rebuilds);
 }
 

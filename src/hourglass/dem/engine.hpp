@@ -9,10 +9,9 @@
 // are thus fetched from memory once per step, not once per pass, which keeps the step's cost per
 // grain flat when the grains no longer fit in the last-level cache. The rebuild test uses the
 // displacement the next drift will produce, computed at the kick with the drift's own operations.
-// On several threads every contribution to a force or torque is rounded to a multiple of a quantum
-// (exact_sum.hpp), so a run is the same bits whatever the split and the number of threads; one
-// thread sums unrounded, in index order. Either way a run is bit-for-bit reproducible for a thread
-// count, resumed or not. One parallel region runs all the steps of a run() call; the threads meet
+// Every contribution to a force or torque is rounded to a multiple of a quantum (exact_sum.hpp),
+// one thread included, so a run is the same bits whatever the split and the number of threads,
+// resumed or not. One parallel region runs all the steps of a run() call; the threads meet
 // at a barrier only at list rebuilds and rebalances, since the rebuild decision is taken from the
 // reports of two steps back (run()). Ghosts ([n_owned, size()): particles.hpp) take part in the
 // owned grains' contacts but are neither integrated nor reordered.
@@ -97,7 +96,8 @@ class Engine {
   // same bits either way (forces are summed exactly); this is for benchmarks and tests.
   void set_work_shares(std::vector<double> shares);
 
-  // Advance n steps.
+  // Advance n steps. A sum beyond the exact sums' range in them throws ExactSumRangeError
+  // (watchdog.hpp) after all n, the engine left as after them (a caller may look or step on).
   void run(std::int64_t n);
   // Force a neighbour-list rebuild before the next force evaluation (geometry changed, particles
   // moved by hand). History is kept.
@@ -160,7 +160,7 @@ class Engine {
   // spill flags, `next` collects what the kicks tell of the next drift.
   template <class Model, bool Record, bool Drift, bool Exact>
   void sweep(int t, std::uint64_t epoch, NextDrift& next);
-  // The sweep instance for the run's contact model and a step's flags (Exact: on several threads).
+  // The sweep instance for the run's contact model and a step's flags (Exact: the exact sums, which every run uses).
   using SweepFn = void (*)(Engine*, int, std::uint64_t, NextDrift&);
   SweepFn sweep_of(bool record, bool drift, bool exact) const;
   // The exact-sum quanta for the largest radius rmax, from the model's reference force.

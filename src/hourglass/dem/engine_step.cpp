@@ -60,14 +60,15 @@ void Engine::ensure_ready() {
   {
     const int t = omp_get_thread_num();
     NextDrift next;
-    sweep_of(false, false, T > 1)(this, t, epoch, next);
+    sweep_of(false, false, true)(this, t, epoch, next);
   }
-  sums_.check(step_);
   list_.pair_shear = std::move(shear_keep);
   list_.wall_shear = std::move(wall_keep);
   settings.dt = dt;
   for (int k = 0; k < 3; ++k) settings.gravity[k] = g[k];
   ready_ = true;
+  // After the settings are back: a caller may step on past the error (SiloSimulation::run).
+  sums_.check(step_, step_);
 }
 
 void Engine::run(std::int64_t n) {
@@ -141,7 +142,7 @@ void Engine::run(std::int64_t n) {
         }
       }
       NextDrift next;
-      sweep_of(record_first && s == 0, !rebuild_now, T > 1)(this, t, epoch, next);
+      sweep_of(record_first && s == 0, !rebuild_now, true)(this, t, epoch, next);
       CpuScheduler::StepReport& mine = reports[t];
       mine.step[epoch & 3] = next;
       mine.epoch.store(epoch, std::memory_order_release);
@@ -159,13 +160,14 @@ void Engine::run(std::int64_t n) {
     }
   }
   sched_.epoch = epoch0 + static_cast<std::uint64_t>(n);
-  sums_.check(step_);
   max_disp2_ = 0.0;
   for (int u = 0; u < T; ++u) max_disp2_ = std::max(max_disp2_, reports[u].step[sched_.epoch & 3].disp2);
   recorded_valid_ = record_first && n == 1;
   record_ = false;
   step_ += n;
   time_ = time_origin_ + static_cast<double>(step_ - step_origin_) * settings.dt;
+  // Last: the state is that after the n steps, so a caller may look at it or step on.
+  sums_.check(step_ - n, step_);
 }
 
 void Engine::drift_all() {

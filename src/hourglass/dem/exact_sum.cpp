@@ -20,15 +20,18 @@ void ExactSum::set_quanta(double reference_force, double rmax) {
   torque_quantum = quantum(reference_force * rmax);
 }
 
-void ExactSum::check(std::int64_t step) const {
+void ExactSum::check(std::int64_t first_step, std::int64_t last_step) const {
   if (std::find(out_of_range.begin(), out_of_range.end(), 1) == out_of_range.end()) return;
-  std::ostringstream msg;
-  // A blow-up like those the watchdog catches (exit status 4, the last good checkpoint kept).
-  msg << "the watchdog stopped the run at DEM step " << step << ": a grain's contact force reached " << force_limit() << " N (or its torque "
-      << torque_limit()
-      << " N m), that of an overlap of a radius or more: grains were placed inside one another, or the time "
-         "step is too long for the stiffness (the run cannot go on)";
-  throw WatchdogError(msg.str());
+  std::ostringstream fact;
+  fact << "in DEM steps " << first_step << " to " << last_step << " a grain's contact force reached " << force_limit()
+       << " N (or its torque " << torque_limit() << " N m), that of an overlap of a radius or more, beyond the range of exact sums";
+  throw ExactSumRangeError(fact.str());
 }
+
+ExactSumRangeError::ExactSumRangeError(const std::string& fact)
+    : WatchdogError("the watchdog stopped the run: " + fact +
+                    ": grains were placed inside one another, or the time step is too long for the stiffness (the run "
+                    "cannot go on)"),
+      fact_(fact) {}
 
 }  // namespace hourglass::dem

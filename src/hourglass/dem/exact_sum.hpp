@@ -1,12 +1,12 @@
 #pragma once
-// Exact sums on several threads: every contribution to a force or torque is rounded to a multiple
-// of a quantum, a power of two 2^-kQuantumBits of the one at or above the reference (the contact
-// model's force at an overlap of a whole radius: stiffness x largest radius for the linear law).
-// Sums of such multiples stay below 2^53 quanta, where a double holds every multiple exactly, so
-// each addition is exact and a sum is the same bits in any order: whatever the split of the
-// grains among threads. The rounding is (x + M) - M with M = 1.5 2^52 quanta, right for
-// |x| < 2^51 quanta (1-2x the reference); a sum beyond that means grains inside one another and
-// stops the run. The resolution is 2^-51 of the reference: ~1e-9 N for the paper's grains, whose
+// Exact sums: every contribution to a force or torque is rounded to a multiple of a quantum, a
+// power of two 2^-kQuantumBits of the one at or above the reference (the contact model's force at
+// an overlap of a whole radius: stiffness x largest radius for the linear law), on one thread as
+// on several. Sums of such multiples stay below 2^53 quanta, where a double holds every multiple
+// exactly, so each addition is exact and a sum is the same bits in any order: whatever the number
+// of threads and the split of the grains among them. The rounding is (x + M) - M with
+// M = 1.5 2^52 quanta, right for |x| < 2^51 quanta (1-2x the reference); a sum beyond that means
+// grains inside one another and stops the run (ExactSumRangeError, watchdog.hpp). The resolution is 2^-51 of the reference: ~1e-9 N for the paper's grains, whose
 // weight is 1.2 N.
 #include <cstdint>
 #include <vector>
@@ -31,8 +31,9 @@ struct ExactSum {
   double force_limit() const { return kLimitQuanta * force_quantum; }
   double torque_limit() const { return kLimitQuanta * torque_quantum; }
   void reset(int threads) { out_of_range.assign(static_cast<std::size_t>(threads), 0); }
-  // Throws if a sweep since reset() met a sum beyond the range (step: for the message).
-  void check(std::int64_t step) const;
+  // Throws ExactSumRangeError (watchdog.hpp) if a sweep since reset() met a sum beyond the range
+  // (the steps since reset(): for the message).
+  void check(std::int64_t first_step, std::int64_t last_step) const;
 };
 
 }  // namespace hourglass::dem

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -280,6 +281,34 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
               : std::clamp<std::int64_t>(
                     4'000'000 / std::max<std::int64_t>(1, static_cast<std::int64_t>(engine_.particles.size())), 10, 2000);
   const auto t0 = std::chrono::steady_clock::now();
+  // The exact sums' range check (ExactSumRangeError) stops a blow-up in the steps, often before
+  // the state shows its cause. The run then steps on, as it would have, with no outputs (no log
+  // row, snapshot, checkpoint or hook), the watchdog's checks at the end of every run of steps,
+  // for at most kRangeStopSteps: the first check that fails names the cause; if none does, the
+  // range error stops the run. Either way the last good checkpoint is the last one written.
+  constexpr std::int64_t kRangeStopSteps = 1000;
+  std::optional<ExactSumRangeError> range_stop;
+  std::int64_t range_stop_end = 0;
+  auto step = [&](std::int64_t n) {
+    const std::int64_t before = engine_.step_count();
+    try {
+      advance(n);
+    } catch (const ExactSumRangeError& e) {
+      // A runner that did not give back the steps it ran leaves nothing to look at.
+      if (engine_.step_count() != before + n) throw;
+      if (!range_stop) {
+        range_stop = e;
+        range_stop_end = engine_.step_count() + kRangeStopSteps;
+      }
+    }
+    if (!range_stop) return;
+    try {
+      check_sanity();
+    } catch (const WatchdogError& cause) {
+      throw WatchdogError(fmt::format("{}; before it, {}", cause.what(), range_stop->fact()));
+    }
+    if (engine_.step_count() >= range_stop_end) throw *range_stop;
+  };
   // A finished run resumed with a longer discharge_time continues its discharge.
   if (phase_ == Phase::done) phase_ = Phase::discharge;
   while (true) {
@@ -288,6 +317,7 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     if (phase_ == Phase::discharge) {
       end_step = open_step_ + static_cast<std::int64_t>(std::llround(config_.discharge_time / config_.dt));
       if (s >= end_step) {
+        if (range_stop) throw *range_stop;
         phase_ = Phase::done;
         return true;
       }
@@ -298,6 +328,7 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     if (phase_ == Phase::discharge) next = std::min(next, next_multiple(s, reinsert_steps));
     if (ckpt_steps > 0) next = std::min(next, next_multiple(s, ckpt_steps));
     if (end_step >= 0) next = std::min(next, end_step);
+    if (range_stop) next = std::min(next, range_stop_end);
     std::int64_t snap_next = -1;
     if (snap0 >= 0) {
       snap_next = s < snap0 ? snap0 : snap0 + ((s - snap0) / snap_steps + 1) * snap_steps;
@@ -305,37 +336,44 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     }
     const bool snapshot_due = snap_next == next;
     if (snapshot_due && config_.snapshot_contacts) {
-      advance(next - s - 1);
+      step(next - s - 1);
       engine_.record_next_step();
-      engine_.run(1);
+      step(1);
     } else {
-      advance(next - s);
+      step(next - s);
     }
-    if (snapshot_due && hooks.on_snapshot) {
+    const bool outputs = !range_stop;
+    if (snapshot_due && hooks.on_snapshot && outputs) {
       check_sanity();
       hooks.on_snapshot(engine_.snapshot(config_.snapshot_contacts));
     }
     if (phase_ == Phase::discharge && next % reinsert_steps == 0) reinsert_or_remove();
     if (next % log_steps == 0 || next == end_step) {
-      check_sanity();
-      if (hooks.on_log) hooks.on_log(record());
+      if (outputs) {
+        check_sanity();
+        if (hooks.on_log) hooks.on_log(record());
+      }
       const double half_step = 0.5 * config_.dt;
       if (phase_ == Phase::settle && engine_.time() >= config_.settle_min_time - half_step) {
         const double per_grain = kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, engine_.particles.n_owned));
         if (per_grain < config_.settle_energy || engine_.time() >= config_.settle_max_time - half_step) {
           open_outlet();
-          if (hooks.on_outlet_open) hooks.on_outlet_open();
+          if (hooks.on_outlet_open && outputs) hooks.on_outlet_open();
         }
       }
     }
-    if (ckpt_steps > 0 && next % ckpt_steps == 0 && hooks.on_checkpoint) {
+    if (ckpt_steps > 0 && next % ckpt_steps == 0 && hooks.on_checkpoint && outputs) {
       check_sanity();
       hooks.on_checkpoint();
     }
     if (next % poll_steps == 0) {
-      if (hooks.on_poll)
+      if (hooks.on_poll && outputs)
         hooks.on_poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      if (stop && stop->load() != 0) return false;
+      // A stopped run is checkpointed by its caller: never past a range stop.
+      if (stop && stop->load() != 0) {
+        if (range_stop) throw *range_stop;
+        return false;
+      }
     }
   }
 }

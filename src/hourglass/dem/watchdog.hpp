@@ -14,6 +14,18 @@ class WatchdogError : public Error {
   using Error::Error;
 };
 
+// A sum of the exact sums beyond their range (ExactSum::check): a blow-up found by the steps
+// themselves, often before the state shows its cause, so SiloSimulation::run steps on for the
+// checks below to name it. fact(): what was met, in which steps.
+class ExactSumRangeError : public WatchdogError {
+ public:
+  explicit ExactSumRangeError(const std::string& fact);
+  const std::string& fact() const { return fact_; }
+
+ private:
+  std::string fact_;
+};
+
 // Throws WatchdogError naming the first problem, the grain and the key that bounds it:
 // non-finite positions or velocities (always); with config.watchdog: a centre more than
 // watchdog.box_margin outside the walls' box (top, sides; below the outlet grains are re-inserted

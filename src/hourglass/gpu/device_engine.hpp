@@ -3,7 +3,7 @@
 // the host ("host emulation", what the tests check without a GPU). It takes a CPU engine's state
 // (dem::EngineState, walls) and gives one back, so the silo driver keeps its CPU engine as the
 // host copy for outputs and re-insertion and hands the steps between them to the device
-// (device_stepper.hpp). On several threads the CPU engine is its bit-for-bit reference.
+// (device_stepper.hpp). The CPU engine, on any number of threads, is its bit-for-bit reference.
 #include <cstdint>
 #include <memory>
 #include <string>
