@@ -1,5 +1,6 @@
 // `hourglass sweep CONFIG --out DIR (--radii R,... | --radii-rp N,...) [--jobs N] [--threads T]
-//  [--set key=value ...] [--analyze]`: one preset for a list of outlet sizes.
+//  [--ranks N] [--launcher TEMPLATE] [--slurm FILE [--submit]] [--set key=value ...] [--analyze]`:
+//  one preset for a list of outlet sizes.
 //
 //   DIR/sweep.json    the plan: config, overrides, radii, run directories (analyze reads it)
 //   DIR/fill/         the filling, once: the config with run.discharge_time = 0 (settle, then stop)
@@ -7,21 +8,14 @@
 //                     DIR/fill/checkpoint.h5 (initial.state) with outlet.radius (cylinder) or
 //                     outlet.half_width (slab) set
 //   DIR/logs/<run>.log  each run's progress output
-// Every run is `hourglass run` as a subprocess. Resumable: a finished run (marker file
+// Every run is `hourglass run` as a subprocess (behind mpirun with --ranks, sweep_jobs), or a task of
+// a Slurm job array (--slurm, sweep_slurm). Resumable: a finished run (marker file
 // .sweep_done) is skipped, an interrupted one continues from its checkpoint, so rerunning the
 // same command after an interruption (Ctrl-C, a crash, a reboot) completes the sweep.
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <regex>
 #include <sstream>
@@ -40,6 +34,10 @@
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/silo_config.hpp"
 #include "hourglass/io/config.hpp"
+#include "sweep_jobs.hpp"
+#include "sweep_launcher.hpp"
+#include "sweep_slurm.hpp"
+#include "sweep_task.hpp"
 
 namespace hourglass::cli {
 namespace {
@@ -53,18 +51,15 @@ struct SweepOptions {
   std::vector<double> radii, radii_rp;
   std::vector<std::string> overrides;
   int jobs = 1;
+  bool jobs_given = false;
   int threads = 0;
+  int ranks = 1;
+  std::string launcher;
+  bool launcher_given = false;
+  std::string slurm, time, partition;
+  bool submit = false;
   bool analyze = false;
 };
-
-struct Job {
-  std::string name;
-  fs::path dir;
-  std::vector<std::string> args;  // arguments after the program name
-};
-
-volatile sig_atomic_t g_interrupted = 0;
-extern "C" void on_sweep_signal(int sig) { g_interrupted = sig; }
 
 std::string self_executable() {
   std::error_code ec;
@@ -78,8 +73,6 @@ std::string run_name(double radius, double rp) {
   if (std::abs(n - std::round(n)) < 1e-6) return fmt::format("R{:02d}", static_cast<int>(std::lround(n)));
   return fmt::format("R{:05.2f}", n);
 }
-
-bool finished(const fs::path& dir) { return fs::exists(dir / ".sweep_done"); }
 
 // Validates the deck one job's `hourglass run` will see (the overrides applied as `--set` applies
 // them: a value that does not parse as TOML is a string), so that a bad outlet size fails before
@@ -123,100 +116,104 @@ void check_run_deck(const std::string& text, const std::vector<std::string>& set
   }
 }
 
-// The `hourglass run` arguments that start or continue the run in `dir`.
-std::vector<std::string> run_arguments(const SweepOptions& opt, const fs::path& dir,
-                                       const std::vector<std::string>& fresh_overrides,
-                                       const std::vector<std::string>& resume_overrides) {
-  std::vector<std::string> a = {"run", fs::absolute(opt.config).string(), "--out", dir.string()};
-  const bool has_checkpoint = fs::exists(dir / "checkpoint.h5");
-  const bool has_run = fs::exists(dir / "run_info.json") || fs::exists(dir / "discharge.csv");
-  const auto& overrides = has_checkpoint ? resume_overrides : fresh_overrides;
-  for (const auto& o : overrides) a.insert(a.end(), {"--set", o});
-  if (has_checkpoint) a.insert(a.end(), {"--resume", (dir / "checkpoint.h5").string()});
-  else if (has_run) a.push_back("--overwrite");  // died before its first checkpoint: start again
-  if (opt.threads > 0) a.insert(a.end(), {"--threads", std::to_string(opt.threads)});
-  return a;
+// The words that start one run: the launcher's, then the executable.
+std::vector<std::string> command_of(const SweepOptions& opt, const std::string& exe, std::vector<std::string> args) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = opt.threads > 0 ? opt.threads : cores;
+  const std::string tmpl = opt.launcher_given ? opt.launcher : default_local_launcher(opt.ranks, threads, cores);
+  std::vector<std::string> argv = expand_launcher(tmpl, opt.ranks, threads);
+  argv.push_back(exe);
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
 }
 
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const fs::path& log_path) {
-  const pid_t pid = fork();
-  if (pid < 0) throw Error(fmt::format("sweep: cannot start a run: {}", std::strerror(errno)));
-  if (pid == 0) {
-    const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
+void run_local(const SweepOptions& opt, const std::string& config, const fs::path& dir, const SweepTask& fill,
+               const std::vector<SweepTask>& outlets) {
+  const std::string exe = self_executable();
+  install_sweep_signals();
+  const auto job_of = [&](const SweepTask& t) {
+    const auto argv = command_of(opt, exe, run_arguments(config, t, task_start(t), opt.threads));
+    std::string shown;
+    for (const auto& a : argv) {
+      if (!shown.empty()) shown += ' ';
+      shown += a == exe ? std::string("hourglass") : a;
     }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& s : args) argv.push_back(const_cast<char*>(s.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
+    return Job{t.name, t.dir, argv, shown};
+  };
+  if (!task_finished(fill.dir)) {
+    const auto failed = run_jobs({job_of(fill)}, 1, dir / "logs");
+    if (sweep_interrupted()) throw Error("sweep: interrupted while filling; rerun the same command to continue");
+    if (!failed.empty()) throw Error(fmt::format("sweep: the fill run failed; see {}", (dir / "logs/fill.log").string()));
+  } else {
+    fmt::print(stderr, "hourglass sweep: fill: already done\n");
   }
-  return pid;
-}
-
-std::string quoted(const std::vector<std::string>& args) {
-  std::string s = "hourglass";
-  for (const auto& a : args) s += " " + a;
-  return s;
-}
-
-// Runs the jobs, at most `parallel` at once. Returns the names of the failed ones.
-std::vector<std::string> run_jobs(const std::vector<Job>& jobs, int parallel, const std::string& exe,
-                                  const fs::path& logs) {
-  std::map<pid_t, const Job*> running;
-  std::vector<std::string> failed;
-  std::size_t next = 0, finished_runs = 0;
-  bool forwarded = false;
-  const auto started = std::chrono::steady_clock::now();
-  while (next < jobs.size() || !running.empty()) {
-    while (!g_interrupted && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
-      const Job& job = jobs[next++];
-      const fs::path log = logs / (job.name + ".log");
-      fmt::print(stderr, "hourglass sweep: run {} of {}: {}: {} (log: {})\n", next, jobs.size(), job.name,
-                 quoted(job.args), log.string());
-      running[spawn(exe, job.args, log)] = &job;
-    }
-    if (running.empty()) break;
-    if (g_interrupted && !forwarded) {
-      // A signal sent to the sweep alone (not to its process group) must still stop the runs, each
-      // of which writes a checkpoint on SIGTERM.
-      for (const auto& [pid, job] : running) kill(pid, SIGTERM);
-      forwarded = true;
-    }
-    int status = 0;
-    const pid_t done = waitpid(-1, &status, 0);
-    if (done < 0) {
-      if (errno == EINTR) continue;
-      throw Error(fmt::format("sweep: waiting for runs failed: {}", std::strerror(errno)));
-    }
-    const auto it = running.find(done);
-    if (it == running.end()) continue;
-    const Job& job = *it->second;
-    running.erase(it);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      std::ofstream(job.dir / ".sweep_done") << "finished\n";
-      ++finished_runs;
-      // ETA from the mean wall time per finished run so far (the runs of a sweep cost alike).
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      const double eta = elapsed / static_cast<double>(finished_runs) * static_cast<double>(jobs.size() - finished_runs);
-      fmt::print(stderr, "hourglass sweep: {}: finished ({} of {} done, {:.0f} s elapsed{})\n", job.name, finished_runs,
-                 jobs.size(), elapsed, finished_runs < jobs.size() ? fmt::format(", ETA {:.0f} s", eta) : std::string());
-    } else {
-      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      fmt::print(stderr, "hourglass sweep: {}: exited with status {} (see {})\n", job.name, code,
-                 (logs / (job.name + ".log")).string());
-      failed.push_back(job.name);
-    }
+  const fs::path state = fill.dir / "checkpoint.h5";
+  if (!fs::exists(state)) throw IoError(fmt::format("sweep: the fill left no checkpoint at {}", state.string()));
+  std::vector<Job> jobs;
+  for (const auto& t : outlets) {
+    if (task_finished(t.dir)) fmt::print(stderr, "hourglass sweep: {}: already done\n", t.name);
+    else jobs.push_back(job_of(t));
   }
-  return failed;
+  const auto failed = run_jobs(jobs, std::max(1, opt.jobs), dir / "logs");
+  if (sweep_interrupted())
+    throw Error(fmt::format("sweep: interrupted; the runs wrote checkpoints; rerun the same command to continue"));
+  if (!failed.empty())
+    throw Error(fmt::format("sweep: {} run(s) failed: {}; rerun the same command to retry them", failed.size(),
+                            fmt::join(failed, ", ")));
+  fmt::print(stderr, "hourglass sweep: all {} runs done in {}\n", outlets.size(), dir.string());
+  if (opt.analyze) {
+    std::vector<std::string> run_dirs;
+    for (const auto& t : outlets) run_dirs.push_back(t.dir.string());
+    const auto doc = analysis::analyze_sweep(
+        run_dirs, analysis::AnalysisSettings{}, [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); },
+        [](const std::string& m) { fmt::print(stderr, "hourglass analyze: warning: {}\n", m); });
+    analysis::write_json_file((dir / "analysis.json").string(), doc);
+    fmt::print("{}\n", (dir / "analysis.json").string());
+  }
+}
+
+void write_slurm(const SweepOptions& opt, const std::string& config, const fs::path& dir, const SweepTask& fill,
+                 const std::vector<SweepTask>& outlets) {
+  SlurmSettings s;
+  s.file = opt.slurm;
+  s.ranks = opt.ranks;
+  s.threads = opt.threads > 0 ? opt.threads : 1;
+  s.time = opt.time;
+  s.partition = opt.partition;
+  if (opt.launcher_given) s.launcher = opt.launcher;
+  s.max_running = opt.jobs_given ? opt.jobs : 0;
+  const std::string text = slurm_script(s, self_executable(), config, dir, fill, outlets);
+  const fs::path file = fs::absolute(opt.slurm);
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw IoError(fmt::format("sweep: cannot write {}", tmp.string()));
+  }
+  fs::permissions(tmp, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  fs::rename(tmp, file);
+  fmt::print("{}\n", file.string());
+  fmt::print(stderr, "hourglass sweep: wrote the Slurm job array {} (task 0: the fill, 1-{}: the outlets)\n",
+             file.string(), outlets.size());
+  if (opt.submit) submit_slurm(s, task_finished(fill.dir));
 }
 
 void run_sweep(SweepOptions opt) {
   if (opt.out.empty()) throw Error("sweep: --out DIR is required");
+  if (opt.slurm.empty() && (opt.submit || !opt.time.empty() || !opt.partition.empty()))
+    throw Error("sweep: --submit, --time and --partition go with --slurm FILE");
+  if (!opt.slurm.empty() && opt.analyze)
+    throw Error("sweep: --analyze runs after the local runs; with --slurm run 'hourglass analyze DIR' when the array is done");
+  if (!opt.slurm.empty() && opt.slurm.find_first_of(" \t\n'\"") != std::string::npos)
+    throw Error(fmt::format("sweep: --slurm '{}': the script's path must not hold spaces or quotes", opt.slurm));
+  static const std::regex time_re(R"(^[0-9]+([-:][0-9]+){0,3}$)"), partition_re(R"(^[A-Za-z0-9_.,-]+$)");
+  if (!opt.time.empty() && !std::regex_match(opt.time, time_re))
+    throw Error(fmt::format("sweep: --time '{}': expected a Slurm time such as 24:00:00 or 1-12:00:00", opt.time));
+  if (!opt.partition.empty() && !std::regex_match(opt.partition, partition_re))
+    throw Error(fmt::format("sweep: --partition '{}': expected a partition name", opt.partition));
+  if (opt.ranks > 1 && opt.launcher_given && opt.launcher.find_first_not_of(' ') == std::string::npos)
+    throw Error(fmt::format("sweep: --ranks {} needs a launcher (--launcher \"\" starts one process per run)", opt.ranks));
+  if (opt.launcher_given) (void)expand_launcher(opt.launcher, opt.ranks, 1);  // a bad placeholder fails here
   if (opt.radii.empty() == opt.radii_rp.empty())
     throw Error("sweep: give the outlet sizes with exactly one of --radii (m) or --radii-rp (particle radii)");
   // The deck must load; its geometry says which key the outlet size is.
@@ -280,60 +277,27 @@ void run_sweep(SweepOptions opt) {
   }
   analysis::write_json_file(plan_path.string(), plan);
 
-  const std::string exe = self_executable();
-  struct sigaction sa {};
-  sa.sa_handler = on_sweep_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-
-  // 1. Fill once.
-  const fs::path fill = dir / "fill";
-  if (!finished(fill)) {
-    std::vector<std::string> fresh = opt.overrides;
-    fresh.push_back("run.discharge_time=0");
-    Job job{"fill", fill, run_arguments(opt, fill, fresh, fresh)};
-    const auto failed = run_jobs({job}, 1, exe, dir / "logs");
-    if (g_interrupted) throw Error("sweep: interrupted while filling; rerun the same command to continue");
-    if (!failed.empty()) throw Error(fmt::format("sweep: the fill run failed; see {}", (dir / "logs/fill.log").string()));
-  } else {
-    fmt::print(stderr, "hourglass sweep: fill: already done\n");
-  }
-  const std::string state = (fill / "checkpoint.h5").string();
-  if (!fs::exists(state)) throw IoError(fmt::format("sweep: the fill left no checkpoint at {}", state));
-
-  // 2. One run per outlet size.
-  std::vector<Job> jobs;
+  // The fill once, then one run per outlet size, each from the fill's checkpoint.
+  const std::string config = fs::absolute(opt.config).string();
+  std::vector<std::string> fill_sets = opt.overrides;
+  fill_sets.push_back("run.discharge_time=0");
+  const SweepTask fill{"fill", dir / "fill", fill_sets, fill_sets};
+  const std::string state = (fill.dir / "checkpoint.h5").string();
+  std::vector<SweepTask> outlets;
   for (double r : radii) {
-    const std::string name = run_name(r, rp);
-    const fs::path run_dir = dir / name;
-    if (finished(run_dir)) {
-      fmt::print(stderr, "hourglass sweep: {}: already done\n", name);
-      continue;
-    }
     std::vector<std::string> common = opt.overrides;
     common.push_back(fmt::format("{}={:.17g}", outlet_key, r));
     // The settled packing opens its outlet at the first check instead of settling again.
     common.push_back("fill.settle_min_time=0");
     std::vector<std::string> fresh = common;
     fresh.push_back("initial.state=" + state);
-    jobs.push_back({name, run_dir, run_arguments(opt, run_dir, fresh, common)});
+    outlets.push_back({run_name(r, rp), dir / run_name(r, rp), fresh, common});
   }
-  const auto failed = run_jobs(jobs, std::max(1, opt.jobs), exe, dir / "logs");
-  if (g_interrupted)
-    throw Error(fmt::format("sweep: interrupted; the runs wrote checkpoints; rerun the same command to continue"));
-  if (!failed.empty())
-    throw Error(fmt::format("sweep: {} run(s) failed: {}; rerun the same command to retry them", failed.size(),
-                            fmt::join(failed, ", ")));
-  fmt::print(stderr, "hourglass sweep: all {} runs done in {}\n", radii.size(), dir.string());
-  if (opt.analyze) {
-    std::vector<std::string> run_dirs;
-    for (double r : radii) run_dirs.push_back((dir / run_name(r, rp)).string());
-    const auto doc = analysis::analyze_sweep(
-        run_dirs, analysis::AnalysisSettings{}, [](const std::string& m) { fmt::print(stderr, "hourglass analyze: {}\n", m); },
-        [](const std::string& m) { fmt::print(stderr, "hourglass analyze: warning: {}\n", m); });
-    analysis::write_json_file((dir / "analysis.json").string(), doc);
-    fmt::print("{}\n", (dir / "analysis.json").string());
+  if (!opt.slurm.empty()) {
+    write_slurm(opt, config, dir, fill, outlets);
+    return;
   }
+  run_local(opt, config, dir, fill, outlets);
 }
 
 }  // namespace
@@ -349,12 +313,25 @@ void add_sweep_command(CLI::App& app) {
   sub->add_option("--jobs", opt->jobs, "runs at the same time")->check(CLI::Range(1, 256))->capture_default_str();
   sub->add_option("--threads", opt->threads, "threads per run (default: all cores with --jobs 1, else cores/jobs)")
       ->check(CLI::Range(1, 1024));
+  sub->add_option("--ranks", opt->ranks, "MPI ranks per run")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  auto* launcher = sub->add_option("--launcher", opt->launcher,
+                                   "words before the executable that start one run, {ranks} and {threads} replaced "
+                                   "(default: none for 1 rank, else 'mpirun -np {ranks}' [--bind-to none] "
+                                   "[--oversubscribe]; with --slurm 'srun'); \"\" starts the run directly");
+  sub->add_option("--slurm", opt->slurm, "write a Slurm job-array script here instead of running (task 0: the fill, "
+                                         "1..K: the outlets); --jobs N caps the tasks running at once");
+  sub->add_flag("--submit", opt->submit, "with --slurm: submit it with sbatch (the fill, then the outlets after it)");
+  sub->add_option("--time", opt->time, "with --slurm: each task's time limit (sbatch --time, e.g. 24:00:00)");
+  sub->add_option("--partition", opt->partition, "with --slurm: the Slurm partition");
   sub->add_option("--set", opt->overrides, "override a config key in every run, e.g. --set run.discharge_time=1.2");
   sub->add_flag("--analyze", opt->analyze, "write DIR/analysis.json when all runs are done (default settings)");
-  sub->callback([opt] {
+  auto* jobs = sub->get_option("--jobs");
+  sub->callback([opt, jobs, launcher] {
     SweepOptions o = *opt;
-    if (o.threads == 0 && o.jobs > 1)
-      o.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / o.jobs);
+    o.jobs_given = jobs->count() > 0;
+    o.launcher_given = launcher->count() > 0;
+    if (o.threads == 0 && o.slurm.empty() && o.jobs * o.ranks > 1)
+      o.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / (o.jobs * o.ranks));
     run_sweep(o);
   });
 }
