@@ -146,12 +146,12 @@ BIG = Silo("10M grains, d = 1/32 m, R = 2 m", 10_000_000, 2.0, 0.015625, 0.003)
 RANKS = [2, 4, 8, 16, 32, 64]
 
 
-def table(silo, tgs, costs):
+def table(silo, tgs, costs, bytes_per_ghost=BYTES_PER_GHOST):
     rows = []
     for p in RANKS:
         row = {"ranks": p}
         for label, cost in costs.items():
-            c = step_cost(silo, p, tgs, cost)
+            c = step_cost(silo, p, tgs, cost, bytes_per_ghost)
             row.update({"owned": c.owned, "ghosts": max(slab_ghosts(silo, p)), "bytes_sent": c.halo_bytes,
                         "halo_messages_sent": c.halo_messages,
                         "allreduce_rounds": math.ceil(math.log2(p)) if p > 1 else 0,
@@ -164,16 +164,18 @@ def table(silo, tgs, costs):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(HERE / "halo_results" / "halo_model.json"))
+    ap.add_argument("--bytes-per-ghost", type=int, default=BYTES_PER_GHOST,
+                    help="bytes a ghost costs per step (default 96: x, v, omega, radius, mass, id)")
     args = ap.parse_args()
     tgs = seconds_per_grain_step()
     costs = {k: load_message_cost(HERE / "halo_results" / f"pingpong_{k}.json") for k in ("shm", "tcp")}
     doc = {"model": "slab decomposition along z, docs/halo_model.md; a model, not a measurement",
-           "bytes_per_ghost": BYTES_PER_GHOST, "seconds_per_grain_step": tgs,
+           "bytes_per_ghost": args.bytes_per_ghost, "seconds_per_grain_step": tgs,
            "seconds_per_grain_step_from": "bench/peer_results/compare_flow60k_s12.json (hourglass, 1 worker, median)",
            "message_cost_from": {k: f"bench/halo_results/pingpong_{k}.json (one_way_min_s)" for k in costs},
            "systems": []}
     for silo in (PAPER, BIG):
-        rows = table(silo, tgs, costs)
+        rows = table(silo, tgs, costs, args.bytes_per_ghost)
         doc["systems"].append({"name": silo.name, "grains": silo.grains, "silo_radius_m": silo.silo_radius,
                                "grain_radius_m": silo.grain_radius, "skin_m": silo.skin, "packing": silo.packing,
                                "column_height_m": column_height(silo), "ghost_thickness_m": ghost_thickness(silo),
