@@ -86,7 +86,7 @@ std::string slurm_script(const SlurmSettings& s, const std::string& exe, const s
     << "THREADS=" << s.threads << "\n"
     << "LAUNCH=(" << sh_words(expand_launcher(s.launcher, s.ranks, s.threads)) << ")\n"
     << "export OMP_NUM_THREADS=$THREADS\n"
-    << "# srun does not take --cpus-per-task from sbatch since Slurm 22.05\n"
+    << "# Slurm 22.05 stopped srun taking --cpus-per-task from sbatch\n"
     << "export SRUN_CPUS_PER_TASK=${SLURM_CPUS_PER_TASK:-$THREADS}\n"
     << fmt::format("task=${{SLURM_ARRAY_TASK_ID:?not a Slurm array task (0 = fill, {} = outlets)}}\n", range)
     << "case \"$task\" in\n";
