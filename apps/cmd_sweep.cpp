@@ -7,7 +7,7 @@
 //   DIR/R<n>/         one run per outlet radius (n in particle radii), each starting from
 //                     DIR/fill/checkpoint.h5 (initial.state) with outlet.radius (cylinder) or
 //                     outlet.half_width (slab) set
-//   DIR/logs/<run>.log  each run's progress output
+//   DIR/logs/<run>.log  each run's progress output (and, with --slurm, slurm-<job>_<task>.log)
 // Every run is `hourglass run` as a subprocess (behind mpirun with --ranks, sweep_jobs), or a task of
 // a Slurm job array (--slurm, sweep_slurm). Resumable: a finished run (marker file
 // .sweep_done) is skipped, an interrupted one continues from its checkpoint, so rerunning the
@@ -311,7 +311,8 @@ void add_sweep_command(CLI::App& app) {
   sub->add_option("--radii", opt->radii, "outlet radii (cylinder) or slit half-widths (slab) [m]")->delimiter(',');
   sub->add_option("--radii-rp", opt->radii_rp, "the same in particle radii, e.g. 6,8,10,12")->delimiter(',');
   sub->add_option("--jobs", opt->jobs, "runs at the same time")->check(CLI::Range(1, 256))->capture_default_str();
-  sub->add_option("--threads", opt->threads, "threads per run (default: all cores with --jobs 1, else cores/jobs)")
+  sub->add_option("--threads", opt->threads, "threads per run, per rank (default: all cores with one job of one rank, else "
+                                         "cores/(jobs x ranks); with --slurm 1)")
       ->check(CLI::Range(1, 1024));
   sub->add_option("--ranks", opt->ranks, "MPI ranks per run")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   auto* launcher = sub->add_option("--launcher", opt->launcher,
