@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/contact/models.hpp"
 #include "hourglass/dem/engine.hpp"
@@ -485,6 +487,71 @@ TEST(ContactConfig, LinearDeckKeepsItsEffectiveConfigAndRollingIsRead) {
   EXPECT_EQ(rolls.particle.mu_roll, 0.02);
   EXPECT_EQ(rolls.wall.mu_roll, 0.02);
   EXPECT_NE(hd::contact_summary(rolls).find("mu_r = 0.02"), std::string::npos);
+}
+
+// The linear law from the moduli (LIGGGHTS `hooke`): kn is the closed form for an r_p pair and for an
+// r_p grain on a wall. An elastic head-on collision at the impact speed v reaches the Hertz
+// collision's largest overlap and lasts pi sqrt(m*/kn) = pi / (2 I) = 1.0674 times the Hertz contact
+// time (I = (2/5) B(2/5, 1/2): the linear spring is stiffer at small overlaps, softer at large
+// ones); with e = 0.9 it parts at e within 1 % and lasts as long within 1 %.
+TEST(ContactConfig, LinearLawFromTheModuliIsLiggghtsHooke) {
+  auto deck = [](double e) {
+    return with_contact("youngs_modulus = 1e7\npoisson_ratio = 0.3\nwall_youngs_modulus = 2e11\n"
+                        "wall_poisson_ratio = 0.25\nimpact_velocity = 2.0\nrestitution = " + std::to_string(e));
+  };
+  const double E = 1e7, nu = 0.3, v = 2.0;
+  for (const double e : {1.0, 0.9}) {
+    const hd::SiloConfig c = hd::parse_silo_config(hourglass::ConfigFile::parse(deck(e), "deck.toml"));
+    EXPECT_EQ(c.contact_model.normal, hd::NormalModel::linear);
+    const double r = c.radius, m = c.mass_of(r);
+    // The closed form, written out: kn = 16/15 sqrt(R*) E* (15 m* v^2 / (16 sqrt(R*) E*))^(1/5).
+    auto hooke = [&](double e_star, double r_eff, double m_eff) {
+      return 16.0 / 15.0 * std::sqrt(r_eff) * e_star *
+             std::pow(15.0 * m_eff * v * v / (16.0 * std::sqrt(r_eff) * e_star), 0.2);
+    };
+    const double e_pair = E / (2.0 * (1.0 - nu * nu));
+    const double e_wall = 1.0 / ((1.0 - nu * nu) / E + (1.0 - 0.25 * 0.25) / 2e11);
+    const double kn = hooke(e_pair, 0.5 * r, 0.5 * m), kn_wall = hooke(e_wall, r, m);
+    EXPECT_NEAR(c.particle.kn, kn, 1e-12 * kn);
+    EXPECT_NEAR(c.wall.kn, kn_wall, 1e-12 * kn_wall);
+    EXPECT_EQ(c.particle.kt, c.particle.kn);  // LIGGGHTS hooke: kt = kn
+    EXPECT_EQ(c.particle.nu_t, c.particle.nu_n);
+    // The damping gives e for the pair and for the wall (each its own m*), in closed form.
+    EXPECT_NEAR(hd::pair_collision(c, r).restitution, e, 1e-9);
+    EXPECT_NEAR(hd::wall_collision(c).restitution, e, 1e-9);
+    const std::string line = hd::contact_summary(c);
+    EXPECT_NE(line.find("linear from the moduli at an impact speed of 2 m/s"), std::string::npos) << line;
+    EXPECT_NE(line.find(fmt::format("e = {:.4f}", e)), std::string::npos) << line;
+    EXPECT_NE(line.find("bound t_c/10"), std::string::npos) << line;
+
+    const double t_hertz = hertz_contact_time(e_pair, 0.5 * r, 0.5 * m, v);
+    const double t_linear = M_PI * std::sqrt(0.5 * m / kn);
+    const double integral = 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
+    EXPECT_NEAR(t_linear / t_hertz, M_PI / (2.0 * integral), 1e-12);
+    const Collision col = collide<hd::LinearLaw>(hd::LinearLaw::make(c.particle), r, m, v, t_linear / 5000.0);
+    std::cout << "linear from the moduli, e = " << e << ": t_c / Hertz t_c " << col.contact_time / t_hertz
+              << ", restitution " << col.restitution << ", largest overlap / Hertz " << col.max_overlap /
+              hertz_max_overlap(e_pair, 0.5 * r, 0.5 * m, v) << "\n";
+    if (e == 1.0) {
+      EXPECT_NEAR(col.max_overlap, hertz_max_overlap(e_pair, 0.5 * r, 0.5 * m, v),
+                  1e-3 * hertz_max_overlap(e_pair, 0.5 * r, 0.5 * m, v));
+      EXPECT_NEAR(col.contact_time, t_linear, 1e-3 * t_linear);
+      EXPECT_NEAR(col.restitution, 1.0, 1e-4);
+    } else {
+      EXPECT_NEAR(col.restitution, e, 0.01 * e);
+      EXPECT_NEAR(col.contact_time, t_linear, 0.01 * t_linear);
+    }
+  }
+  // What the moduli exclude, and what they need.
+  EXPECT_EQ(config_error(deck(0.9)), "");
+  EXPECT_NE(config_error(with_contact("youngs_modulus = 1e7\npoisson_ratio = 0.3\nimpact_velocity = 2.0\n"
+                                      "restitution = 0.9\nkn = 1e6")).find("give one or the other"), std::string::npos);
+  EXPECT_NE(config_error(with_contact("youngs_modulus = 1e7\npoisson_ratio = 0.3\nrestitution = 0.9"))
+                .find("contact.impact_velocity"), std::string::npos);
+  EXPECT_NE(config_error(with_contact("youngs_modulus = 1e7\npoisson_ratio = 0.3\nimpact_velocity = 2.0"))
+                .find("contact.restitution"), std::string::npos);
+  EXPECT_NE(config_error(with_contact("kn = 1e6\nimpact_velocity = 2.0")).find("contact.youngs_modulus"),
+            std::string::npos);
 }
 
 // ---- Through the engine: the pair kernel and the wall loop run the chosen model. ----

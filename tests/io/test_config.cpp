@@ -132,3 +132,28 @@ TEST(Config, ADirectoryIsNotAConfigFile) {
     EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
   }
 }
+
+// Lengths in grain diameters: "<number> d" once the file knows d, recorded in metres; anything else
+// is an error naming the key and the form.
+TEST(Config, LengthsInGrainDiameters) {
+  auto file = ConfigFile::parse("[silo]\nr = \"12 d\"\nh = 0.5\nw = \"1.5d\"\nbad = \"3 dm\"\nneg = \"-1 d\"\n"
+                                "empty = \" d\"\n",
+                                "t.toml");
+  const ConfigSection silo = file.root().section("silo");
+  EXPECT_NE(message_of([&] { silo.length("r", 0.0, Range::positive()); }).find("not known here"), std::string::npos);
+  file.set_grain_diameter(0.004);
+  EXPECT_EQ(silo.length("r", 0.0, Range::positive()), 12 * 0.004);
+  EXPECT_EQ(silo.required_length("h", Range::positive()), 0.5);  // metres as before
+  EXPECT_EQ(silo.length("w", 0.0, Range::positive()), 1.5 * 0.004);
+  EXPECT_EQ(silo.length("absent", 0.25, Range::positive()), 0.25);
+  const std::string bad = message_of([&] { silo.length("bad", 0.0, Range::positive()); });
+  EXPECT_NE(bad.find("'silo.bad'"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("\"12 d\""), std::string::npos) << bad;  // the form, with an example
+  EXPECT_NE(bad.find("d = 2 r_p = 0.004 m"), std::string::npos) << bad;
+  EXPECT_NE(message_of([&] { silo.length("empty", 0.0, Range::positive()); }).find("'silo.empty'"), std::string::npos);
+  const std::string neg = message_of([&] { silo.length("neg", 0.0, Range::positive()); });
+  EXPECT_NE(neg.find("(= -0.004 m) is out of range"), std::string::npos) << neg;
+  EXPECT_NE(message_of([&] { silo.required_length("missing", Range::positive()); }).find("\"<number> d\""),
+            std::string::npos);
+  EXPECT_EQ(std::stod(file.effective().at("silo.r")), 12 * 0.004);  // recorded in metres
+}

@@ -22,11 +22,68 @@ namespace {
 
 const Range kFriction{0.0, 10.0, false, false};
 
+// The linear law's constants as given: contact.kn, kt, nu_n (or restitution), nu_t; walls the same.
+void read_linear_constants(const ConfigSection& contact, SiloConfig& c) {
+  const Range pos = Range::positive(), nonneg = Range::non_negative();
+  c.particle.kn = contact.number("kn", 1e8, pos, "N/m");
+  c.particle.kt = contact.number("kt", 2.0 / 7.0 * c.particle.kn, nonneg, "N/m");
+  // Damping as a rate, or from the pair restitution a user measures (one of the two).
+  if (contact.has("restitution") && contact.has("nu_n"))
+    throw ConfigError(fmt::format("{}: give contact.nu_n or contact.restitution, not both (nu_n follows from the "
+                                  "restitution)", contact.where("restitution")));
+  if (contact.has("restitution")) {
+    const double e = contact.number("restitution", 1.0, Range{0.0, 1.0, true, false}, "(dimensionless)");
+    // Exact for a pair of r_p grains: with a damping rate, e depends on m_eff (contact_summary).
+    const double m_pair = 0.5 * c.density * 4.0 / 3.0 * M_PI * c.radius * c.radius * c.radius;
+    c.particle.nu_n = linear_dashpot_nu_n(c.particle.kn, e, m_pair);
+  } else {
+    c.particle.nu_n = contact.number("nu_n", 1e3, nonneg, "1/s");
+  }
+  c.particle.nu_t = contact.number("nu_t", c.particle.nu_n / 3.0, nonneg, "1/s");
+  c.wall = c.particle;
+}
+
+// The linear law from the moduli, as LIGGGHTS `hooke`: kn = hooke_stiffness(E*, R*, m*, v) at the
+// impact speed v = contact.impact_velocity, kt = kt_over_kn kn, nu_n from the restitution e; for a
+// pair of r_p grains (R* = r_p/2, m* = m/2) and an r_p grain on a plane wall (R* = r_p, m* = m).
+void read_linear_moduli(const ConfigSection& contact, SiloConfig& c) {
+  for (const char* key : {"kn", "kt", "nu_n"})
+    if (contact.has(key))
+      throw ConfigError(fmt::format("{}: contact.youngs_modulus is given, and kn, kt and nu_n follow from it (with "
+                                    "contact.impact_velocity and contact.restitution): give one or the other",
+                                    contact.where(key)));
+  const Range modulus{1e3, 1e13, false, false}, poisson{-1.0, 0.5, true, false}, pos = Range::positive();
+  Material grain, wall;
+  grain.youngs_modulus = contact.number("youngs_modulus", 0.0, modulus, "Pa");
+  grain.poisson_ratio = contact.required_number("poisson_ratio", poisson, "(dimensionless)");
+  wall.youngs_modulus = contact.number("wall_youngs_modulus", grain.youngs_modulus, modulus, "Pa");
+  wall.poisson_ratio = contact.number("wall_poisson_ratio", grain.poisson_ratio, poisson, "(dimensionless)");
+  c.impact_velocity = contact.required_number("impact_velocity", pos, "m/s");
+  const double e = contact.required_number("restitution", Range{0.0, 1.0, true, false}, "(dimensionless)");
+  const double kt_over_kn = contact.number("kt_over_kn", 1.0, Range{0.0, 1.0, false, false}, "(dimensionless)");
+  const double m = c.mass_of(c.radius);
+  auto spring = [&](PairProperties& p, const Material& other, double r_eff, double m_eff) {
+    p.e_star = effective_youngs_modulus(grain, other);
+    p.kn = hooke_stiffness(p.e_star, r_eff, m_eff, c.impact_velocity);
+    p.kt = kt_over_kn * p.kn;
+    p.nu_n = linear_dashpot_nu_n(p.kn, e, m_eff);
+    p.restitution = e;
+  };
+  spring(c.particle, grain, 0.5 * c.radius, 0.5 * m);
+  spring(c.wall, wall, c.radius, m);
+  // LIGGGHTS' tangential damping: gamma_t = gamma_n (a rate nu_t = nu_n), unless given.
+  if (contact.has("nu_t")) {
+    c.particle.nu_t = c.wall.nu_t = contact.number("nu_t", 0.0, Range::non_negative(), "1/s");
+  } else {
+    c.particle.nu_t = c.particle.nu_n;
+    c.wall.nu_t = c.wall.nu_n;
+  }
+}
+
 // [contact]: the model and its constants, for grain pairs and grain-wall contacts. contact.model
 // and contact.rolling are read only where given, so the effective config of a linear run without
 // them is what it was before these keys (its checkpoints resume).
 void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloConfig& c) {
-  const Range pos = Range::positive(), nonneg = Range::non_negative();
   if (contact.has("model"))
     c.contact_model.normal = contact.string("model", "linear", {"linear", "hertz_mindlin"}) == "linear"
                                  ? NormalModel::linear : NormalModel::hertz_mindlin;
@@ -38,27 +95,21 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     for (const char* list : {"material", "material_pair"})
       if (root.has(list))
         throw ConfigError(fmt::format("{}: [[{}]] is read by contact.model = \"hertz_mindlin\"; the linear law takes "
-                                      "contact.kn, contact.kt, ...", root.where(list), list));
-    for (const char* key : {"particle_material", "wall_material", "impact_velocity"})
+                                      "contact.kn, contact.kt, ... or contact.youngs_modulus, ...", root.where(list), list));
+    for (const char* key : {"particle_material", "wall_material"})
       if (contact.has(key))
         throw ConfigError(fmt::format("{} is a key of contact.model = \"hertz_mindlin\"", contact.where(key)));
-    c.particle.kn = contact.number("kn", 1e8, pos, "N/m");
-    c.particle.kt = contact.number("kt", 2.0 / 7.0 * c.particle.kn, nonneg, "N/m");
-    // Damping as a rate, or from the pair restitution a user measures (one of the two).
-    if (contact.has("restitution") && contact.has("nu_n"))
-      throw ConfigError(fmt::format("{}: give contact.nu_n or contact.restitution, not both (nu_n follows from the "
-                                    "restitution)", contact.where("restitution")));
-    if (contact.has("restitution")) {
-      const double e = contact.number("restitution", 1.0, Range{0.0, 1.0, true, false}, "(dimensionless)");
-      // Exact for a pair of r_p grains: with a damping rate, e depends on m_eff (contact_summary).
-      const double m_pair = 0.5 * c.density * 4.0 / 3.0 * M_PI * c.radius * c.radius * c.radius;
-      c.particle.nu_n = linear_dashpot_nu_n(c.particle.kn, e, m_pair);
+    if (contact.has("youngs_modulus")) {
+      read_linear_moduli(contact, c);
     } else {
-      c.particle.nu_n = contact.number("nu_n", 1e3, nonneg, "1/s");
+      for (const char* key : {"impact_velocity", "poisson_ratio", "wall_youngs_modulus", "wall_poisson_ratio",
+                              "kt_over_kn"})
+        if (contact.has(key))
+          throw ConfigError(fmt::format("{} is read with contact.youngs_modulus (the linear law from the moduli) or "
+                                        "contact.model = \"hertz_mindlin\"", contact.where(key)));
+      read_linear_constants(contact, c);
     }
-    c.particle.nu_t = contact.number("nu_t", c.particle.nu_n / 3.0, nonneg, "1/s");
     c.particle.mu = contact.number("mu", 0.5, kFriction, "(dimensionless)");
-    c.wall = c.particle;
     c.wall.mu = contact.number("wall_mu", c.particle.mu, kFriction, "(dimensionless)");
     if (rolls) {
       c.particle.mu_roll = contact.required_number("rolling_friction", Range{0.0, 1.0, false, false},
@@ -69,7 +120,8 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     return;
   }
   for (const char* key : {"kn", "kt", "nu_n", "nu_t", "restitution", "mu", "wall_mu", "rolling_friction",
-                          "wall_rolling_friction"})
+                          "wall_rolling_friction", "youngs_modulus", "poisson_ratio", "wall_youngs_modulus",
+                          "wall_poisson_ratio", "kt_over_kn"})
     if (contact.has(key))
       throw ConfigError(fmt::format("{} is a key of the linear law; contact.model = \"hertz_mindlin\" takes its "
                                     "constants from [[material]] (and [[material_pair]])", contact.where(key)));
@@ -116,6 +168,7 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.density = particles.required_number("density", Range{1.0, 1e5, false, false}, "kg/m^3");
   // d = 2 r_p sets the defaults that scale with the grains; d_max = 2 r_max the room a grain needs.
   const double d = 2.0 * c.radius, d_max = 2.0 * c.sizes.radius_max;
+  file.set_grain_diameter(d);  // lengths after [particles] may be given as "12 d"
 
   const ConfigSection run = root.section("run");
   c.seed = static_cast<std::uint64_t>(run.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
@@ -142,14 +195,14 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
 
   const ConfigSection reinsert = root.section("reinsert");
   c.reinsert = reinsert.boolean("enabled", true);
-  c.reinsert_margin = reinsert.number("margin", 2.0 * d_max, pos, "m");
-  c.band_gap = reinsert.number("band_gap", 2.0 * d_max, nonneg, "m");
-  c.band_height = reinsert.number("band_height", 4.0 * d_max, Range{d_max, INFINITY, false, false}, "m");
+  c.reinsert_margin = reinsert.length("margin", 2.0 * d_max, pos);
+  c.band_gap = reinsert.length("band_gap", 2.0 * d_max, nonneg);
+  c.band_height = reinsert.length("band_height", 4.0 * d_max, Range{d_max, INFINITY, false, false});
   c.reinsert_velocity = reinsert.number("velocity", 0.0, Range{-100.0, 0.0, false, false}, "m/s");
   c.reinsert_interval = reinsert.number("check_interval", 1e-3, pos, "s");
 
   const ConfigSection neighbor = root.section("neighbor");
-  c.skin = neighbor.number("skin", 0.1 * c.radius, Range{0.0, c.radius * 2.0, true, false}, "m");
+  c.skin = neighbor.length("skin", 0.1 * c.radius, Range{0.0, c.radius * 2.0, true, false});
 
   const ConfigSection output = root.section("output");
   c.log_interval = output.number("log_interval", 0.01, pos, "s");
@@ -165,7 +218,7 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
 
   const ConfigSection watchdog = root.section("watchdog");
   c.watchdog = watchdog.boolean("enabled", true);
-  c.watchdog_box_margin = watchdog.number("box_margin", d_max, nonneg, "m");
+  c.watchdog_box_margin = watchdog.length("box_margin", d_max, nonneg);
   c.watchdog_max_overlap = watchdog.number("max_overlap", 0.5, Range{0.0, 1.0, true, false}, "grain diameters");
   c.watchdog_energy_factor = watchdog.number("energy_factor", 2.0, pos, "(dimensionless)");
 
@@ -258,20 +311,27 @@ std::string contact_summary(const SiloConfig& c) {
                        c.wall.e_star, c.wall.mu, c.dt, c.sizes.mono() ? "" : " of the lightest pair",
                        light.contact_time / 10.0, light.contact_time / c.dt, rolling);
   }
+  // The linear law from the moduli (impact_velocity > 0): the springs it gave.
+  const std::string moduli =
+      c.impact_velocity > 0.0
+          ? fmt::format("linear from the moduli at an impact speed of {:.4g} m/s: pair kn = {:.6g} N/m (E* = {:.4g} Pa), "
+                        "wall kn = {:.6g} N/m (E* = {:.4g} Pa), kt/kn = {:g}; ", c.impact_velocity, c.particle.kn,
+                        c.particle.e_star, c.wall.kn, c.wall.e_star, c.particle.kt / c.particle.kn)
+          : std::string();
   if (c.sizes.mono()) {
     const CollisionFigures pair = pair_collision(c, c.radius);
-    return fmt::format("contacts: pair t_c = {:.4g} s, e = {:.4f}; wall t_c = {:.4g} s, e = {:.4f}; nu_n = {:.6g} 1/s; "
+    return fmt::format("contacts: {}pair t_c = {:.4g} s, e = {:.4f}; wall t_c = {:.4g} s, e = {:.4f}; nu_n = {:.6g} 1/s; "
                        "dt = {:g} s (bound t_c/10 = {:.4g} s, {:.1f} steps per pair contact){}",
-                       pair.contact_time, pair.restitution, wall.contact_time, wall.restitution, c.particle.nu_n, c.dt,
-                       pair.contact_time / 10.0, pair.contact_time / c.dt, rolling);
+                       moduli, pair.contact_time, pair.restitution, wall.contact_time, wall.restitution,
+                       c.particle.nu_n, c.dt, pair.contact_time / 10.0, pair.contact_time / c.dt, rolling);
   }
   // A damping rate gives each pair mass its own t_c and e: r_p pairs, and the lightest and heaviest.
   const CollisionFigures pair = pair_collision(c, c.radius), light = pair_collision(c, c.sizes.radius_min),
                          heavy = pair_collision(c, c.sizes.radius_max);
-  return fmt::format("contacts: pair of r_p grains t_c = {:.4g} s, e = {:.4f} (pairs from r_min to r_max: t_c {:.4g} to "
+  return fmt::format("contacts: {}pair of r_p grains t_c = {:.4g} s, e = {:.4f} (pairs from r_min to r_max: t_c {:.4g} to "
                      "{:.4g} s, e {:.4f} to {:.4f}); wall t_c = {:.4g} s, e = {:.4f}; nu_n = {:.6g} 1/s; dt = {:g} s "
                      "(bound t_c/10 of the lightest pair = {:.4g} s, {:.1f} steps per contact); sizes: {}{}",
-                     pair.contact_time, pair.restitution, light.contact_time, heavy.contact_time, light.restitution,
+                     moduli, pair.contact_time, pair.restitution, light.contact_time, heavy.contact_time, light.restitution,
                      heavy.restitution, wall.contact_time, wall.restitution, c.particle.nu_n, c.dt,
                      light.contact_time / 10.0, light.contact_time / c.dt, c.sizes.describe(), rolling);
 }

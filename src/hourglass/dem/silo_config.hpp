@@ -39,7 +39,8 @@ struct SiloConfig {
   PairProperties particle, wall;
   MaterialTable materials;           // hertz_mindlin
   std::string particle_material, wall_material;
-  double impact_velocity = 0.0;      // [m/s] the Hertz contact time's impact speed (dt bound, start line)
+  double impact_velocity = 0.0;      // [m/s] Hertz: the contact time's impact speed (dt bound, start line);
+                                     // linear: the speed kn was made for (contact.youngs_modulus), else 0
   // [silo]
   Geometry geometry = Geometry::cylinder;
   double silo_radius = 0.0;      // cylinder, hopper [m]

@@ -17,8 +17,8 @@ void parse_silo_geometry(const ConfigSection& root, SiloConfig& c, double d) {
   c.geometry = geometry == "cylinder" ? Geometry::cylinder : geometry == "slab" ? Geometry::slab : Geometry::hopper;
   const ConfigSection outlet = root.section("outlet");
   if (c.geometry != Geometry::slab) {
-    c.silo_radius = silo.required_number("radius", pos, "m");
-    c.outlet = outlet.required_number("radius", nonneg, "m");
+    c.silo_radius = silo.required_length("radius", pos);
+    c.outlet = outlet.required_length("radius", nonneg);
     if (c.silo_radius < 2.0 * d)
       throw ConfigError(fmt::format("{} = {:g} m is too small: the silo must be at least two grain diameters "
                                     "(>= {:g} m) in radius", silo.where("radius"), c.silo_radius, 2.0 * d));
@@ -26,9 +26,9 @@ void parse_silo_geometry(const ConfigSection& root, SiloConfig& c, double d) {
       throw ConfigError(fmt::format("{} = {:g} m is not smaller than the silo radius silo.radius = {:g} m",
                                     outlet.where("radius"), c.outlet, c.silo_radius));
   } else {
-    c.half_width = silo.required_number("half_width", pos, "m");
-    c.gap = silo.required_number("gap", pos, "m");
-    c.outlet = outlet.required_number("half_width", nonneg, "m");
+    c.half_width = silo.required_length("half_width", pos);
+    c.gap = silo.required_length("gap", pos);
+    c.outlet = outlet.required_length("half_width", nonneg);
     if (c.gap <= d)
       throw ConfigError(fmt::format("{} = {:g} m must exceed the grain diameter {:g} m", silo.where("gap"), c.gap, d));
     if (c.half_width < 2.0 * d)
@@ -38,7 +38,7 @@ void parse_silo_geometry(const ConfigSection& root, SiloConfig& c, double d) {
       throw ConfigError(fmt::format("{} = {:g} m is not smaller than the silo half-width silo.half_width = {:g} m",
                                     outlet.where("half_width"), c.outlet, c.half_width));
   }
-  c.height = silo.required_number("height", pos, "m");
+  c.height = silo.required_length("height", pos);
   if (c.geometry == Geometry::hopper) {
     c.hopper_half_angle = silo.required_number("hopper_half_angle", Range{0.0, 90.0, true, true}, "deg");
     const double top = SiloGeometry(c).cone_top();

@@ -29,8 +29,8 @@ void read_center(const ConfigSection& s, Wall& w) {
 }
 
 void read_z_range(const ConfigSection& s, Wall& w) {
-  w.lo[2] = s.required_number("z_min", Range::any(), "m");
-  w.hi[2] = s.required_number("z_max", Range::any(), "m");
+  w.lo[2] = s.required_length("z_min", Range::any());
+  w.hi[2] = s.required_length("z_max", Range::any());
   if (!(w.hi[2] > w.lo[2]))
     throw ConfigError(fmt::format("{} = {:g} m must exceed z_min = {:g} m", s.where("z_max"), w.hi[2], w.lo[2]));
 }
@@ -61,7 +61,7 @@ std::vector<WallSpec> parse_wall_list(const ConfigSection& root, const std::stri
     } else if (type == "cylinder") {
       w.kind = WallKind::cylinder;
       read_center(s, w);
-      w.radius = s.required_number("radius", pos, "m");
+      w.radius = s.required_length("radius", pos);
       read_z_range(s, w);
       name = fmt::format("cylinder of radius {:g} m around x = {:g}, y = {:g} m, z from {:g} to {:g} m", w.radius,
                          w.origin[0], w.origin[1], w.lo[2], w.hi[2]);
@@ -69,11 +69,11 @@ std::vector<WallSpec> parse_wall_list(const ConfigSection& root, const std::stri
       w.kind = WallKind::cone;
       read_center(s, w);
       read_z_range(s, w);
-      w.radius = s.required_number("radius_bottom", nonneg, "m");
+      w.radius = s.required_length("radius_bottom", nonneg);
       if (s.has("radius_top") == s.has("half_angle"))
         throw ConfigError(fmt::format("{}: give radius_top or half_angle (one of them)", s.where("type")));
       if (s.has("radius_top")) {
-        w.radius_top = s.required_number("radius_top", nonneg, "m");
+        w.radius_top = s.required_length("radius_top", nonneg);
       } else {
         const double a = s.required_number("half_angle", Range{0.0, 90.0, true, true}, "deg");
         w.radius_top = w.radius + (w.hi[2] - w.lo[2]) * std::tan(a * M_PI / 180.0);
@@ -85,16 +85,16 @@ std::vector<WallSpec> parse_wall_list(const ConfigSection& root, const std::stri
     } else if (type == "orifice") {
       w.kind = WallKind::orifice_plane;
       read_center(s, w);
-      w.origin[2] = s.required_number("z", Range::any(), "m");
-      w.hole = s.number("radius", 0.0, nonneg, "m");
+      w.origin[2] = s.required_length("z", Range::any());
+      w.hole = s.length("radius", 0.0, nonneg);
       w.open = true;
       name = fmt::format("plane z = {:g} m with a circular hole of radius {:g} m around x = {:g}, y = {:g} m",
                          w.origin[2], w.hole, w.origin[0], w.origin[1]);
     } else if (type == "slit") {
       w.kind = WallKind::slit_plane;
-      w.origin[0] = s.number("x", 0.0, Range::any(), "m");
-      w.origin[2] = s.required_number("z", Range::any(), "m");
-      w.hole = s.required_number("half_width", nonneg, "m");
+      w.origin[0] = s.length("x", 0.0, Range::any());
+      w.origin[2] = s.required_length("z", Range::any());
+      w.hole = s.required_length("half_width", nonneg);
       w.open = true;
       name = fmt::format("plane z = {:g} m with a slit |x - {:g}| < {:g} m", w.origin[2], w.origin[0], w.hole);
     } else {

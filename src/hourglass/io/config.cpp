@@ -1,6 +1,8 @@
 #include "hourglass/io/config.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -110,6 +112,41 @@ double ConfigSection::required_number(std::string_view key, Range range, std::st
                                   full_key(key), range.describe(), unit));
   }
   return number(key, 0.0, range, unit);
+}
+
+double ConfigSection::length(std::string_view key, double fallback, Range range) const {
+  const toml::node* node = lookup(key);
+  const auto* text = node ? node->as_string() : nullptr;
+  if (!text) return number(key, fallback, range, "m");
+  const std::string& t = text->get();
+  const double d = file_->grain_diameter_;
+  const std::string form =
+      d > 0.0 ? fmt::format("metres as a number (e.g. 0.012) or grain diameters as \"<number> d\" (e.g. \"12 d\"; d = "
+                            "2 r_p = {:g} m)", d)
+              : std::string("metres as a number (lengths in grain diameters are not known here)");
+  // "<number> d": the number, optional blanks, then d and nothing else.
+  const char* begin = t.c_str();
+  char* end = nullptr;
+  const double n = std::strtod(begin, &end);
+  std::string_view rest = end == begin ? std::string_view() : std::string_view(end);
+  while (!rest.empty() && (rest.front() == ' ' || rest.front() == '\t')) rest.remove_prefix(1);
+  if (d <= 0.0 || end == begin || rest != "d" || !std::isfinite(n) || std::isspace(static_cast<unsigned char>(t[0])))
+    throw ConfigError(fmt::format("{} = \"{}\" is not a length: give {}", where(key), t, form));
+  const double value = n * d;
+  if (!range.contains(value))
+    throw ConfigError(fmt::format("{} = \"{}\" (= {:g} m) is out of range: allowed {} m", where(key), t, value,
+                                  range.describe()));
+  file_->record(full_key(key), canonical(value));
+  return value;
+}
+
+double ConfigSection::required_length(std::string_view key, Range range) const {
+  if (!has(key)) {
+    file_->mark_used(full_key(key));
+    throw ConfigError(fmt::format("{}: required key '{}' is missing (a length in {} m{})", file_->name_, full_key(key),
+                                  range.describe(), file_->grain_diameter_ > 0.0 ? ", or \"<number> d\"" : ""));
+  }
+  return length(key, 0.0, range);
 }
 
 std::int64_t ConfigSection::integer(std::string_view key, std::int64_t fallback, std::int64_t min,

@@ -43,6 +43,11 @@ class ConfigSection {
   // A number (integers are accepted too). Absent -> default; present -> checked against range.
   double number(std::string_view key, double fallback, Range range, std::string_view unit) const;
   double required_number(std::string_view key, Range range, std::string_view unit) const;
+  // A length [m]: a number in metres, or, once the file knows the grain diameter
+  // (ConfigFile::set_grain_diameter), a string "<number> d" in grain diameters ("12 d", "1.5d").
+  // The value in effect is recorded in metres; the range applies to metres.
+  double length(std::string_view key, double fallback, Range range) const;
+  double required_length(std::string_view key, Range range) const;
   std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
   std::int64_t required_integer(std::string_view key, std::int64_t min, std::int64_t max) const;
   bool boolean(std::string_view key, bool fallback) const;
@@ -101,6 +106,8 @@ class ConfigFile {
   // Every key read so far with the value in effect (the default where absent), in a canonical
   // form ("1.0" and "1" read as numbers give the same): the run's effective config.
   const std::map<std::string, std::string>& effective() const { return effective_; }
+  // d [m] of the lengths given in grain diameters ("12 d"); until set, such a length is an error.
+  void set_grain_diameter(double d) const { grain_diameter_ = d; }
   // " (line 12)", or the label of that line (see parse); empty for line 0 (no source).
   std::string describe_line(std::uint32_t line) const;
 
@@ -115,6 +122,7 @@ class ConfigFile {
   mutable std::set<std::string> used_;
   mutable std::map<std::string, std::string> effective_;
   std::vector<std::string> line_labels_;
+  mutable double grain_diameter_ = 0.0;  // 0: not known
 };
 
 }  // namespace hourglass

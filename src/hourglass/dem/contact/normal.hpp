@@ -21,6 +21,14 @@ struct LinearNormal {
   static double reference_force(const Params& p, double r_max) { return p.kn * r_max; }
 };
 
+// The stiffness LIGGGHTS `hooke` gives the linear spring from E*, R*, m* and a characteristic impact
+// speed v (its `characteristicVelocity`): kn = 16/15 sqrt(R*) E* (15 m* v^2 / (16 sqrt(R*) E*))^(1/5).
+// A collision at v then reaches the Hertz collision's largest overlap (kn delta^2 = m* v^2).
+inline double hooke_stiffness(double e_star, double r_eff, double m_eff, double v) {
+  const double s = std::sqrt(r_eff);
+  return 16.0 / 15.0 * s * e_star * std::pow(15.0 * m_eff * v * v / (16.0 * s * e_star), 0.2);
+}
+
 // Hertz: F = 4/3 E* sqrt(R* overlap) overlap, contact stiffness S_n = dF/d(overlap) = 2 E* sqrt(R* overlap).
 struct HertzNormal {
   struct Params {
