@@ -70,6 +70,12 @@ void analyze_to(const std::vector<std::string>& runs, const std::string& out, co
   const analysis::ProgressFn warn = [](const std::string& m) { fmt::print(stderr, "hourglass analyze: warning: {}\n", m); };
   const auto doc = analysis::analyze_sweep(runs, opt.settings, progress, warn);
   const fs::path parent = fs::absolute(out).parent_path();
+  // Each run's path relative to the folder of analysis.json (a copy of both stays valid and names no
+  // folder of this machine). A Json copy shares its object: set() rewrites the run in doc.
+  for (analysis::Json run : doc.at("runs").items()) {
+    const fs::path rel = fs::path(run.at("path").string()).lexically_normal().lexically_relative(parent.lexically_normal());
+    if (!rel.empty()) run.set("path", rel.generic_string());
+  }
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw IoError(fmt::format("analyze: cannot create '{}' for {}: {}", parent.string(), out, ec.message()));

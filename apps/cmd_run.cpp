@@ -264,7 +264,8 @@ int run_simulation(const RunOptions& opt) {
     sim.identity().config = config.effective;
   }
   sim.identity().directory = fs::absolute(out_dir).lexically_normal().string();
-  analysis::InSitu insitu(insitu_config, insitu_run_of(config, sim, out_dir, deck.text, threads));
+  const std::string recorded = recorded_deck(deck, opt.config, opt.overrides, out_dir);  // DIR/config.toml
+  analysis::InSitu insitu(insitu_config, insitu_run_of(config, sim, out_dir, recorded, threads));
   if (resume) insitu.restore(opt.resume, sampling_started(config, sim));
   const double wall_before = sim.identity().wall_time;
 
@@ -272,7 +273,7 @@ int run_simulation(const RunOptions& opt) {
   dir.lock();
   dir.remove_stale_temporaries();
   if (!resume) {
-    dir.prepare(deck.text, sim.identity().run_id);
+    dir.prepare(recorded, sim.identity().run_id);
     insitu.clear_outputs();
   } else {
     std::error_code ec;
@@ -281,7 +282,7 @@ int run_simulation(const RunOptions& opt) {
     if (adopt_run_id) dir.write_run_id(sim.identity().run_id);
     // With accepted changes the deck is no longer the one the run started with.
     if (!fs::exists(out_dir + "/config.toml") || !opt.allow_changed.empty())
-      dem::write_file_atomically(out_dir + "/config.toml", deck.text);
+      dem::write_file_atomically(out_dir + "/config.toml", recorded);
   }
   msg.open(resume);
   dem::RunProvenance prov;

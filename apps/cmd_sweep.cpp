@@ -255,7 +255,9 @@ void run_sweep(SweepOptions opt) {
   const fs::path plan_path = dir / "sweep.json";
   Json plan = Json::object();
   plan.set("format", "hourglass-sweep");
-  plan.set("config", fs::absolute(opt.config).string());
+  // The deck relative to the sweep's folder (a copy of sweep.json names no folder of this machine).
+  const fs::path deck = fs::absolute(opt.config).lexically_normal();
+  plan.set("config", deck.lexically_relative(dir.lexically_normal()).generic_string());
   plan.set("geometry", geometry);
   plan.set("outlet_key", outlet_key);
   Json sets = Json::array();
@@ -274,7 +276,8 @@ void run_sweep(SweepOptions opt) {
   if (fs::exists(plan_path)) {
     // A rerun must be the same sweep, or its finished runs would be mixed with another one's.
     const Json old = analysis::read_json_file(plan_path.string());
-    if (old.at("config").string() != plan.at("config").string() || old.at("overrides").dump(-1) != sets.dump(-1))
+    const fs::path old_deck = (dir / old.at("config").string()).lexically_normal();  // absolute before: as is
+    if (old_deck != deck || old.at("overrides").dump(-1) != sets.dump(-1))
       throw Error(fmt::format("sweep: {} belongs to another sweep (config {}, overrides {}); use another --out",
                               dir.string(), old.at("config").string(), old.at("overrides").dump(-1)));
   }

@@ -1,6 +1,8 @@
 #include "deck_overrides.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -151,6 +153,92 @@ Deck deck_with_overrides(const std::string& path, const std::vector<std::string>
     check_landed(deck.text, o);
   }
   return join(lines);
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string toml_string(const std::string& v) {
+  std::string out = "\"";
+  for (char ch : v) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+// The text of a --set value: a TOML string's contents, or the bare text.
+std::string override_value(const std::string& value) {
+  try {
+    const toml::table t = toml::parse("v = " + value);
+    if (auto s = t["v"].value<std::string>()) return *s;
+  } catch (const toml::parse_error&) {
+  }
+  return value;
+}
+
+}  // namespace
+
+std::string recorded_deck(const Deck& deck, const std::string& path, const std::vector<std::string>& overrides,
+                          const std::string& out_dir) {
+  const fs::path out = fs::absolute(out_dir).lexically_normal();
+  auto relative = [&](const fs::path& p) {
+    const fs::path r = fs::absolute(p).lexically_normal().lexically_relative(out);
+    return r.empty() ? p.generic_string() : r.generic_string();
+  };
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(deck.text);
+    std::string text;
+    while (std::getline(in, text)) lines.push_back(text);
+  }
+  // A string value, replaced where the parser saw it (one line: TOML strings of paths have no newline).
+  struct Edit {
+    std::size_t line, begin, end;
+    std::string text;
+  };
+  std::vector<Edit> edits;
+  auto replace = [&](const toml::node& node, const std::string& value) {
+    const auto& src = node.source();
+    if (src.begin.line != src.end.line || src.begin.line == 0 || src.begin.line > lines.size()) return;
+    edits.push_back({src.begin.line - 1, src.begin.column - 1, src.end.column - 1, toml_string(value)});
+  };
+  const toml::table table = toml::parse(deck.text);
+  if (const toml::node* state = table.at_path("initial.state").node())
+    if (auto s = state->value<std::string>(); s && !s->empty()) replace(*state, relative(*s));
+  const fs::path deck_dir = fs::absolute(path).parent_path();
+  if (const toml::array* walls = table["wall"].as_array())
+    for (const toml::node& w : *walls)
+      if (const toml::table* t = w.as_table())
+        if (const toml::node* file = t->get("file"))
+          if (auto s = file->value<std::string>(); s && !s->empty())
+            replace(*file, relative(fs::path(*s).is_absolute() ? fs::path(*s) : deck_dir / *s));
+  // Right to left, so that the columns of earlier edits on a line stay valid.
+  std::sort(edits.begin(), edits.end(), [](const Edit& a, const Edit& b) {
+    return a.line != b.line ? a.line < b.line : a.begin > b.begin;
+  });
+  if (edits.empty() && overrides.empty()) return deck.text;
+  for (const Edit& e : edits) {
+    std::string& l = lines[e.line];
+    // Columns count characters: a line with other than ASCII before the value is left as it is.
+    const bool quoted = e.end <= l.size() && e.begin + 2 <= e.end && (l[e.begin] == '"' || l[e.begin] == '\'') &&
+                        l[e.end - 1] == l[e.begin];
+    if (quoted) l.replace(e.begin, e.end - e.begin, e.text);
+  }
+  if (!overrides.empty() && !lines.empty()) {
+    std::string header = "# hourglass run: " + relative(path) + " with overrides";
+    for (const auto& o : overrides) {
+      const std::string key = "initial.state=";
+      header += " --set " + (o.rfind(key, 0) == 0 && !override_value(o.substr(key.size())).empty()
+                                 ? key + relative(override_value(o.substr(key.size())))
+                                 : o);
+    }
+    lines[0] = header;
+  }
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  return text;
 }
 
 }  // namespace hourglass::cli

@@ -16,4 +16,11 @@ struct Deck {
 // argument when one is malformed or makes the deck invalid TOML.
 Deck deck_with_overrides(const std::string& path, const std::vector<std::string>& overrides);
 
+// The deck as DIR/config.toml records it: `deck` (from deck_with_overrides(path, overrides)) with
+// the paths in it relative to `out_dir`: the deck's own in the header, initial.state (given relative
+// to the working directory) and the [[wall]] mesh files (relative to the deck's directory, so from
+// DIR/config.toml they resolve in DIR). It names no folder of the machine that made the run.
+std::string recorded_deck(const Deck& deck, const std::string& path, const std::vector<std::string>& overrides,
+                          const std::string& out_dir);
+
 }  // namespace hourglass::cli

@@ -1,8 +1,8 @@
 """Absolute paths of the machine that made a sweep, made relative for checked-in copies.
 
-``hourglass run`` writes the deck's path and ``initial.state`` into each run's config header,
-``sweep`` the deck's path into sweep.json, ``analyze`` each run's directory into analysis.json: all
-absolute. A path P recorded by a sweep made in directory S becomes ``relpath(P, S)``, i.e. relative
+Sweeps made before the tools wrote relative paths hold absolute ones: ``hourglass run`` wrote the
+deck's path and ``initial.state`` into each run's config header, ``sweep`` the deck's path into
+sweep.json, ``analyze`` each run's directory into analysis.json. A path P recorded by a sweep made in directory S becomes ``relpath(P, S)``, i.e. relative
 to the folder that holds the sweep's analysis.json once copied (``results/3d`` for ``runs/3d``);
 the report, one folder up, puts that folder's name in front.
 

@@ -236,12 +236,20 @@ def test_null_particle_radius_skips_figures_with_the_reason(tmp_path):
 
 
 def test_checked_in_results_name_no_machine_path():
-    bad = re.compile(r"(?<![\w.])/(?:work|home|tmp|root|usr/local)/")
-    for folder, _, names in os.walk(RESULTS):
-        for name in names:
-            if name.endswith((".md", ".json", ".toml")):
-                with open(os.path.join(folder, name), encoding="utf-8") as f:
-                    assert not bad.search(f.read()), os.path.join(folder, name)
+    """results/ and bench/peer_results/ (every text file) name no folder of the machine that made them."""
+    bad = re.compile(r"(?<![\w.])/(?:work|home|tmp|root|usr/local|scratch|data|mnt)/")
+    peer = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "peer_results")
+    checked = 0
+    for top in (RESULTS, peer):
+        for folder, _, names in os.walk(top):
+            for name in names:
+                if name.endswith((".md", ".json", ".toml", ".txt", ".csv", ".log")):
+                    with open(os.path.join(folder, name), encoding="utf-8") as f:
+                        text = f.read()
+                    m = bad.search(text)
+                    assert not m, f"{os.path.join(folder, name)}: {text[max(0, m.start() - 60):m.end() + 60]!r}"
+                    checked += 1
+    assert checked > 100  # both folders were read
 
 
 def test_paths_made_relative_to_the_sweep_folder():

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -152,6 +153,19 @@ TEST(AnalyzeCommand, SweepToJsonAndFigures) {
   const double phi = doc.at("bulk_density").at("solid_fraction").number();
   EXPECT_GT(phi, 0.5);
   EXPECT_LT(phi, 0.66);
+  // Nothing recorded names the folder the sweep was made in: each path is relative to the folder of
+  // the file that holds it (a copy of the sweep stays valid).
+  EXPECT_EQ(doc.at("runs").items()[0].at("path").string(), "R04");
+  const Json plan = hourglass::analysis::read_json_file((dir / "sweep.json").string());
+  EXPECT_TRUE(fs::equivalent(dir / plan.at("config").string(), std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml"))
+      << plan.at("config").string();
+  for (const fs::path f : {dir / "analysis.json", dir / "sweep.json", dir / "R04" / "config.toml"}) {
+    std::ifstream in(f);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.find(dir.string()), std::string::npos) << f;
+  }
+  EXPECT_NE(doc.at("runs").items()[0].at("config").string().find("state = \"../fill/checkpoint.h5\""),
+            std::string::npos);
   for (const auto& run : doc.at("runs").items()) {
     EXPECT_EQ(run.at("n_snapshots").number(), 13.0);
     EXPECT_GT(run.at("acceleration").at("pairs").number(), 10.0);
