@@ -440,3 +440,28 @@ TEST(RunAnalysis, SettingsOutOfRangeNameTheOption) {
     EXPECT_NE(msg.find(c.expected), std::string::npos) << c.expected << ": " << msg;
   }
 }
+
+// A hopper (the cylinder on a cone ending at the outlet, z = 0) is analysed as the cylinder, with the
+// bulk density taken above the cone: z from z_c + 2 r_p, z_c = (W - R) / tan(angle). Runs of one
+// sweep share the angle.
+TEST(RunAnalysis, HopperIsTheCylinderWithItsBulkAboveTheCone) {
+  SmallSweep sweep("hopper");
+  for (const char* name : {"R04", "R05"})
+    append_to_run_info(sweep.root / name, "\"geometry\": \"hopper\", \"hopper_half_angle\": 30");
+  const Json doc = analyze_sweep(sweep.dirs(), small_settings());
+  EXPECT_EQ(doc.at("geometry").string(), "hopper");
+  EXPECT_EQ(doc.at("dim").number(), 3.0);
+  for (const auto& run : doc.at("runs").items()) {
+    const double R = run.at("outlet_radius").number();
+    const double z_c = (kSilo - R) / std::tan(30.0 * M_PI / 180.0);
+    const Json& bulk = run.at("bulk_density");
+    EXPECT_NEAR(bulk.at("z_window").numbers()[0], z_c + 2 * kRp, 1e-12) << run.at("directory").string();
+    EXPECT_TRUE(std::isfinite(bulk.at("value").number())) << run.at("directory").string();
+  }
+  append_to_run_info(sweep.root / "R05", "\"hopper_half_angle\": 35");
+  const std::string msg = error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); });
+  EXPECT_NE(msg.find("hopper_half_angle"), std::string::npos) << msg;
+  append_to_run_info(sweep.root / "R05", "\"geometry\": \"funnel\"");
+  EXPECT_NE(error_of([&] { analyze_sweep(sweep.dirs(), small_settings()); }).find("none of cylinder, slab and hopper"),
+            std::string::npos);
+}

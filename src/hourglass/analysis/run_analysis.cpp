@@ -33,6 +33,8 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct RunInfo {
   std::string dir, name;
   bool slab = false;
+  bool hopper = false;  // the cylinder on a cone that ends at the outlet, z = 0
+  double cone_top = 0;  // hopper: z_c, where the cone meets the cylinder [m]
   double rp = 0, density = 0, mass = 0, g = 0, silo = 0, gap = 0, outlet = 0, dt = 0;
   double t_open = kNaN, t_end = kNaN, snapshot_start = 0, snapshot_interval = 0;
   std::string config_text;
@@ -53,9 +55,10 @@ RunInfo read_run_info(const std::string& dir) {
   if (r.name.empty()) r.name = fs::path(dir).parent_path().filename().string();
   try {
     const std::string geometry = j.at("geometry").string();
-    if (geometry != "cylinder" && geometry != "slab")
-      throw Error("geometry '" + geometry + "' is neither cylinder nor slab");
+    if (geometry != "cylinder" && geometry != "slab" && geometry != "hopper")
+      throw Error("geometry '" + geometry + "' is none of cylinder, slab and hopper");
     r.slab = geometry == "slab";
+    r.hopper = geometry == "hopper";
     r.rp = j.at("particle_radius").number();
     r.density = j.at("particle_density").number();
     r.mass = j.number_or("particle_mass", kNaN);
@@ -68,6 +71,9 @@ RunInfo read_run_info(const std::string& dir) {
     } else {
       r.silo = j.at("silo_radius").number();
       r.outlet = j.at("outlet_radius").number();
+      // The hopper's outlet is the cone's lower end, the plane z = 0, as the cylinder's orifice.
+      if (r.hopper)
+        r.cone_top = (r.silo - r.outlet) / std::tan(j.at("hopper_half_angle").number() * M_PI / 180.0);
     }
     r.t_open = j.number_or("t_open", kNaN);
     r.t_end = j.number_or("t_end", kNaN);
@@ -119,9 +125,10 @@ RunInfo read_run_info(const std::string& dir) {
 void check_one_sweep(const std::vector<RunInfo>& infos) {
   static const std::set<std::string> swept = {"outlet.radius", "outlet.half_width", "initial.state"};
   // run_info.json's record of the settings (a resume with other --set changes it, not config.toml).
-  static const char* const info_keys[] = {"geometry", "particle_radius", "particle_density", "particle_mass",
-                                          "gravity", "silo_radius", "silo_half_width", "slab_gap", "silo_height",
-                                          "dt", "n_particles", "reinsertion", "snapshot_interval", "snapshot_start"};
+  static const char* const info_keys[] = {"geometry", "hopper_half_angle", "particle_radius", "particle_density",
+                                          "particle_mass", "gravity", "silo_radius", "silo_half_width", "slab_gap",
+                                          "silo_height", "dt", "n_particles", "reinsertion", "snapshot_interval",
+                                          "snapshot_start"};
   const RunInfo& a = infos.front();
   for (std::size_t k = 1; k < infos.size(); ++k) {
     const RunInfo& b = infos[k];
@@ -522,6 +529,8 @@ Json analyze_run(const RunInfo& info, const AnalysisSettings& st, const SweepCon
     const double r_hi = info.silo - 4.0 * rp;
     double z_lo = 3.0 * R, z_hi = column - 6.0 * rp;
     if (z_hi - z_lo < 4.0 * rp) z_lo = 0.5 * column;
+    // A hopper's bulk is the cylinder above the cone (within the cone the walls close in).
+    if (info.hopper) z_lo = std::max(z_lo, info.cone_top + 2.0 * rp);
     std::vector<double> per_block;
     for (const auto& b : blocks) {
       double sum = 0, weight = 0;
@@ -1064,7 +1073,7 @@ Json analyze_sweep(const std::vector<std::string>& dirs, const AnalysisSettings&
   Json doc = Json::object();
   doc.set("format", "hourglass-analysis");
   doc.set("version", 1);
-  doc.set("geometry", first.slab ? "slab" : "cylinder");
+  doc.set("geometry", first.slab ? "slab" : first.hopper ? "hopper" : "cylinder");
   doc.set("dim", first.slab ? 2 : 3);
   doc.set("particle_radius", rp);
   doc.set("particle_density", first.density);
