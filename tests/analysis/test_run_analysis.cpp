@@ -229,7 +229,7 @@ TEST(RunAnalysis, BadInputsNameTheProblem) {
   const fs::path bad = fs::temp_directory_path() / ("hourglass_bad_" + std::to_string(::getpid()));
   fs::create_directories(bad);
   std::ofstream(bad / "run_info.json") << "{\"geometry\": \"cone\"}";
-  EXPECT_NE(message({bad.string()}).find("neither cylinder nor slab"), std::string::npos);
+  EXPECT_NE(message({bad.string()}).find("none of cylinder, slab and hopper"), std::string::npos);
   std::ofstream(bad / "run_info.json") << "{\"geometry\": \"cylinder\", \"particle_radius\": 0.01, \"particle_density\": 1,"
                                           " \"gravity\": 9.81, \"dt\": 1e-5, \"silo_radius\": 0.1, \"outlet_radius\": 0.03,"
                                           " \"t_open\": null}";
