@@ -74,6 +74,11 @@ CASES = {
 }
 
 
+def rel(path):
+    """A path as recorded in peer_results/: relative to the repository (no folder of this machine)."""
+    return os.path.relpath(str(path), str(REPO))
+
+
 def sh(cmd, cwd, log=None):
     """Run cmd (list) at lower priority; return wall seconds. Raises with the log tail on failure."""
     t0 = time.monotonic()
@@ -180,7 +185,7 @@ def run_peer(case, np_, steps, tag):
     rss, _ = time_records(prefix)
     return {"code": c["peer"], "workers": int(procs), "atoms": atoms, "steps": st, "loop_s": t,
             "pss": atoms * st / t, "timing": "loop", "rss_bytes": sum(rss), "cpu_share": cpu_share(prefix, np_),
-            "bytes_per_grain": sum(rss) / atoms, "log": str(log)}
+            "bytes_per_grain": sum(rss) / atoms, "log": rel(log)}
 
 
 # ---------------------------------------------------------------- hourglass side
@@ -232,7 +237,7 @@ def hourglass_binary(arg):
             if arg and Path(cand) != Path(arg):
                 print(f"note: --hourglass {arg} is not an executable; using {cand}")
             stamp = time.strftime("%Y-%m-%d %H:%M", time.gmtime(Path(cand).stat().st_mtime))
-            print(f"hourglass binary: {cand} (built {stamp} UTC)", flush=True)
+            print(f"hourglass binary: {rel(Path(cand).resolve())} (built {stamp} UTC)", flush=True)
             return str(cand)
     raise SystemExit("no hourglass binary: build target hourglass_cli in build-bench (see bench/README.md) "
                      "or pass --hourglass PATH")
@@ -318,7 +323,7 @@ def run_hourglass(binary, case, threads, steps, tag):
     return {"code": "hourglass", "workers": threads, "atoms": n, "steps": total_steps,
             "wall_s": twall or wall, "pss": pss, "timing": timing, "rss_bytes": sum(rss),
             "cpu_share": cpu_share(d / "hg", threads),
-            "bytes_per_grain": sum(rss) / n, "dir": str(d)}
+            "bytes_per_grain": sum(rss) / n, "dir": rel(d)}
 
 
 # ---------------------------------------------------------------- reporting

@@ -40,7 +40,7 @@ def timed(binary, kind, threads, steps, tag):
     out, wall, rss, twall = C.hg_run(binary, d, values, threads)
     # The end line gives the wall rate and the rate per CPU-second of each thread ("if every thread
     # had its own core"); the latter, compare.py's measure, is what a loaded machine leaves intact.
-    rates = C.HG_WALL_RATE.findall(out) or C.HG_RATE.findall(out)
+    rates = C.HG_RATE.findall(out)
     if len(rates) < 2:
         raise RuntimeError(f"{d}: no particle-steps/s in the output")
     info = json.loads((d / "out" / "run_info.json").read_text())
