@@ -11,6 +11,8 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest python3-scipy
   python3-setuptools python3-wheel python3-pip python3-venv python3-nbclient python3-nbformat python3-ipykernel
   ccache
+  # MPI domain decomposition (HOURGLASS_MPI, src/hourglass/domain/) and its mpirun tests.
+  libopenmpi-dev openmpi-bin
 )
 # ParaView (pvpython) for the test that opens every output with ParaView's default readers
 # (python/tests/test_paraview.py): 150 MB download, ~830 MB installed, about 2 min. Set

@@ -59,3 +59,18 @@ if(HOURGLASS_BUILD_PYTHON)
                    ${PROJECT_BINARY_DIR}-package)
   set_tests_properties(python_package PROPERTIES LABELS package TIMEOUT 900)
 endif()
+
+# The domain decomposition's tests: one executable (its own main: MPI_Init, output from rank 0)
+# run under mpirun on 1, 2 and 3 ranks (oversubscribed on a 2-core machine), label `domain`.
+if(TARGET hourglass_domain)
+  file(GLOB domain_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/domain/test_*.cpp)
+  add_executable(test_domain ${domain_tests} ${CMAKE_CURRENT_SOURCE_DIR}/domain/mpi_test_main.cpp)
+  target_link_libraries(test_domain PRIVATE hourglass_domain hourglass_warnings GTest::gtest)
+  target_compile_definitions(test_domain PRIVATE HOURGLASS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(np 1 2 3)
+    add_test(NAME domain_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:test_domain>)
+    set_tests_properties(domain_np${np} PROPERTIES LABELS domain TIMEOUT 900
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()

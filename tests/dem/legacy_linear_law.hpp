@@ -76,9 +76,11 @@ inline void tangential_force(const ContactParams& p, double m_eff, double dt, do
   const double ai = ri - 0.5 * overlap;
   const double aj = rj > 0.0 ? rj - 0.5 * overlap : 0.0;  // rj = 0: a wall
   // Velocity of i's surface minus j's surface at the contact point: c_i = -ai n, c_j = +aj n.
-  const double vrx = (vix - vjx) + (-ai) * (wiy * nz - wiz * ny) - aj * (wjy * nz - wjz * ny);
-  const double vry = (viy - vjy) + (-ai) * (wiz * nx - wix * nz) - aj * (wjz * nx - wjx * nz);
-  const double vrz = (viz - vjz) + (-ai) * (wix * ny - wiy * nx) - aj * (wjx * ny - wjy * nx);
+  // (Since the domain decomposition the spin terms are one sum, as in model.hpp: the same bits in
+  // either orientation of a pair.)
+  const double vrx = (vix - vjx) - (ai * (wiy * nz - wiz * ny) + aj * (wjy * nz - wjz * ny));
+  const double vry = (viy - vjy) - (ai * (wiz * nx - wix * nz) + aj * (wjz * nx - wjx * nz));
+  const double vrz = (viz - vjz) - (ai * (wix * ny - wiy * nx) + aj * (wjx * ny - wjy * nx));
   const double vn = vrx * nx + vry * ny + vrz * nz;
   const double fn = normal_force(p, m_eff, overlap, vn);
   const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;

@@ -661,3 +661,53 @@ TEST(EngineContactModels, TinyHertzPresetDischarges) {
   ASSERT_TRUE(sim.run({}));
   EXPECT_GT(sim.discharged_count(), 20);
 }
+
+namespace {
+
+// One pair evaluated as (i, j) and as (j, i): n, v_i - v_j and the spring negated, the spins and
+// radii swapped.
+template <class Model>
+void expect_orientation_symmetry(const hd::PairProperties& pp, std::uint64_t seed) {
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const auto p = Model::make(pp);
+  for (int k = 0; k < 20000; ++k) {
+    double nx = u(gen), ny = u(gen), nz = u(gen);
+    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    nx /= len; ny /= len; nz /= len;
+    const double ri = 0.01 * (0.5 + pos(gen)), rj = 0.01 * (0.5 + pos(gen));
+    const double overlap = 1e-3 * ri * pos(gen), m_eff = 0.1 * (0.1 + pos(gen)), dt = 1e-6;
+    double dv[3], wi[3], wj[3], s[3];
+    for (int a = 0; a < 3; ++a) {
+      dv[a] = u(gen); wi[a] = 100.0 * u(gen); wj[a] = 100.0 * u(gen);
+      s[a] = (k % 3 == 0 ? 1e-3 : 1e-7) * ri * u(gen);
+    }
+    double s_ij[3] = {s[0], s[1], s[2]}, s_ji[3] = {-s[0], -s[1], -s[2]};
+    const hd::ContactInput ij{nx, ny, nz, overlap, ri, rj, hd::pair_r_eff(ri, rj), m_eff, dv[0], dv[1], dv[2],
+                              wi[0], wi[1], wi[2], wj[0], wj[1], wj[2], dt};
+    const hd::ContactInput ji{-nx, -ny, -nz, overlap, rj, ri, hd::pair_r_eff(rj, ri), m_eff, -dv[0], -dv[1], -dv[2],
+                              wj[0], wj[1], wj[2], wi[0], wi[1], wi[2], dt};
+    const hd::ContactOutput a = Model::evaluate(p, ij, s_ij), b = Model::evaluate(p, ji, s_ji);
+    const double got[] = {b.fx, b.fy, b.fz, b.tjx, b.tjy, b.tjz, b.tix, b.tiy, b.tiz, s_ji[0], s_ji[1], s_ji[2]};
+    const double want[] = {-a.fx, -a.fy, -a.fz, a.tix, a.tiy, a.tiz, a.tjx, a.tjy, a.tjz, -s_ij[0], -s_ij[1], -s_ij[2]};
+    // Values compared as numbers (== also takes +0 for -0: a zero's sign changes no later sum).
+    for (int q = 0; q < 12; ++q) ASSERT_EQ(got[q], want[q]) << "contact " << k << " value " << q;
+  }
+}
+
+}  // namespace
+
+// A pair evaluated in either orientation gives exactly the negated force, the same torques and the
+// negated spring: which grain is `i` (the lower index of a rank's list) cannot change the bits, so
+// a pair across a domain boundary, evaluated by both ranks, gives both the same numbers, and the
+// orientation flips of a list rebuild change nothing.
+TEST(ContactModels, EitherOrientationOfAPairGivesTheSameBits) {
+  hd::PairProperties linear;
+  linear.mu_roll = 0.05;
+  expect_orientation_symmetry<hd::LinearLaw>(linear, 3);
+  expect_orientation_symmetry<hd::LinearRollingLaw>(linear, 4);
+  hd::PairProperties hertz;
+  hertz.e_star = 1e11; hertz.g_star = 4e10; hertz.restitution = 0.8; hertz.mu = 0.5; hertz.mu_roll = 0.05;
+  expect_orientation_symmetry<hd::HertzMindlin>(hertz, 5);
+  expect_orientation_symmetry<hd::HertzMindlinRolling>(hertz, 6);
+}

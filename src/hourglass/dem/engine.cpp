@@ -48,7 +48,7 @@ void Engine::rebuild() {
   capture_history();
   ParticleStore& p = particles;
   const double rmax = p.max_radius();
-  set_quanta(rmax);
+  set_quanta(halo_ ? quanta_rmax_ : rmax);
   CellGridSettings grid;
   grid.skin = settings.skin;
   for (int k = 0; k < 3; ++k) {
@@ -109,7 +109,8 @@ void Engine::import_state(EngineState s) {
     list_.wall_particle = std::move(s.wall_particle); list_.wall_index = std::move(s.wall_index);
     list_.wall_shear = std::move(s.wall_shear);
     list_.set_owners();
-    set_quanta(particles.max_radius());
+    quanta_rmax_ = quanta_radius(particles.max_radius());
+    set_quanta(quanta_rmax_);
     ready_ = true;
     rebuild_pending_ = s.rebuild_pending;
     partition();

@@ -30,6 +30,7 @@
 #include "hourglass/dem/contact/models.hpp"
 #include "hourglass/dem/cpu_scheduler.hpp"
 #include "hourglass/dem/exact_sum.hpp"
+#include "hourglass/dem/halo.hpp"
 #include "hourglass/dem/history_carry.hpp"
 #include "hourglass/dem/integrator.hpp"
 #include "hourglass/dem/neighbor_list.hpp"
@@ -99,6 +100,13 @@ class Engine {
 
   // Advance n steps.
   void run(std::int64_t n);
+  // Runs as one domain of a decomposition (halo.hpp; null: alone, the default). The engine then
+  // holds its domain's grains and the ghosts the halo gives it, and every call of run() is
+  // collective: the steps are unfused (drift of every grain, ghost exchange, then the sweep),
+  // the sums exact on any thread count, the rebuild decided each step from the largest drift of
+  // all domains (engine_halo.cpp). The halo must outlive the engine's use of it.
+  void set_halo(Halo* halo) { halo_ = halo; }
+  Halo* halo() const { return halo_; }
   // Force a neighbour-list rebuild before the next force evaluation (geometry changed, particles
   // moved by hand). History is kept.
   void request_rebuild() { rebuild_pending_ = true; }
@@ -169,6 +177,11 @@ class Engine {
   void drift_all();
   // Largest squared displacement from the list's reference that the next drift will produce.
   double predicted_displacement() const;
+  // With a halo (engine_halo.cpp): run(), and a rebuild with the grains' migration.
+  void run_halo(std::int64_t n);
+  void halo_rebuild();
+  // The largest radius the quanta are set from: of every domain with a halo.
+  double quanta_radius(double local_rmax) { return halo_ ? halo_->max_all(local_rmax) : local_rmax; }
 
   double time_ = 0.0;
   std::int64_t step_ = 0;
@@ -181,6 +194,8 @@ class Engine {
   bool record_ = false;
   bool recorded_valid_ = false;
   double max_disp2_ = 0.0;
+  Halo* halo_ = nullptr;
+  double quanta_rmax_ = 0.0;  // with a halo: the largest radius of every domain, at the last rebuild
 
   NeighborList list_;
   HistoryCarry carry_;

@@ -45,7 +45,8 @@ Engine::SweepFn Engine::sweep_of(bool record, bool drift, bool exact) const {
 
 void Engine::ensure_ready() {
   if (ready_) return;
-  rebuild();
+  if (halo_) halo_rebuild();
+  else rebuild();
   // First evaluation: forces at the starting positions, with no drift, no kick and no spring
   // advance.
   const double dt = settings.dt;
@@ -60,8 +61,10 @@ void Engine::ensure_ready() {
   {
     const int t = omp_get_thread_num();
     NextDrift next;
-    sweep_of(false, false, T > 1)(this, t, epoch, next);
+    sweep_of(false, false, T > 1 || halo_)(this, t, epoch, next);
   }
+  if (halo_ && halo_->any_all(std::find(sums_.out_of_range.begin(), sums_.out_of_range.end(), 1) != sums_.out_of_range.end()))
+    sums_.out_of_range.assign(sums_.out_of_range.size(), 1);  // every domain stops alike
   sums_.check(step_);
   list_.pair_shear = std::move(shear_keep);
   list_.wall_shear = std::move(wall_keep);
@@ -71,6 +74,10 @@ void Engine::ensure_ready() {
 }
 
 void Engine::run(std::int64_t n) {
+  if (halo_) {
+    run_halo(n);
+    return;
+  }
   ensure_ready();
   if (n <= 0) return;
   // Recomputed at every call: the caller may have changed velocities or forces between calls.

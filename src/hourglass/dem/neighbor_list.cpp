@@ -252,6 +252,81 @@ void NeighborList::unpack(const ParticleStore& p, std::uint32_t i, const GrainHi
   }
 }
 
+std::vector<GrainHistory> NeighborList::pack_many(const ParticleStore& p, const std::vector<std::uint32_t>& which) const {
+  std::vector<GrainHistory> out(which.size());
+  std::vector<std::int32_t> slot(p.size(), -1);
+  for (std::size_t m = 0; m < which.size(); ++m) {
+    slot[which[m]] = static_cast<std::int32_t>(m);
+    out[m].id = p.id[which[m]];
+  }
+  auto add_pair = [&](GrainHistory& h, std::uint32_t other, const double* s, double sign) {
+    h.partner.push_back(p.id[other]);
+    for (int q = 0; q < W; ++q) h.pair_spring.push_back(sign * s[q]);
+  };
+  for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const double* s = &pair_shear[W * static_cast<std::size_t>(k)];
+      if (!has_history(s)) continue;
+      const std::uint32_t j = partners[k];
+      if (slot[i] >= 0) add_pair(out[static_cast<std::size_t>(slot[i])], j, s, 1.0);
+      if (slot[j] >= 0) add_pair(out[static_cast<std::size_t>(slot[j])], static_cast<std::uint32_t>(i), s, -1.0);
+    }
+  std::int32_t wall_slot = 0;
+  for (std::size_t c = 0; c < wall_particle.size(); ++c) {
+    wall_slot = c > 0 && wall_particle[c - 1] == wall_particle[c] && wall_index[c - 1] == wall_index[c] ? wall_slot + 1 : 0;
+    const std::int32_t m = slot[wall_particle[c]];
+    if (m < 0 || !has_history(&wall_shear[W * c])) continue;
+    GrainHistory& h = out[static_cast<std::size_t>(m)];
+    h.wall.push_back(wall_index[c]);
+    h.wall_slot.push_back(wall_slot);
+    for (int q = 0; q < W; ++q) h.wall_spring.push_back(wall_shear[W * c + q]);
+  }
+  return out;
+}
+
+void NeighborList::unpack_many(const ParticleStore& p, const std::vector<GrainHistory>& histories) {
+  if (histories.empty()) return;
+  // Which history each owned grain has (by id: sorted (id, history) pairs).
+  std::vector<std::pair<std::int64_t, std::uint32_t>> by_id;
+  by_id.reserve(histories.size());
+  for (std::size_t m = 0; m < histories.size(); ++m) by_id.emplace_back(histories[m].id, static_cast<std::uint32_t>(m));
+  std::sort(by_id.begin(), by_id.end());
+  std::vector<std::int32_t> slot(p.size(), -1);
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<std::int64_t, std::uint32_t>{p.id[i], 0});
+    if (it != by_id.end() && it->first == p.id[i]) slot[i] = static_cast<std::int32_t>(it->second);
+  }
+  auto spring_of = [&](const GrainHistory& h, std::int64_t partner) -> const double* {
+    for (std::size_t m = 0; m < h.partner.size(); ++m)
+      if (h.partner[m] == partner) return &h.pair_spring[W * m];
+    return nullptr;
+  };
+  for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t j = partners[k];
+      double* s = &pair_shear[W * static_cast<std::size_t>(k)];
+      const double* from = nullptr;
+      double sign = 1.0;
+      if (slot[i] >= 0) from = spring_of(histories[static_cast<std::size_t>(slot[i])], p.id[j]);
+      if (!from && slot[j] >= 0) {
+        from = spring_of(histories[static_cast<std::size_t>(slot[j])], p.id[i]);
+        sign = -1.0;
+      }
+      if (from)
+        for (int q = 0; q < W; ++q) s[q] = sign * from[q];
+    }
+  std::int32_t wall_slot = 0;
+  for (std::size_t c = 0; c < wall_particle.size(); ++c) {
+    wall_slot = c > 0 && wall_particle[c - 1] == wall_particle[c] && wall_index[c - 1] == wall_index[c] ? wall_slot + 1 : 0;
+    const std::int32_t m = slot[wall_particle[c]];
+    if (m < 0) continue;
+    const GrainHistory& h = histories[static_cast<std::size_t>(m)];
+    for (std::size_t q = 0; q < h.wall.size(); ++q)
+      if (h.wall[q] == wall_index[c] && h.wall_slot[q] == wall_slot)
+        for (int v = 0; v < W; ++v) wall_shear[W * c + v] = h.wall_spring[W * q + v];
+  }
+}
+
 void NeighborList::clear() {
   offsets.clear();
   partners.clear();

@@ -87,6 +87,12 @@ struct NeighborList {
   std::int32_t slot_of(std::size_t c) const;
   GrainHistory pack(const ParticleStore& p, std::uint32_t i) const;
   void unpack(const ParticleStore& p, std::uint32_t i, const GrainHistory& h);
+  // The same for many grains at once, in one pass over the list (a domain's migration at a
+  // rebuild): pack_many gives the histories of grains `which`, in that order; unpack_many sets
+  // the springs of each h's grain (found by id among the owned ones) where h has one, and leaves
+  // the others as they are.
+  std::vector<GrainHistory> pack_many(const ParticleStore& p, const std::vector<std::uint32_t>& which) const;
+  void unpack_many(const ParticleStore& p, const std::vector<GrainHistory>& histories);
 
  private:
   // Cell grid scratch, and the list's rows built chunk by chunk.

@@ -214,9 +214,12 @@ struct ContactModel {
     const double aj = c.rj > 0.0 ? c.rj - 0.5 * c.overlap : 0.0;  // rj = 0: a wall
     const double nx = c.nx, ny = c.ny, nz = c.nz;
     // Velocity of i's surface minus j's surface at the contact point: c_i = -ai n, c_j = +aj n.
-    const double vrx = c.dvx + (-ai) * (c.wiy * nz - c.wiz * ny) - aj * (c.wjy * nz - c.wjz * ny);
-    const double vry = c.dvy + (-ai) * (c.wiz * nx - c.wix * nz) - aj * (c.wjz * nx - c.wjx * nz);
-    const double vrz = c.dvz + (-ai) * (c.wix * ny - c.wiy * nx) - aj * (c.wjx * ny - c.wjy * nx);
+    // Written so that swapping i and j (n, dv and the spring negated) gives exactly the negated
+    // result: the spin terms are one commutative sum. Then a pair gives the same bits in either
+    // orientation, so on any rank count (domain/: a boundary pair is evaluated by both sides).
+    const double vrx = c.dvx - (ai * (c.wiy * nz - c.wiz * ny) + aj * (c.wjy * nz - c.wjz * ny));
+    const double vry = c.dvy - (ai * (c.wiz * nx - c.wix * nz) + aj * (c.wjz * nx - c.wjx * nz));
+    const double vrz = c.dvz - (ai * (c.wix * ny - c.wiy * nx) + aj * (c.wjx * ny - c.wjy * nx));
     const double vn = vrx * nx + vry * ny + vrz * nz;
     const NormalState elastic = Normal::elastic(p.normal, c.overlap, c.r_eff);
     const double f = elastic.force + Damping::force(p.damping, elastic, c.m_eff, vn);
