@@ -4,6 +4,7 @@
 // checkpoint continues only its own run (run_identity.hpp); one process at a time per directory.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -22,6 +23,7 @@
 
 #include "commands.hpp"
 #include "deck_overrides.hpp"
+#include "mpi_launch.hpp"
 #include "hourglass/analysis/insitu.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/run_directory.hpp"
@@ -31,6 +33,11 @@
 #include "hourglass/dem/watchdog.hpp"
 #include "hourglass/gpu/device_stepper.hpp"
 #include "hourglass/io/config.hpp"
+#if HOURGLASS_HAVE_MPI
+#include <mpi.h>
+
+#include "hourglass/domain/domain_stepper.hpp"
+#endif
 
 namespace hourglass::cli {
 
@@ -204,6 +211,41 @@ bool accept_checkpoint(dem::SiloSimulation& sim, const dem::RunDirectory& dir, c
   return adopt;
 }
 
+// Under mpirun: the steps decomposed over the ranks (domain/), the driver alike on every rank. The
+// host engine's own steps (a snapshot's recorded step) sum exactly too (2 threads or more), so
+// that they are the bits of every other step.
+void decompose(dem::SiloSimulation& sim, int threads) {
+#if HOURGLASS_HAVE_MPI
+  sim.set_step_runner(std::make_unique<domain::DomainStepper>(MPI_COMM_WORLD, sim.engine().settings, threads));
+  sim.engine().set_threads(std::max(2, threads));
+#else
+  (void)sim;
+  (void)threads;
+#endif
+}
+
+// Ranks but 0 under mpirun: the same deck and state as rank 0 and the same driver, nothing
+// written or printed; they go ahead when rank 0 says its checks passed.
+int run_worker(const RunOptions& opt) {
+  const Deck deck = deck_with_overrides(opt.config, opt.overrides);
+  const ConfigFile file = ConfigFile::parse(deck.text, opt.config, deck.line_labels);
+  (void)analysis::read_insitu_config(file);  // its keys, before the unknown-key check
+  const dem::SiloConfig config = dem::parse_silo_config(file);
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  dem::SiloSimulation sim(config, threads);
+  decompose(sim, threads);
+  if (!opt.resume.empty()) sim.restore_checkpoint(opt.resume);
+  else sim.initialize();
+  if (!mpi::release(false)) return 2;  // rank 0 refused the input and said why
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  try {
+    return sim.run({}, &g_stop) ? 0 : 130;
+  } catch (const dem::WatchdogError&) {
+    return kWatchdogStatus;  // rank 0 reports it
+  }
+}
+
 int run_simulation(const RunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   // 1. Everything that can fail on bad input, before the output directory is touched.
@@ -229,6 +271,8 @@ int run_simulation(const RunOptions& opt) {
         throw ConfigError(fmt::format("{}: the GPU engine has no mesh walls yet ([[wall]] '{}' is a mesh): run this "
                                       "deck with run.device = \"cpu\"",
                                       opt.config, w.name));
+  if (on_gpu && mpi::active())
+    throw ConfigError("--device gpu under mpirun: the decomposed run is CPU only; run the GPU engine without mpirun");
   if (on_gpu) gpu::require_cuda_device();
   const std::string out_dir = opt.out_given ? opt.out : std::string("run_out");
   const bool resume = !opt.resume.empty();
@@ -254,6 +298,7 @@ int run_simulation(const RunOptions& opt) {
   dem::SiloSimulation sim(config, threads);
   const std::string device_name = on_gpu ? gpu::cuda_device_name() : std::string();
   if (on_gpu) sim.set_step_runner(std::make_unique<gpu::DeviceStepper>(sim.engine().settings, gpu::Backend::cuda));
+  if (mpi::active()) decompose(sim, threads);
   bool adopt_run_id = false;
   if (resume) {
     sim.restore_checkpoint(opt.resume);
@@ -300,6 +345,9 @@ int run_simulation(const RunOptions& opt) {
                            prov.host, prov.command_line));
   msg.say("hourglass run: " + dem::contact_summary(config));
   if (on_gpu) msg.say(fmt::format("hourglass run: the steps run on the GPU ({}); outputs and re-insertion on the host", device_name));
+  if (mpi::active())
+    msg.say(fmt::format("hourglass run: the steps decomposed over {} MPI rank{} (slabs along z) x {} thread{} each; "
+                        "outputs by rank 0", mpi::ranks(), mpi::ranks() == 1 ? "" : "s", threads, threads == 1 ? "" : "s"));
   // The last checkpoint on disk: kept when the run fails.
   std::string last_checkpoint =
       resume ? fmt::format("{} (t = {:.6g} s, step {})", dir.checkpoint_path(), sim.engine().time(), sim.engine().step_count())
@@ -374,6 +422,7 @@ int run_simulation(const RunOptions& opt) {
     const auto wall0 = std::chrono::steady_clock::now();
     const std::clock_t cpu0 = std::clock();
     const std::int64_t step0 = sim.engine().step_count(), rebuilds0 = sim.engine().rebuild_count();
+    mpi::release(true);  // the other ranks start their driver
     const bool finished = sim.run(hooks, &g_stop);
     // The stepping loop's time, without the final checkpoint (a few hundred MB at 1e6 grains).
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -459,7 +508,17 @@ void add_run_command(CLI::App& app) {
   sub->callback([opt, out] {
     RunOptions o = *opt;
     o.out_given = out->count() > 0;
-    const int status = run_simulation(o);
+    int status = 0;
+    if (mpi::silent()) {
+      status = run_worker(o);
+    } else {
+      try {
+        status = run_simulation(o);
+      } catch (...) {
+        mpi::release(false);  // the other ranks, waiting for the word, stop too
+        throw;
+      }
+    }
     if (status != 0) {
       std::fflush(stderr);
       std::exit(status);

@@ -8,12 +8,16 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "mpi_launch.hpp"
 #include "hourglass/core/build_info.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/io/hdf5_runtime.hpp"
 
 int main(int argc, char** argv) {
   hourglass::skip_hdf5_exit_cleanup();
+  hourglass::cli::mpi::init_if_launched(&argc, &argv);
+  // Under mpirun the ranks but 0 are silent (rank 0 prints the same errors).
+  const bool quiet = hourglass::cli::mpi::silent();
   CLI::App app{"hourglass: granular silo flow — DEM simulation, coarse-graining and analysis"};
   app.require_subcommand(1);
   app.set_version_flag("--version", fmt::format("hourglass {} (git {})", hourglass::build_info::version(),
@@ -29,14 +33,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const hourglass::Error& e) {
-    fmt::print(stderr, "hourglass: error: {}\n", e.what());
+    if (!quiet) fmt::print(stderr, "hourglass: error: {}\n", e.what());
     return 2;
   } catch (const std::bad_alloc& e) {
-    fmt::print(stderr, "hourglass: error: out of memory ({}); use fewer particles, a coarser grid or a machine with "
+    if (!quiet) fmt::print(stderr, "hourglass: error: out of memory ({}); use fewer particles, a coarser grid or a machine with "
                "more memory\n", e.what());
     return 3;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "hourglass: internal error: {}\n", e.what());
+    if (!quiet) fmt::print(stderr, "hourglass: internal error: {}\n", e.what());
     return 3;
   }
   return 0;

@@ -335,7 +335,8 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     if (next % poll_steps == 0) {
       if (hooks.on_poll)
         hooks.on_poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      if (stop && stop->load() != 0) return false;
+      const int stop_now = stop ? stop->load() : 0;
+      if ((runner_ ? runner_->agree_stop(stop_now) : stop_now) != 0) return false;
     }
   }
 }

@@ -43,6 +43,9 @@ class StepRunner {
  public:
   virtual ~StepRunner() = default;
   virtual void run(Engine& engine, std::int64_t steps) = 0;
+  // The stop flag the driver acts on at a poll, from this process's: a runner of several processes
+  // makes them agree (every process calls this at the same polls).
+  virtual int agree_stop(int local) { return local; }
 };
 
 class SiloSimulation {

@@ -18,9 +18,9 @@ Slabs choose_slabs(const std::vector<double>& z, int ranks, double reach) {
   const double inf = std::numeric_limits<double>::infinity();
   s.cuts.assign(static_cast<std::size_t>(ranks) + 1, inf);
   s.cuts[0] = -inf;
-  if (ranks <= 1) return s;
   const std::size_t n = z.size();
-  const double lo = n ? z.front() : 0.0, hi = n ? z.back() : 0.0;
+  if (ranks <= 1 || n == 0) return s;  // no grains: rank 0's slab is everything
+  const double lo = z.front(), hi = z.back();
   // Inner slabs 1 .. ranks - 2 need `reach` each between the lowest and highest grain.
   const double need = (ranks - 2) * reach;
   if (ranks > 2 && !(hi - lo > need)) {
@@ -32,8 +32,8 @@ Slabs choose_slabs(const std::vector<double>& z, int ranks, double reach) {
     throw DomainError(msg.str());
   }
   for (int r = 1; r < ranks; ++r) {
-    const std::size_t k = std::min(n ? n - 1 : 0, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(ranks));
-    double cut = n ? z[k] : 0.0;
+    const std::size_t k = std::min(n - 1, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(ranks));
+    double cut = z[k];
     if (r >= 2) cut = std::max(cut, s.cuts[static_cast<std::size_t>(r) - 1] + reach);  // slab r - 1 is inner
     s.cuts[static_cast<std::size_t>(r)] = cut;
   }
