@@ -70,7 +70,14 @@ if(TARGET hourglass_domain)
   foreach(np 1 2 3)
     add_test(NAME domain_np${np}
              COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:test_domain>)
-    set_tests_properties(domain_np${np} PROPERTIES LABELS domain TIMEOUT 900
+    set_tests_properties(domain_np${np} PROPERTIES LABELS domain TIMEOUT 900 PROCESSORS ${np}
                          ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=passive")
   endforeach()
+endif()
+# `hourglass run` under mpirun on 1, 2 and 3 ranks and alone: the same checkpoint bits.
+if(TARGET hourglass_domain AND HOURGLASS_BUILD_PYTHON)
+  add_test(NAME domain_run_checkpoints
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/domain/run_checkpoints.py $<TARGET_FILE:hourglass_cli>
+                   ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/domain_run_checkpoints)
+  set_tests_properties(domain_run_checkpoints PROPERTIES LABELS domain TIMEOUT 1500 PROCESSORS 2)
 endif()

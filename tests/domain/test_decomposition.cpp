@@ -104,6 +104,7 @@ struct Outcome {
   hd::EngineState state;
   dm::GatherCounts counts;
   std::int64_t migrated_rebuilds = 0;
+  unsigned long long migrated = 0, jumps = 0;  // grains moved between ranks; of those, past a rank
   int ranks = 1, threads = 1;
 };
 
@@ -133,6 +134,11 @@ Outcome run_decomposed(int ranks, int threads, std::int64_t first, std::int64_t 
     e.run(steps - first);
     out.state = dm::gather_state(e, comm, 0, &out.counts);
     out.migrated_rebuilds = e.rebuild_count();
+    const unsigned long long mine[2] = {halo.traffic().migrated, halo.traffic().jumps};
+    unsigned long long all[2] = {0, 0};
+    MPI_Reduce(mine, all, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0, comm);
+    out.migrated = all[0];
+    out.jumps = all[1];
     MPI_Comm_free(&comm);
   }
   sleeping_barrier();
@@ -275,6 +281,12 @@ TEST(Decomposition, GrainsCrossingTwoBoundariesAtOneRebuildMigrateWithTheirHisto
   sleeping_barrier();
   if (world_rank() != 0) return;
   ASSERT_NO_FATAL_FAILURE(expect_same_grains(o.state, alone, label(o) + " after the lift", 100));
+  if (o.ranks >= 3) {
+    EXPECT_GT(o.jumps, 50u) << "the lifted grains should go from rank 0 straight to rank 2";
+  }
+  if (o.ranks >= 2) {
+    EXPECT_GT(o.migrated, o.jumps);
+  }
   // The lifted cluster kept contacts with springs among its grains.
   std::size_t lifted_springs = 0;
   const auto springs = springs_by_id(alone);

@@ -211,6 +211,9 @@ void SiloSimulation::reinsert_or_remove() {
   for (std::size_t i = 0; i < p.n_owned; ++i)
     if (p.z(i) < -config_.reinsert_margin) gone.push_back(static_cast<std::uint32_t>(i));
   if (gone.empty()) return;
+  // In id order, not memory order: each grain gets the same random place (and the discharged mass
+  // the same sum) whatever order the engine keeps the grains in (on any number of MPI ranks).
+  std::sort(gone.begin(), gone.end(), [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
   if (!config_.reinsert) {
     std::vector<char> keep(p.size(), 1);
     for (auto i : gone) {

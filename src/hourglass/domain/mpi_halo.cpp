@@ -1,6 +1,7 @@
 #include "hourglass/domain/mpi_halo.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <utility>
 
@@ -207,6 +208,8 @@ std::vector<dem::GrainHistory> MpiHalo::migrate(dem::ParticleStore& p, const std
   std::vector<ByteWriter> out(R);
   for (std::size_t m = 0; m < leaving_.size(); ++m) {
     ByteWriter& w = out[static_cast<std::size_t>(destination_[m])];
+    ++traffic_.migrated;
+    if (std::abs(destination_[m] - rank_) >= 2) ++traffic_.jumps;
     put_grain(w, p, leaving_[m]);
     put_history(w, histories[m]);
   }

@@ -26,7 +26,8 @@ class MpiHalo final : public dem::Halo {
   const Slabs& slabs() const { return slabs_; }
   double reach() const { return reach_; }
   // Bytes and messages this rank sent since the last reset (ghost updates and migrations).
-  struct Traffic { std::uint64_t bytes = 0, messages = 0; };
+  // jumps: grains that went to a rank two or more slabs away (cuts moved past them).
+  struct Traffic { std::uint64_t bytes = 0, messages = 0, migrated = 0, jumps = 0; };
   const Traffic& traffic() const { return traffic_; }
 
   // This rank's share of a whole state (every rank passes the same: a checkpoint of any number of

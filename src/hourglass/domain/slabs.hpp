@@ -5,15 +5,17 @@
 // pair reaches across at most one cut when every inner slab is at least the interaction range
 // thick (2 r_max + skin), so ghosts come only from the two neighbours; cuts closer than that are
 // moved up, and a rank count whose inner slabs cannot all be that thick is refused. No MPI here.
-#include <stdexcept>
 #include <vector>
+
+#include "hourglass/core/error.hpp"
 
 namespace hourglass::domain {
 
-// A decomposition that cannot work (too many ranks for the domain), with the numbers.
-class DomainError : public std::runtime_error {
+// A decomposition that cannot work (too many ranks for the domain), with the numbers: bad input
+// (`hourglass run` exits with status 2).
+class DomainError : public ConfigError {
  public:
-  using std::runtime_error::runtime_error;
+  using ConfigError::ConfigError;
 };
 
 struct Slabs {
