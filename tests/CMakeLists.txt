@@ -22,6 +22,10 @@ foreach(module core io dem gpu cg analysis apps)
   endif()
 endforeach()
 
+# The contact models' orientation test checks the engine's arithmetic, which is compiled without
+# fused multiply-adds (dem/CMakeLists.txt): a fused a * b + c is not symmetric in its two products.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem/test_contact_models.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
 if(TARGET test_gpu)
   add_executable(test_gpu_cuda ${CMAKE_CURRENT_SOURCE_DIR}/gpu/test_device_engine_cuda.cpp)
   target_link_libraries(test_gpu_cuda PRIVATE hourglass_gpu hourglass_warnings GTest::gtest_main)
