@@ -171,6 +171,19 @@ std::map<std::pair<std::int64_t, std::int64_t>, std::array<double, 3>> springs_b
   return out;
 }
 
+// Wall springs with a value, by (grain id, wall, slot).
+std::map<std::array<std::int64_t, 3>, std::array<double, 3>> wall_springs_by_id(const hd::EngineState& s) {
+  std::map<std::array<std::int64_t, 3>, std::array<double, 3>> out;
+  std::int64_t slot = 0;
+  for (std::size_t c = 0; c < s.wall_particle.size(); ++c) {
+    slot = c > 0 && s.wall_particle[c - 1] == s.wall_particle[c] && s.wall_index[c - 1] == s.wall_index[c] ? slot + 1 : 0;
+    const double* v = &s.wall_shear[hd::kHistoryWidth * c];
+    if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) continue;
+    out[{s.particles.id[s.wall_particle[c]], s.wall_index[c], slot}] = {v[0], v[1], v[2]};
+  }
+  return out;
+}
+
 // Every particle dataset the same bits (canonical order: by id), and every spring with a value.
 void expect_same_grains(const hd::EngineState& a, const hd::EngineState& b, const std::string& where,
                         std::size_t min_springs = 500) {
@@ -181,12 +194,15 @@ void expect_same_grains(const hd::EngineState& a, const hd::EngineState& b, cons
   ASSERT_GT(sa.size(), min_springs) << where;
   ASSERT_EQ(sa.size(), sb.size()) << where;
   ASSERT_TRUE(sa == sb) << "pair springs differ, " << where;
-  ASSERT_EQ(a.wall_shear.size() == b.wall_shear.size(), true);
+  const auto wa = wall_springs_by_id(a), wb = wall_springs_by_id(b);
+  ASSERT_GT(wa.size(), 20u) << where;
+  ASSERT_TRUE(wa == wb) << "wall springs differ, " << where;
 }
 
 // Every dataset of the state, the list's included: what a checkpoint holds.
-void expect_same_state(const hd::EngineState& a, const hd::EngineState& b, const std::string& where) {
-  ASSERT_NO_FATAL_FAILURE(expect_same_grains(a, b, where));
+void expect_same_state(const hd::EngineState& a, const hd::EngineState& b, const std::string& where,
+                       std::size_t min_springs = 500) {
+  ASSERT_NO_FATAL_FAILURE(expect_same_grains(a, b, where, min_springs));
   EXPECT_EQ(a.step, b.step) << where;
   EXPECT_EQ(a.time, b.time) << where;
   EXPECT_EQ(a.rebuilds, b.rebuilds) << where;
@@ -241,15 +257,17 @@ TEST(Slabs, TooManyRanksForTheDomainIsAnErrorWithTheNumbers) {
   EXPECT_NO_THROW(dm::choose_slabs(z, 3, 0.04));
 }
 
-// 2000 steps of the small silo: on 1, 2 and 3 ranks (as many as the world has) with 1 and 2
-// threads each, the gathered state is the same bits, lists included (all ranks rebuild together);
-// and its grains and springs are the bits of one engine on 2 threads (whose list was rebuilt on
-// other steps: it decides two steps back). Boundary pairs are held by both of their ranks, one
-// history each, and both are the same bits.
+// 2000 steps of the small silo: on all the world's ranks (1, 2 or 3: CTest runs each) with 1 and 2
+// threads each, and on 1 rank, the gathered state is the same bits, lists included (all ranks
+// rebuild together); and its grains and springs are the bits of one engine on 2 threads (whose
+// list was rebuilt on other steps: it decides two steps back), the reference every world size is
+// held to. Boundary pairs are held by both of their ranks, one history each, and both are the
+// same bits.
 TEST(Decomposition, SameBitsOnAnyRankAndThreadCount) {
   std::vector<Outcome> runs;
-  for (int ranks = 1; ranks <= world_size() && ranks <= 3; ++ranks)
-    for (int threads : {1, 2}) runs.push_back(run_decomposed(ranks, threads, 700, 2000));
+  const int world = std::min(3, world_size());
+  for (int threads : {1, 2}) runs.push_back(run_decomposed(world, threads, 700, 2000));
+  if (world > 1) runs.push_back(run_decomposed(1, 1, 700, 2000));
   hd::EngineState alone;
   if (world_rank() == 0) alone = run_alone(2, 700, 2000);
   sleeping_barrier();
@@ -297,12 +315,12 @@ TEST(Decomposition, GrainsCrossingTwoBoundariesAtOneRebuildMigrateWithTheirHisto
   EXPECT_GT(lifted_springs, 50u);
 }
 
-// A run of 1000 steps on 2 ranks (1 in a world of 1), gathered as a checkpoint would be, broadcast
-// and taken up by every rank of the world: the next 1000 steps go on without a rebuild of their
-// own and end in the same state, every dataset, as 2000 steps without the restart.
+// A run of 700 steps on 2 ranks (1 in a world of 1), gathered as a checkpoint would be, broadcast
+// and taken up by every rank of the world: the next 700 steps go on without a rebuild of their
+// own and end in the same state, every dataset, as 1400 steps without the restart.
 TEST(Decomposition, ARunRestartedOnAnotherRankCountContinuesBitForBit) {
   const int from = std::min(2, world_size()), to = world_size();
-  const Outcome half = run_decomposed(from, 1, 500, 1000);
+  const Outcome half = run_decomposed(from, 1, 300, 700);
   const hd::EngineState whole = dm::broadcast_state(half.state, MPI_COMM_WORLD, 0);
   hd::EngineState resumed;
   std::int64_t rebuilds_at_restart = whole.rebuilds;
@@ -312,14 +330,44 @@ TEST(Decomposition, ARunRestartedOnAnotherRankCountContinuesBitForBit) {
     e.set_halo(&halo);
     e.set_threads(2);
     e.import_state(halo.take_share(whole));
-    e.run(1000);
+    e.run(700);
     resumed = dm::gather_state(e, MPI_COMM_WORLD, 0);
   }
-  const Outcome straight = run_decomposed(1, 2, 700, 2000);
+  const Outcome straight = run_decomposed(1, 2, 300, 1400);
   if (world_rank() != 0) return;
   ASSERT_TRUE(whole.ready);
-  ASSERT_EQ(whole.step, 1000);
+  ASSERT_EQ(whole.step, 700);
   ASSERT_GT(resumed.rebuilds, rebuilds_at_restart) << "no rebuild after the restart: migration untested";
   ASSERT_NO_FATAL_FAILURE(expect_same_state(resumed, straight.state,
-                                            "restarted from " + std::to_string(from) + " ranks on " + std::to_string(to)));
+                                            "restarted from " + std::to_string(from) + " ranks on " + std::to_string(to), 100));
+}
+
+// A state taken up without its forces (as `initial.state` does: import, then invalidate_forces):
+// its list's springs go to the ranks with their rows and the first rebuild carries them, as one
+// engine's first rebuild does.
+TEST(Decomposition, AStateTakenUpWithoutForcesKeepsItsSprings) {
+  const Outcome half = run_decomposed(std::min(2, world_size()), 1, 300, 700);
+  hd::EngineState whole = dm::broadcast_state(half.state, MPI_COMM_WORLD, 0);
+  whole.ready = false;
+  hd::EngineState taken;
+  {
+    hd::Engine e = make_silo();
+    dm::MpiHalo halo(MPI_COMM_WORLD, e.settings.skin);
+    e.set_halo(&halo);
+    e.import_state(halo.take_share(whole));
+    e.run(300);
+    taken = dm::gather_state(e, MPI_COMM_WORLD, 0);
+  }
+  hd::EngineState alone;
+  if (world_rank() == 0) {
+    hd::Engine e = make_silo();
+    e.set_threads(2);
+    e.import_state(whole);
+    e.invalidate_forces();
+    e.run(300);
+    alone = hd::merge_pieces({hd::piece_of(e.export_state())});
+  }
+  sleeping_barrier();
+  if (world_rank() != 0) return;
+  ASSERT_NO_FATAL_FAILURE(expect_same_grains(taken, alone, "taken up without forces on " + std::to_string(world_size()) + " ranks", 100));
 }

@@ -63,7 +63,10 @@ MpiHalo::MpiHalo(MPI_Comm comm, double skin) : comm_(comm), skin_(skin) {
 dem::EngineState MpiHalo::take_share(const dem::EngineState& whole) {
   const dem::ParticleStore& all = whole.particles;
   const std::size_t n = all.size();
-  const bool list = whole.ready && whole.offsets.size() == n + 1 && whole.ref_z.size() == n && all.n_ghost == 0;
+  // A list of these grains: its rows go along, springs and all, also when the forces are not
+  // known (a state taken up as initial.state): the first rebuild then carries the springs.
+  const bool list = whole.offsets.size() == n + 1 && whole.ref_z.size() == n && all.n_ghost == 0;
+  const bool ready = list && whole.ready;
   const std::vector<double>& z = list ? whole.ref_z : all.column(2);
   double rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, all.radius(i));
@@ -103,8 +106,8 @@ dem::EngineState MpiHalo::take_share(const dem::EngineState& whole) {
   dem::EngineState s;
   s.time = whole.time; s.step = whole.step; s.time_origin = whole.time_origin; s.step_origin = whole.step_origin;
   s.rebuilds = whole.rebuilds;
-  s.ready = list;
-  s.rebuild_pending = list ? whole.rebuild_pending : true;
+  s.ready = ready;
+  s.rebuild_pending = ready ? whole.rebuild_pending : true;
   dem::ParticleStore& p = s.particles;
   for (std::uint32_t i : order) {
     p.id.push_back(all.id[i]);
@@ -130,8 +133,12 @@ dem::EngineState MpiHalo::take_share(const dem::EngineState& whole) {
       const std::uint32_t la = local[a], lb = local[whole.partners[k]];
       const bool a_owned = la < owned, b_owned = lb < owned;
       if (!a_owned && !b_owned) continue;
-      if (la == kAbsent || lb == kAbsent)
-        throw std::logic_error("MpiHalo::take_share: a listed pair's partner is neither owned nor a copy here");
+      if (la == kAbsent || lb == kAbsent) {
+        // A ready list's pairs are within reach at its reference positions, so this cannot be;
+        // a list of another deck's skin (initial.state) may have such pairs, never touching.
+        if (ready) throw std::logic_error("MpiHalo::take_share: a listed pair's partner is neither owned nor a copy here");
+        continue;
+      }
       entries.push_back(la < lb ? Entry{la, lb, k, 1.0} : Entry{lb, la, k, -1.0});
     }
   std::sort(entries.begin(), entries.end(),

@@ -34,8 +34,9 @@ class MpiHalo final : public dem::Halo {
   // ranks, or of one engine, read and broadcast): the grains of its slab, cut at the quantiles of
   // the heights at the state's last list build, then copies of the neighbours' grains within
   // reach of it, and the list's rows of its grains, so that the run goes on without a rebuild, as
-  // it would have. A state without a list: the grains of the slab, to be rebuilt. Sets the ghost
-  // exchange up; import the result into the engine whose halo this is.
+  // it would have. Without forces (not ready) the list's rows still go along and the first
+  // rebuild carries their springs; without a list: the grains of the slab, to be rebuilt. Sets
+  // the ghost exchange up; import the result into the engine whose halo this is.
   dem::EngineState take_share(const dem::EngineState& whole);
 
   double max_all(double local) override;
