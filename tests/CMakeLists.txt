@@ -22,6 +22,10 @@ foreach(module core io dem gpu cg analysis apps)
   endif()
 endforeach()
 
+# The contact models' orientation test checks the engine's arithmetic, which is compiled without
+# fused multiply-adds (dem/CMakeLists.txt): a fused a * b + c is not symmetric in its two products.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem/test_contact_models.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
 if(TARGET test_gpu)
   add_executable(test_gpu_cuda ${CMAKE_CURRENT_SOURCE_DIR}/gpu/test_device_engine_cuda.cpp)
   target_link_libraries(test_gpu_cuda PRIVATE hourglass_gpu hourglass_warnings GTest::gtest_main)
@@ -58,4 +62,26 @@ if(HOURGLASS_BUILD_PYTHON)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/package/check_install.py ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}-package)
   set_tests_properties(python_package PROPERTIES LABELS package TIMEOUT 900)
+endif()
+
+# The domain decomposition's tests: one executable (its own main: MPI_Init, output from rank 0)
+# run under mpirun on 1, 2 and 3 ranks (oversubscribed on a 2-core machine), label `domain`.
+if(TARGET hourglass_domain)
+  file(GLOB domain_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/domain/test_*.cpp)
+  add_executable(test_domain ${domain_tests} ${CMAKE_CURRENT_SOURCE_DIR}/domain/mpi_test_main.cpp)
+  target_link_libraries(test_domain PRIVATE hourglass_domain hourglass_warnings GTest::gtest)
+  target_compile_definitions(test_domain PRIVATE HOURGLASS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(np 1 2 3)
+    add_test(NAME domain_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:test_domain>)
+    set_tests_properties(domain_np${np} PROPERTIES LABELS domain TIMEOUT 900 PROCESSORS ${np}
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()
+# `hourglass run` under mpirun on 1, 2 and 3 ranks and alone: the same checkpoint bits.
+if(TARGET hourglass_domain AND HOURGLASS_BUILD_PYTHON)
+  add_test(NAME domain_run_checkpoints
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/domain/run_checkpoints.py $<TARGET_FILE:hourglass_cli>
+                   ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/domain_run_checkpoints)
+  set_tests_properties(domain_run_checkpoints PROPERTIES LABELS domain TIMEOUT 1500 PROCESSORS 2)
 endif()

@@ -212,6 +212,9 @@ void SiloSimulation::reinsert_or_remove() {
   for (std::size_t i = 0; i < p.n_owned; ++i)
     if (p.z(i) < -config_.reinsert_margin) gone.push_back(static_cast<std::uint32_t>(i));
   if (gone.empty()) return;
+  // In id order, not memory order: each grain gets the same random place (and the discharged mass
+  // the same sum) whatever order the engine keeps the grains in (on any number of MPI ranks).
+  std::sort(gone.begin(), gone.end(), [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
   if (!config_.reinsert) {
     std::vector<char> keep(p.size(), 1);
     for (auto i : gone) {
@@ -369,8 +372,10 @@ bool SiloSimulation::run(const Hooks& hooks, const std::atomic<int>* stop) {
     if (next % poll_steps == 0) {
       if (hooks.on_poll && outputs)
         hooks.on_poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      // A stopped run is checkpointed by its caller: never past a range stop.
-      if (stop && stop->load() != 0) {
+      // A stopped run is checkpointed by its caller: never past a range stop. Under MPI every rank
+      // stops at the same poll (agree_stop).
+      const int stop_now = stop ? stop->load() : 0;
+      if ((runner_ ? runner_->agree_stop(stop_now) : stop_now) != 0) {
         if (range_stop) throw *range_stop;
         return false;
       }
