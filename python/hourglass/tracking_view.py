@@ -98,6 +98,8 @@ def tracking_to_run(csv_path: str, run_dir: str, out_dir: str, radius: float, ma
     pos = np.column_stack([d["x"], d["y"]]).astype(float)
     vel, ok = central_velocities(frames, ids, time, pos)
     os.makedirs(os.path.join(out_dir, "snapshots"), exist_ok=True)
+    with open(os.path.join(run_dir, "run_info.json")) as f:
+        info = json.load(f)
     uniq = np.unique(frames)
     dt = float(np.mean(np.diff([time[frames == k][0] for k in uniq])))
     dropped = 0
@@ -106,16 +108,16 @@ def tracking_to_run(csv_path: str, run_dir: str, out_dir: str, radius: float, ma
         dropped += int(((frames == k) & ~ok).sum())
         n = int(sel.sum())
         zeros = np.zeros(n)
+        t = float(time[frames == k][0])
+        step = int(round(t / info["dt"]))  # the run's step at the frame's time (analyze reads times from steps)
         snap = {
-            "time": float(time[frames == k][0]), "step": int(k), "dim": 3,
+            "time": t, "step": step, "dim": 3,
             "id": ids[sel], "radius": np.full(n, radius), "mass": np.full(n, mass),
             "position": np.column_stack([pos[sel, 0], zeros, pos[sel, 1]]),
             "velocity": np.column_stack([vel[sel, 0], zeros, vel[sel, 1]]),
             "angular_velocity": np.zeros((n, 3)),
         }
-        write_snapshot(os.path.join(out_dir, "snapshots", f"snap_{int(k):012d}.h5"), snap)
-    with open(os.path.join(run_dir, "run_info.json")) as f:
-        info = json.load(f)
+        write_snapshot(os.path.join(out_dir, "snapshots", f"snap_{step:012d}.h5"), snap)
     info["snapshot_interval"] = dt
     info["tracking_view"] = {"csv": os.path.basename(csv_path), "frames": int(uniq.size), "frame_interval": dt,
                              "dropped_alone": dropped}

@@ -29,7 +29,7 @@ def _write_falling_slab(folder, n=200, snaps=9, seed=3):
                 "velocity": vel, "radius": np.full(n, 5e-4), "mass": np.full(n, 4e-6), "dim": 3}
         core.write_snapshot(os.path.join(folder, "snapshots", f"snap_{100 * (k + 1):012d}.h5"), snap)
     with open(os.path.join(folder, "run_info.json"), "w") as f:
-        json.dump({"geometry": "slab", "snapshot_interval": DT, "particle_radius": 5e-4, "particle_mass": 4e-6}, f)
+        json.dump({"geometry": "slab", "snapshot_interval": DT, "dt": DT / 100, "particle_radius": 5e-4, "particle_mass": 4e-6}, f)
     for name in ("discharge.csv", "config.toml"):
         open(os.path.join(folder, name), "w").close()
     return x0

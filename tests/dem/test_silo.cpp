@@ -297,12 +297,28 @@ TEST(TinySilo, FiniteDischargeWithoutReinsertionRemovesAndCountsGrains) {
 }
 
 // Every run deck shipped in examples/ is valid: a preset that a change of keys or checks breaks is
-// found here, not by the user who runs it. (Decks of `hourglass cg` have no [run] section.)
+// found here, not by the user who runs it. (Decks of `hourglass cg` have no [run] section.) The
+// in-situ sections ([cg...], [acceleration]) are the analysis module's: dropped here, the whole deck
+// is read by tests/apps (InSituPresets).
+namespace {
+std::string without_insitu_sections(const std::string& text) {
+  std::string out, line;
+  std::istringstream in(text);
+  bool skip = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[')
+      skip = line.rfind("[cg]", 0) == 0 || line.rfind("[cg.", 0) == 0 || line.rfind("[acceleration]", 0) == 0;
+    if (!skip) out += line + "\n";
+  }
+  return out;
+}
+}  // namespace
+
 TEST(Presets, EveryRunDeckInExamplesParses) {
   int decks = 0;
   for (const auto& entry : fs::directory_iterator(std::string(HOURGLASS_SOURCE_DIR) + "/examples")) {
     if (entry.path().extension() != ".toml") continue;
-    const std::string text = read_text(entry.path().string());
+    const std::string text = without_insitu_sections(read_text(entry.path().string()));
     if (text.find("\n[run]") == std::string::npos && text.rfind("[run]", 0) != 0) continue;
     SCOPED_TRACE(entry.path().filename().string());
     EXPECT_NO_THROW(hd::parse_silo_config(hourglass::ConfigFile::parse(text, entry.path().string())));

@@ -60,6 +60,9 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     c.particle.mu = contact.number("mu", 0.5, kFriction, "(dimensionless)");
     c.wall = c.particle;
     c.wall.mu = contact.number("wall_mu", c.particle.mu, kFriction, "(dimensionless)");
+    // Read only where given (slab only, checked with the geometry): the plates as their own material.
+    if (contact.has("face_wall_mu"))
+      c.face_wall_mu = contact.number("face_wall_mu", c.wall.mu, kFriction, "(dimensionless)");
     if (rolls) {
       c.particle.mu_roll = contact.required_number("rolling_friction", Range{0.0, 1.0, false, false},
                                                           "(dimensionless)");
@@ -68,8 +71,8 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     }
     return;
   }
-  for (const char* key : {"kn", "kt", "nu_n", "nu_t", "restitution", "mu", "wall_mu", "rolling_friction",
-                          "wall_rolling_friction"})
+  for (const char* key : {"kn", "kt", "nu_n", "nu_t", "restitution", "mu", "wall_mu", "face_wall_mu",
+                          "rolling_friction", "wall_rolling_friction"})
     if (contact.has(key))
       throw ConfigError(fmt::format("{} is a key of the linear law; contact.model = \"hertz_mindlin\" takes its "
                                     "constants from [[material]] (and [[material_pair]])", contact.where(key)));
@@ -128,6 +131,9 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   read_contact(root, contact, c);
 
   parse_silo_geometry(root, c, d_max);
+  if (c.face_wall_mu >= 0.0 && c.geometry != Geometry::slab)
+    throw ConfigError(fmt::format("{} is the friction of the slab's plates: silo.geometry = \"slab\" only",
+                                  contact.where("face_wall_mu")));
 
   const ConfigSection fill = root.section("fill");
   c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.35, false, false}, "(dimensionless)");

@@ -37,6 +37,7 @@ struct SiloConfig {
   // What the chosen model is made of (Model::make), for grain pairs and grain-wall contacts: the
   // linear law's contact.kn ..., or the mixed materials.
   PairProperties particle, wall;
+  double face_wall_mu = -1.0;        // slab: the plates' (glass) friction, contact.face_wall_mu; < 0: wall.mu
   MaterialTable materials;           // hertz_mindlin
   std::string particle_material, wall_material;
   double impact_velocity = 0.0;      // [m/s] the Hertz contact time's impact speed (dt bound, start line)

@@ -88,6 +88,7 @@ WallSet silo_walls(const SiloConfig& c) {
       plate.kind = WallKind::plane;
       plate.origin[1] = side * 0.5 * c.gap;
       plate.normal[0] = 0; plate.normal[1] = 1; plate.normal[2] = 0;
+      plate.mu = c.face_wall_mu;
       set.add(plate, fmt::format("plate: plane y = {:g} m", side * 0.5 * c.gap));
     }
     for (int side = -1; side <= 1; side += 2) {

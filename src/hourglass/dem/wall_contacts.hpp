@@ -62,6 +62,7 @@ template <ContactLaw Model, bool Exact>
   for (; wc < wall_particle.size() && wall_particle[wc] < g1; ++wc) {
     const std::uint32_t i = wall_particle[wc];
     const Wall& w = walls[static_cast<std::size_t>(wall_index[wc])];
+    const typename Model::Params pww = params_on_wall(pw, w);
     const GrainMotion& m = gm[i];
     const GrainSpin& sp = gs[i];
     double* s = WS + kHistoryWidth * static_cast<std::size_t>(wc);
@@ -77,7 +78,7 @@ template <ContactLaw Model, bool Exact>
           continue;
         }
         const MeshContact& mc = sc.slot[k];
-        wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], sk, pw, dt, 0.0, mc.normal[0], mc.normal[1],
+        wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], sk, pww, dt, 0.0, mc.normal[0], mc.normal[1],
                                  mc.normal[2], mc.distance, mc.point[0], mc.point[1], mc.point[2], magic_f, magic_t,
                                  record, ids);
       }
@@ -86,7 +87,7 @@ template <ContactLaw Model, bool Exact>
     }
     WallTouch tw;
     if (!wall_touch<H>(w, m.x, m.y, m.z, ri, s, tw)) continue;
-    wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], s, pw, dt, wall_curvature(w), tw.nx, tw.ny, tw.nz, tw.dist,
+    wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], s, pww, dt, wall_curvature(w), tw.nx, tw.ny, tw.nz, tw.dist,
                              tw.qx, tw.qy, tw.qz, magic_f, magic_t, record, ids);
   }
   return wc;

@@ -41,6 +41,7 @@ struct Wall {
   double radius_top = 0.0;  // cone radius at hi.z [m]
   double hole = 0.0;        // orifice radius or slit half-width [m]
   bool open = false;        // whether the orifice/slit is open
+  double mu = -1.0;         // this wall's Coulomb friction (the slab's plates); < 0: the run's wall value
 
   // Nearest surface point to (px, py, pz). Returns false when the wall has no point to offer
   // (a grain exactly on the axis of a cylinder, cone or hole is far from every surface point;
@@ -108,6 +109,14 @@ struct Wall {
     return false;
   }
 };
+
+// The grain-wall contact constants on wall w: the run's, with the wall's own friction where it has one.
+template <class Params>
+HOURGLASS_HD_INLINE Params params_on_wall(const Params& pw, const Wall& w) {
+  Params p = pw;
+  if (w.mu >= 0.0) p.tangential.mu = w.mu;
+  return p;
+}
 
 static_assert(std::is_trivially_copyable_v<Wall> && std::is_standard_layout_v<Wall>,
               "a Wall must stay plain data (copied as bytes to other devices)");

@@ -174,7 +174,7 @@ struct ForceKernel {
       const dem::ContactInput in{tw.nx, tw.ny, tw.nz, ri - tw.dist, ri, 0.0,
                                  dem::wall_r_eff(ri, dem::wall_curvature(wall)), mi.mass, mi.vx, mi.vy, mi.vz,
                                  si.wx, si.wy, si.wz, 0.0, 0.0, 0.0, v.dt};
-      const dem::ContactOutput c = Model::evaluate(v.pw, in, s);
+      const dem::ContactOutput c = Model::evaluate(dem::params_on_wall(v.pw, wall), in, s);
       f[0] += quantized(c.fx, v.magic_f); f[1] += quantized(c.fy, v.magic_f); f[2] += quantized(c.fz, v.magic_f);
       t[0] += quantized(c.tix, v.magic_t); t[1] += quantized(c.tiy, v.magic_t); t[2] += quantized(c.tiz, v.magic_t);
     }
