@@ -113,7 +113,7 @@ TEST(FaceWallFriction, ABeadSlidingOnAPlateSlowsAtFaceMuGAndOnTheBottomAtWallMuG
   expect_decelerations(parse(slab_deck("")), 0.6, 0.6);
 }
 
-TEST(FaceWallFriction, OnlyTheSlabHasPlatesAndOnlyTheLinearLawTakesTheKey) {
+TEST(FaceWallFriction, OnlyTheSlabHasPlatesAndTheRangeIsChecked) {
   EXPECT_THROW(parse(slab_deck("face_wall_mu = 0.2\n", "cylinder")), hourglass::ConfigError);
   EXPECT_THROW(parse(slab_deck("face_wall_mu = -0.1\n")), hourglass::ConfigError);
   EXPECT_THROW(parse(slab_deck("face_wall_mu = 11\n")), hourglass::ConfigError);
