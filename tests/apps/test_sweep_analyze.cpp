@@ -159,7 +159,7 @@ TEST(AnalyzeCommand, SweepToJsonAndFigures) {
   const Json plan = hourglass::analysis::read_json_file((dir / "sweep.json").string());
   EXPECT_TRUE(fs::equivalent(dir / plan.at("config").string(), std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml"))
       << plan.at("config").string();
-  for (const fs::path f : {dir / "analysis.json", dir / "sweep.json", dir / "R04" / "config.toml"}) {
+  for (const fs::path& f : {dir / "analysis.json", dir / "sweep.json", dir / "R04" / "config.toml"}) {
     std::ifstream in(f);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_EQ(text.find(dir.string()), std::string::npos) << f;

@@ -74,11 +74,12 @@ void Engine::run_halo(std::int64_t n) {
   max_disp2_ = disp2;
   if (halo.any_all(std::find(sums_.out_of_range.begin(), sums_.out_of_range.end(), 1) != sums_.out_of_range.end()))
     sums_.out_of_range.assign(sums_.out_of_range.size(), 1);  // every domain stops alike
-  sums_.check(step_);
   recorded_valid_ = record_first && n == 1;
   record_ = false;
   step_ += n;
   time_ = time_origin_ + static_cast<double>(step_ - step_origin_) * settings.dt;
+  // Last, as in run(): after an error the state, step and time are those after the n steps.
+  sums_.check(step_ - n, step_);
 }
 
 }  // namespace hourglass::dem
