@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "deck_text.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/contact/models.hpp"
 #include "hourglass/dem/engine.hpp"
@@ -379,12 +380,7 @@ TEST(Materials, MixingRules) {
 
 namespace {
 
-std::string tiny_deck() {
-  std::ifstream in(std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tiny_deck() { return example_deck_text("tiny.toml"); }
 
 // tiny.toml with its [contact] table replaced.
 std::string with_contact(const std::string& contact, const std::string& tables = "") {

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "deck_text.hpp"
 #include "hourglass/core/error.hpp"
 #include "hourglass/dem/silo_config.hpp"
 #include "hourglass/io/config.hpp"
@@ -14,12 +15,7 @@ namespace hd = hourglass::dem;
 
 namespace {
 
-std::string tiny_deck() {
-  std::ifstream in(std::string(HOURGLASS_SOURCE_DIR) + "/examples/tiny.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tiny_deck() { return example_deck_text("tiny.toml"); }
 
 // `text` with the first line that starts with `key =` replaced by `key = value`.
 std::string with(std::string text, const std::string& section, const std::string& key, const std::string& value) {

@@ -99,6 +99,17 @@ void keep_share(hd::Engine& e, int rank, int ranks) {
   e.particles.compact(keep);
 }
 
+// `steps` steps, with `between` applied to the grains after the first `first`.
+void run_with_break(hd::Engine& e, std::int64_t first, std::int64_t steps,
+                    const std::function<void(hd::Engine&)>& between) {
+  e.run(first);
+  if (between) {
+    between(e);
+    e.particles_changed();
+  }
+  e.run(steps - first);
+}
+
 // What a run gives rank 0: the canonical state and what the decomposition saw.
 struct Outcome {
   hd::EngineState state;
@@ -126,12 +137,7 @@ Outcome run_decomposed(int ranks, int threads, std::int64_t first, std::int64_t 
     dm::MpiHalo halo(comm, e.settings.skin);
     e.set_halo(&halo);
     e.set_threads(threads);
-    e.run(first);
-    if (between) {
-      between(e);
-      e.particles_changed();
-    }
-    e.run(steps - first);
+    run_with_break(e, first, steps, between);
     out.state = dm::gather_state(e, comm, 0, &out.counts);
     out.migrated_rebuilds = e.rebuild_count();
     const unsigned long long mine[2] = {halo.traffic().migrated, halo.traffic().jumps};
@@ -150,12 +156,7 @@ hd::EngineState run_alone(int threads, std::int64_t first, std::int64_t steps,
                           const std::function<void(hd::Engine&)>& between = {}) {
   hd::Engine e = make_silo();
   e.set_threads(threads);
-  e.run(first);
-  if (between) {
-    between(e);
-    e.particles_changed();
-  }
-  e.run(steps - first);
+  run_with_break(e, first, steps, between);
   return hd::merge_pieces({hd::piece_of(e.export_state())});
 }
 

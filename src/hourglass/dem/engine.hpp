@@ -177,6 +177,8 @@ class Engine {
   void drift_all();
   // Largest squared displacement from the list's reference that the next drift will produce.
   double predicted_displacement() const;
+  // Empties the per-thread contact records before a recorded step.
+  void clear_records(int threads);
   // With a halo (engine_halo.cpp): run(), and a rebuild with the grains' migration.
   void run_halo(std::int64_t n);
   void halo_rebuild();

@@ -35,12 +35,7 @@ void Engine::run_halo(std::int64_t n) {
   Halo& halo = *halo_;
   const int T = sched_.ranges();
   const bool record_first = record_;
-  if (record_first) {
-    rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
-    rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
-    rec_tail_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
-    rec_tail_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
-  }
+  if (record_first) clear_records(T);
   const double skin = settings.skin;
   sums_.reset(T);
   double disp2 = halo.max_all(predicted_displacement());

@@ -74,6 +74,14 @@ void Engine::ensure_ready() {
   sums_.check(step_, step_);
 }
 
+void Engine::clear_records(int threads) {
+  const auto n = static_cast<std::size_t>(threads);
+  rec_pairs_.assign(n, PairContacts{});
+  rec_walls_.assign(n, WallContacts{});
+  rec_tail_pairs_.assign(n, PairContacts{});
+  rec_tail_walls_.assign(n, WallContacts{});
+}
+
 void Engine::run(std::int64_t n) {
   if (halo_) {
     run_halo(n);
@@ -85,12 +93,7 @@ void Engine::run(std::int64_t n) {
   max_disp2_ = predicted_displacement();
   const int T = sched_.ranges();
   const bool record_first = record_;
-  if (record_first) {
-    rec_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
-    rec_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
-    rec_tail_pairs_.assign(static_cast<std::size_t>(T), PairContacts{});
-    rec_tail_walls_.assign(static_cast<std::size_t>(T), WallContacts{});
-  }
+  if (record_first) clear_records(T);
   const double dt = settings.dt, skin = settings.skin;
   // The list is rebuilt before a step after whose drift some grain would be more than skin / 2
   // from where it was at the last rebuild. On several threads that decision for step s is taken
