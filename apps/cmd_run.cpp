@@ -229,6 +229,10 @@ int run_simulation(const RunOptions& opt) {
         throw ConfigError(fmt::format("{}: the GPU engine has no mesh walls yet ([[wall]] '{}' is a mesh): run this "
                                       "deck with run.device = \"cpu\"",
                                       opt.config, w.name));
+  if (on_gpu && (config.species.size() > 1 || config.wall_materials.size() > 1))
+    throw ConfigError(fmt::format("{}: the GPU engine has one grain species and one wall material for now (this deck has "
+                                  "{} and {}): run it with run.device = \"cpu\"",
+                                  opt.config, config.species.size(), config.wall_materials.size()));
   if (on_gpu) gpu::require_cuda_device();
   const std::string out_dir = opt.out_given ? opt.out : std::string("run_out");
   const bool resume = !opt.resume.empty();

@@ -41,6 +41,7 @@ struct Snapshot {
   std::vector<double> angular_velocity;  // 3N [rad/s]; may be empty (tracking data)
   std::vector<double> radius;            // N [m]
   std::vector<double> mass;              // N [kg]
+  std::vector<std::int32_t> species;     // N, each grain's species; empty: one species (H5MD `species`)
   PairContacts pair_contacts;
   WallContacts wall_contacts;
   bool has_contacts = false;  // false for data without forces (tracking, dumps without local)

@@ -1,7 +1,10 @@
 #include "hourglass/dem/engine.hpp"
 
 #include <algorithm>
+#include <cstddef>
+#include <new>
 #include <stdexcept>
+#include <string>
 
 // The engine's set-up, its list rebuild (cells, list, history carry, quanta, thread split) and
 // its state for checkpoints.
@@ -38,10 +41,44 @@ void Engine::invalidate_forces() {
 
 void Engine::set_quanta(double rmax) {
   sums_.set_quanta(dispatch_contact_model(settings.model, [&]<class Model>() {
-                     return std::max(Model::reference_force(Model::make(settings.particle), rmax),
-                                     Model::reference_force(Model::make(settings.wall), rmax));
+                     double f = std::max(Model::reference_force(Model::make(settings.particle), rmax),
+                                         Model::reference_force(Model::make(settings.wall), rmax));
+                     if (settings.materials.empty()) return f;
+                     for (const auto* t : {&settings.materials.pair, &settings.materials.wall})
+                       for (const PairProperties& pp : *t) f = std::max(f, Model::reference_force(Model::make(pp), rmax));
+                     return f;
                    }),
                    rmax);
+}
+
+void Engine::make_params() {
+  const MaterialGrid& g = settings.materials;
+  const std::uint32_t S = g.empty() ? 1 : g.species, M = g.empty() ? 1 : g.wall_materials;
+  if (!g.empty() && (S == 0 || S > 65536 || M == 0 || g.pair.size() != std::size_t{S} * S ||
+                     g.wall.size() != std::size_t{S} * M))
+    throw std::invalid_argument("EngineSettings::materials: the tables must be species x species and species x "
+                                "wall_materials");
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (particles.spin[i].species >= S)
+      throw std::invalid_argument("a grain's species is not in EngineSettings::materials (" +
+                                  std::to_string(particles.spin[i].species) + " of " + std::to_string(S) + ")");
+  for (const Wall& w : walls)
+    if (w.material < 0 || static_cast<std::uint32_t>(w.material) >= M)
+      throw std::invalid_argument("a wall's material is not in EngineSettings::materials (" +
+                                  std::to_string(w.material) + " of " + std::to_string(M) + ")");
+  if (g.empty()) return;
+  dispatch_contact_model(settings.model, [&]<class Model>() {
+    using Params = typename Model::Params;
+    static_assert(alignof(Params) <= alignof(std::max_align_t));
+    const std::size_t n = g.pair.size() + g.wall.size();
+    params_.assign((n * sizeof(Params) + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t), {});
+    auto* at = reinterpret_cast<std::byte*>(params_.data());
+    for (const auto* t : {&g.pair, &g.wall})
+      for (const PairProperties& pp : *t) {
+        new (at) Params(Model::make(pp));
+        at += sizeof(Params);
+      }
+  });
 }
 
 void Engine::rebuild() {
@@ -49,6 +86,7 @@ void Engine::rebuild() {
   ParticleStore& p = particles;
   const double rmax = p.max_radius();
   set_quanta(rmax);
+  make_params();
   CellGridSettings grid;
   grid.skin = settings.skin;
   for (int k = 0; k < 3; ++k) {

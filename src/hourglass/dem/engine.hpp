@@ -23,7 +23,9 @@
 // check), cpu_scheduler.* (ranges, heads, tails, spill rows, epoch flags, rebalance); the step
 // itself (run, sweep) is engine_step.cpp, the rebuild and state engine.cpp, the diagnostics
 // engine_diagnostics.cpp.
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #include "hourglass/core/snapshot.hpp"
@@ -39,12 +41,24 @@
 
 namespace hourglass::dem {
 
+// Several species of grains (GrainSpin::species) and wall materials (Wall::material): what the
+// contact of species a with species b is made of, at pair[a * species + b] (symmetric), and of
+// species a with wall material m, at wall[a * wall_materials + m]. Empty: one species and one wall
+// material, EngineSettings::particle and ::wall. The tables are made into the model's Params at each
+// list rebuild (pair_kernel.hpp gathers a contact's by its species pair).
+struct MaterialGrid {
+  std::uint32_t species = 1, wall_materials = 1;
+  std::vector<PairProperties> pair, wall;
+  bool empty() const { return pair.empty(); }
+};
+
 struct EngineSettings {
   double dt = 1e-6;                      // [s]
   double gravity[3] = {0.0, 0.0, -9.81}; // [m/s^2]
   ContactChoice model;                   // the contact model (chosen once: the loops are templates on it)
   PairProperties particle;               // what particle-particle contacts are made of
   PairProperties wall;                   // what particle-wall contacts are made of
+  MaterialGrid materials;                // several species or wall materials (instead of the two above)
   double skin = 1e-3;                    // Verlet skin [m]
   // Box used for the cell grid; particles outside are clamped into its border cells (correct,
   // only slower), so stray grains cannot blow up the grid.
@@ -165,6 +179,19 @@ class Engine {
   SweepFn sweep_of(bool record, bool drift, bool exact) const;
   // The exact-sum quanta for the largest radius rmax, from the model's reference force.
   void set_quanta(double rmax);
+  // The model's Params of settings.materials (params_), after checking that every grain's species
+  // and every wall's material is in the tables (std::invalid_argument otherwise).
+  void make_params();
+  // The Params of the run's pairs and walls: params_ of MaterialGrid, or pp and pw (made from
+  // settings.particle and .wall) when it is empty.
+  template <class Model>
+  struct ParamTables {
+    const typename Model::Params* pair;
+    const typename Model::Params* wall;
+    std::uint32_t species, wall_materials;
+  };
+  template <class Model>
+  ParamTables<Model> param_tables(const typename Model::Params& pp, const typename Model::Params& pw) const;
   // First half kick and drift of every grain at once (before a list rebuild).
   void drift_all();
   // Largest squared displacement from the list's reference that the next drift will produce.
@@ -182,6 +209,9 @@ class Engine {
   bool recorded_valid_ = false;
   double max_disp2_ = 0.0;
 
+  // Storage of the Params of settings.materials: the pairs', then the walls' (make_params).
+  std::vector<std::max_align_t> params_;
+
   NeighborList list_;
   HistoryCarry carry_;
   CpuScheduler sched_;
@@ -192,5 +222,14 @@ class Engine {
   std::vector<PairContacts> rec_pairs_, rec_tail_pairs_;
   std::vector<WallContacts> rec_walls_, rec_tail_walls_;
 };
+
+template <class Model>
+Engine::ParamTables<Model> Engine::param_tables(const typename Model::Params& pp,
+                                                const typename Model::Params& pw) const {
+  const MaterialGrid& g = settings.materials;
+  if (g.empty()) return {&pp, &pw, 1, 1};
+  const auto* base = std::launder(reinterpret_cast<const typename Model::Params*>(params_.data()));
+  return {base, base + g.pair.size(), g.species, g.wall_materials};
+}
 
 }  // namespace hourglass::dem

@@ -73,6 +73,10 @@ Snapshot Engine::snapshot(bool with_contacts) const {
   s.radius.resize(n);
   s.mass.resize(n);
   for (std::size_t i = 0; i < n; ++i) { s.radius[i] = p.radius(i); s.mass[i] = p.mass(i); }
+  if (settings.materials.species > 1 && !settings.materials.empty()) {
+    s.species.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.species[i] = p.species(i);
+  }
   if (with_contacts && recorded_valid_) {
     s.has_contacts = true;
     // Each range's body, then its tail: the contacts in the order of their owners' indices.
@@ -114,6 +118,7 @@ double Engine::elastic_energy() const {
   return dispatch_contact_model(settings.model, [&]<class Model>() {
     const ParticleStore& p = particles;
     const typename Model::Params pp = Model::make(settings.particle), pw = Model::make(settings.wall);
+    const ParamTables<Model> tables = param_tables<Model>(pp, pw);
     double e = 0.0;
     for (std::size_t i = 0; i + 1 < list_.offsets.size(); ++i) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
@@ -123,14 +128,16 @@ double Engine::elastic_energy() const {
         const double ov = p.radius(i) + p.radius(j) - d;
         if (ov <= 0.0) continue;
         const double r_eff = p.radius(i) * p.radius(j) / (p.radius(i) + p.radius(j));
-        e += Model::elastic_energy(pp, ov, r_eff, &list_.pair_shear[kHistoryWidth * static_cast<std::size_t>(k)]);
+        const auto& params = tables.pair[std::uint32_t{p.species(i)} * tables.species + p.species(j)];
+        e += Model::elastic_energy(params, ov, r_eff, &list_.pair_shear[kHistoryWidth * static_cast<std::size_t>(k)]);
       }
     }
     each_wall_distance(list_, walls, meshes, p, [&](std::size_t c, std::uint32_t i, double d2) {
       const double ov = p.radius(i) - std::sqrt(d2);
       if (ov <= 0.0) return;
       const Wall& w = walls[static_cast<std::size_t>(list_.wall_index[c])];
-      e += Model::elastic_energy(pw, ov, wall_r_eff(p.radius(i), wall_curvature(w)), &list_.wall_shear[kHistoryWidth * c]);
+      const auto& params = tables.wall[std::uint32_t{p.species(i)} * tables.wall_materials + static_cast<std::uint32_t>(w.material)];
+      e += Model::elastic_energy(params, ov, wall_r_eff(p.radius(i), wall_curvature(w)), &list_.wall_shear[kHistoryWidth * c]);
     });
     return e;
   });

@@ -195,6 +195,8 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   const double dt = settings.dt, h = 0.5 * dt;
   const double g[3] = {settings.gravity[0], settings.gravity[1], settings.gravity[2]};
   const typename Model::Params pp = Model::make(settings.particle), pw = Model::make(settings.wall);
+  const ParamTables<Model> tables = param_tables<Model>(pp, pw);
+  const bool mixed = tables.species > 1;
   GrainMotion* __restrict gm = p.motion.data();
   GrainSpin* __restrict gs = p.spin.data();
   GrainLoad* __restrict gl = p.load.data();
@@ -253,7 +255,9 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   // Evaluates the block and adds its forces to the grains in contact order: the owner i is always
   // in this range, the partner j may be in a later one (then into the spill rows).
   auto flush = [&]() __attribute__((always_inline)) {
-    evaluate_pair_block<Model>(nb, blk, gm, gs, S, pp, dt);
+    // One species: the Params of every contact are pp (or the table's one entry).
+    if (mixed) evaluate_pair_block<Model, true>(nb, blk, gm, gs, S, pp, tables.pair, tables.species, dt);
+    else evaluate_pair_block<Model, false>(nb, blk, gm, gs, S, tables.pair[0], tables.pair, 1, dt);
     // On several threads every contribution is first rounded to a multiple of the quantum, which
     // makes the sums exact.
     add_block_loads<Exact>(nb, blk, gl, b1, spill, magic_f, magic_t);
@@ -282,7 +286,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
     }
     flush();
     wc = wall_contacts<Model, Exact>(wc, g1, list_.wall_particle, list_.wall_index.data(), walls.data(), meshes.data(), gm,
-                                     gs, gl, WS, pw, dt,
+                                     gs, gl, WS, tables.wall, tables.wall_materials, dt,
                               magic_f, magic_t, Record ? rec_w : nullptr, p.id.data());
   };
 

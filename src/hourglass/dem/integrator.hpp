@@ -23,9 +23,9 @@ HOURGLASS_HD inline void half_kick(GrainMotion& m, GrainSpin& w, const GrainLoad
   m.vx += h * (l.fx * l.inv_mass + g[0]);
   m.vy += h * (l.fy * l.inv_mass + g[1]);
   m.vz += h * (l.fz * l.inv_mass + g[2]);
-  w.wx += h * l.tx * w.inv_inertia;
-  w.wy += h * l.ty * w.inv_inertia;
-  w.wz += h * l.tz * w.inv_inertia;
+  w.wx += h * l.tx * l.inv_inertia;
+  w.wy += h * l.ty * l.inv_inertia;
+  w.wz += h * l.tz * l.inv_inertia;
 }
 
 HOURGLASS_HD inline void clear_load(GrainLoad& l) { l.fx = l.fy = l.fz = l.tx = l.ty = l.tz = 0.0; }

@@ -19,7 +19,7 @@ constexpr std::uint32_t kSharedKickAhead = 32;
 // sums stayed in the range where they are exact. As bit patterns: for doubles without sign the
 // integer order is the order of the values, with infinity and NaN above all finite ones (so they
 // fail the check too); 3 vector operations per grain on the whole 64-byte record (lane 3, 1/m, and
-// lane 7 are not checked), where 6 compares and branches cost 3-3.5 % of a one-thread step with
+// lane 7, 1/I, are not checked), where 6 compares and branches cost 3-3.5 % of a one-thread step with
 // exact sums forced on.
 class LoadMagnitude {
  public:
@@ -39,7 +39,7 @@ class LoadMagnitude {
 #if HOURGLASS_DEM_AVX512
     alignas(64) std::uint64_t lanes[8];
     _mm512_store_si512(lanes, max_);
-    for (int c = 0; c < 3; ++c) { m[c] = lanes[c]; m[3 + c] = lanes[4 + c]; }  // lane 3: 1/m; lane 7: spare
+    for (int c = 0; c < 3; ++c) { m[c] = lanes[c]; m[3 + c] = lanes[4 + c]; }  // lane 3: 1/m; lane 7: 1/I
 #else
     for (int c = 0; c < 6; ++c) m[c] = max_[c];
 #endif

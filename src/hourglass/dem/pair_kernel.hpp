@@ -33,11 +33,16 @@ struct LaneHistory {
 // for every sweep, so that a contact's force is the same bits wherever the thread split puts it
 // (the exact multi-thread sums rely on every contribution being the same): see
 // HOURGLASS_DEM_ONE_COPY.
-template <ContactLaw Model>
+//
+// Mixed (several species): each lane's Params are table[species_i * species + species_j], gathered
+// by that index in the SIMD loop (no branch); otherwise every lane's are pp.
+template <ContactLaw Model, bool Mixed>
 [[gnu::flatten, HOURGLASS_DEM_ONE_COPY]] void evaluate_pair_block(std::uint32_t nb, PairBlock& blk,
                                                                   const GrainMotion* motion, const GrainSpin* spin,
                                                                   double* __restrict S,
-                                                                  const typename Model::Params pp, const double dt) {
+                                                                  const typename Model::Params pp,
+                                                                  const typename Model::Params* __restrict table,
+                                                                  const std::uint32_t species, const double dt) {
   constexpr int H = Model::kHistory;
   static_assert(H <= kHistoryWidth, "the history is stored kHistoryWidth doubles per contact");
   for (std::uint32_t q = nb; q < nb + 8; ++q) {
@@ -46,6 +51,14 @@ template <ContactLaw Model>
   }
   stage_fields(nb, blk.i, motion, spin, blk.own);
   stage_fields(nb, blk.j, motion, spin, blk.other);
+  if constexpr (Mixed) {
+    // The records were just staged: their species come from cache.
+    for (std::uint32_t q = 0; q < nb; ++q)
+      blk.pair[q] = std::uint32_t{spin[blk.i[q]].species} * species + spin[blk.j[q]].species;
+  } else {
+    (void)table; (void)species;
+  }
+  const std::uint32_t* __restrict bp = blk.pair;
   const std::uint32_t* __restrict bk = blk.k;
   const double* __restrict xi = blk.own[0]; const double* __restrict yi = blk.own[1];
   const double* __restrict zi = blk.own[2]; const double* __restrict ri = blk.own[3];
@@ -73,7 +86,7 @@ template <ContactLaw Model>
     const ContactInput in{dx * inv, dy * inv, dz * inv, rs - dist, ri[q], rj[q], ri[q] * rj[q] / rs,
                           mi[q] * mj[q] / (mi[q] + mj[q]), vxi[q] - vxj[q], vyi[q] - vyj[q], vzi[q] - vzj[q],
                           wxi[q], wyi[q], wzi[q], wxj[q], wyj[q], wzj[q], dt};
-    const ContactOutput c = Model::evaluate(pp, in, LaneHistory{blk.spring, q});
+    const ContactOutput c = Model::evaluate(Mixed ? table[bp[q]] : pp, in, LaneHistory{blk.spring, q});
     ofx[q] = c.fx; ofy[q] = c.fy; ofz[q] = c.fz;
     otix[q] = c.tix; otiy[q] = c.tiy; otiz[q] = c.tiz;
     otjx[q] = c.tjx; otjy[q] = c.tjy; otjz[q] = c.tjz;

@@ -18,7 +18,8 @@
 
 namespace hourglass::dem {
 
-// What the pair kernel and the touch test read of a grain: one cache line.
+// What the pair kernel and the touch test read of a grain: one cache line (full: the species is in
+// GrainSpin).
 struct alignas(64) GrainMotion {
   double x, y, z;     // position [m]
   double radius;      // [m]
@@ -26,18 +27,25 @@ struct alignas(64) GrainMotion {
   double mass;        // [kg]
 };
 
+// The pair kernel reads the spin of both grains of a contact, and with it their species (which
+// pair of materials the contact is made of: EngineSettings::materials).
 struct alignas(32) GrainSpin {
-  double wx, wy, wz;   // angular velocity [rad/s]
-  double inv_inertia;  // 1 / (2/5 m r^2) [1/(kg m^2)]
+  double wx, wy, wz;            // angular velocity [rad/s]
+  std::uint16_t species = 0;    // index of the grain's species (0 with one species)
+  std::uint16_t spare[3] = {};  // zero
 };
 
-// What the kicks read besides motion and spin.
+// What the kicks read besides motion and spin. The pair kernel adds a contact's torque as the quad
+// (tx, ty, tz, 0), which leaves inv_inertia as it is.
 struct alignas(64) GrainLoad {
-  double fx, fy, fz;  // contact force of the last force evaluation [N]
-  double inv_mass;    // [1/kg]
-  double tx, ty, tz;  // contact torque of the last force evaluation [N m]
-  double unused;
+  double fx, fy, fz;    // contact force of the last force evaluation [N]
+  double inv_mass;      // [1/kg]
+  double tx, ty, tz;    // contact torque of the last force evaluation [N m]
+  double inv_inertia;   // 1 / (2/5 m r^2) [1/(kg m^2)]
 };
+
+static_assert(sizeof(GrainMotion) == 64 && sizeof(GrainSpin) == 32 && sizeof(GrainLoad) == 64,
+              "the pair kernel loads the records as 8, 4 and 8 doubles");
 
 struct ParticleStore {
   std::size_t n_owned = 0;
@@ -84,7 +92,9 @@ struct ParticleStore {
   double radius(std::size_t i) const { return motion[i].radius; }
   double mass(std::size_t i) const { return motion[i].mass; }
   double inv_mass(std::size_t i) const { return load[i].inv_mass; }
-  double inv_inertia(std::size_t i) const { return spin[i].inv_inertia; }
+  double inv_inertia(std::size_t i) const { return load[i].inv_inertia; }
+  std::uint16_t species(std::size_t i) const { return spin[i].species; }
+  std::uint16_t& species(std::size_t i) { return spin[i].species; }
   double max_radius() const {
     double r = 0.0;
     for (const GrainMotion& m : motion) r = m.radius > r ? m.radius : r;
@@ -92,13 +102,13 @@ struct ParticleStore {
   }
 
   // Appends an owned particle at rest (valid only while there are no ghosts).
-  void add(std::int64_t pid, double px, double py, double pz, double r, double m) {
-    append(pid, px, py, pz, r, m);
+  void add(std::int64_t pid, double px, double py, double pz, double r, double m, std::uint16_t species = 0) {
+    append(pid, px, py, pz, r, m, species);
     n_owned = id.size();
   }
   // Appends a ghost at rest, after the owned particles and the ghosts before it.
-  void add_ghost(std::int64_t pid, double px, double py, double pz, double r, double m) {
-    append(pid, px, py, pz, r, m);
+  void add_ghost(std::int64_t pid, double px, double py, double pz, double r, double m, std::uint16_t species = 0) {
+    append(pid, px, py, pz, r, m, species);
     ++n_ghost;
   }
 
@@ -115,14 +125,21 @@ struct ParticleStore {
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = field(f, i);
     return out;
   }
-  // Sizes the records to values.size() grains; the caller keeps `id` the same size.
+  // Sizes the records to values.size() grains (new grains of species 0); the caller keeps `id` the
+  // same size.
   void set_column(int f, const std::vector<double>& values) {
-    if (motion.size() != values.size()) {
-      motion.resize(values.size());
-      spin.resize(values.size());
-      load.resize(values.size());
-    }
+    resize_records(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) field(f, i) = values[i];
+  }
+  // The species of every grain (checkpoints keep it as a dataset of its own), and its inverse.
+  std::vector<std::int32_t> species_column() const {
+    std::vector<std::int32_t> out(size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = spin[i].species;
+    return out;
+  }
+  void set_species_column(const std::vector<std::int32_t>& values) {
+    resize_records(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) spin[i].species = static_cast<std::uint16_t>(values[i]);
   }
 
   // new[k] = old[order[k]] for every record; `scratch` is reused storage.
@@ -167,11 +184,17 @@ struct ParticleStore {
   }
 
  private:
-  void append(std::int64_t pid, double px, double py, double pz, double r, double m) {
+  void resize_records(std::size_t n) {
+    if (motion.size() == n) return;
+    motion.resize(n);
+    spin.resize(n);
+    load.resize(n);
+  }
+  void append(std::int64_t pid, double px, double py, double pz, double r, double m, std::uint16_t species) {
     id.push_back(pid);
     motion.push_back(GrainMotion{px, py, pz, r, 0.0, 0.0, 0.0, m});
-    spin.push_back(GrainSpin{0.0, 0.0, 0.0, 1.0 / (0.4 * m * r * r)});
-    load.push_back(GrainLoad{0.0, 0.0, 0.0, 1.0 / m, 0.0, 0.0, 0.0, 0.0});
+    spin.push_back(GrainSpin{0.0, 0.0, 0.0, species, {}});
+    load.push_back(GrainLoad{0.0, 0.0, 0.0, 1.0 / m, 0.0, 0.0, 0.0, 1.0 / (0.4 * m * r * r)});
   }
   // One switch for both constnesses: S is ParticleStore or const ParticleStore.
   template <class S>
@@ -195,7 +218,7 @@ struct ParticleStore {
       case 15: return p.motion[i].radius;
       case 16: return p.motion[i].mass;
       case 17: return p.load[i].inv_mass;
-      default: return p.spin[i].inv_inertia;
+      default: return p.load[i].inv_inertia;
     }
   }
 };

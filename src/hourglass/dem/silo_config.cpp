@@ -1,5 +1,6 @@
 #include "hourglass/dem/silo_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <utility>
@@ -14,6 +15,10 @@ namespace hourglass::dem {
 
 double SiloConfig::mass_of(double r) const { return density * 4.0 / 3.0 * M_PI * r * r * r; }
 
+double SiloConfig::mass_of(double r, std::size_t k) const {
+  return (species.size() > 1 ? species.at(k).density : density) * 4.0 / 3.0 * M_PI * r * r * r;
+}
+
 double SiloConfig::particle_mass() const { return sizes.mono() ? mass_of(radius) : density * sizes.mean_volume(); }
 
 double SiloConfig::layer_area() const { return SiloGeometry(*this).layer_area(); }
@@ -21,11 +26,98 @@ double SiloConfig::layer_area() const { return SiloGeometry(*this).layer_area();
 namespace {
 
 const Range kFriction{0.0, 10.0, false, false};
+const Range kDensity{1.0, 1e5, false, false};
+
+// particles.species (hertz_mindlin): the grains' materials, their densities and number fractions.
+// Without it one species, contact.particle_material.
+void read_species(const ConfigSection& particles, const ConfigSection& contact, SiloConfig& c) {
+  const MaterialTable& t = c.materials;
+  std::vector<std::string> names;
+  if (particles.has("species")) {
+    if (contact.has("particle_material"))
+      throw ConfigError(fmt::format("{}: give the grains' materials as particles.species or as contact.particle_material, "
+                                    "not both", contact.where("particle_material")));
+    names = particles.string_list("species", {});
+    if (names.empty()) throw ConfigError(fmt::format("{} must name at least one [[material]]", particles.where("species")));
+    if (names.size() > 256)
+      throw ConfigError(fmt::format("{} names {} species; at most 256", particles.where("species"), names.size()));
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (t.find(names[k]) < 0)
+        throw ConfigError(fmt::format("{}: no [[material]] is named \"{}\"", particles.where("species"), names[k]));
+      for (std::size_t j = 0; j < k; ++j)
+        if (names[j] == names[k])
+          throw ConfigError(fmt::format("{}: the species \"{}\" is listed twice", particles.where("species"), names[k]));
+    }
+    c.particle_material = names[0];
+  } else {
+    const bool one = t.materials.size() == 1;
+    c.particle_material = one ? contact.string("particle_material", t.materials[0].name)
+                              : contact.required_string("particle_material");
+    if (t.find(c.particle_material) < 0)
+      throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("particle_material"),
+                                    c.particle_material));
+    names = {c.particle_material};
+  }
+  for (const std::string& n : names) {
+    Species sp;
+    sp.material = n;
+    sp.material_index = t.find(n);
+    const Material& m = t.materials[static_cast<std::size_t>(sp.material_index)];
+    if (m.density > 0.0 && c.density > 0.0 && m.density != c.density)
+      throw ConfigError(fmt::format("the grains' material \"{}\" has density {:g} kg/m^3 but particles.density = {:g} "
+                                    "kg/m^3: give one density (particles.density serves the materials that give none)",
+                                    m.name, m.density, c.density));
+    sp.density = m.density > 0.0 ? m.density : c.density;
+    if (!(sp.density > 0.0))
+      throw ConfigError(fmt::format("{}: required: the grains' material \"{}\" gives no density",
+                                    particles.where("density"), m.name));
+    c.species.push_back(sp);
+  }
+  const bool by_number = particles.has("species_number_fractions"), by_mass = particles.has("species_mass_fractions");
+  if (names.size() > 1 && by_number == by_mass)
+    throw ConfigError(fmt::format("{}: give exactly one of particles.species_number_fractions and "
+                                  "particles.species_mass_fractions", particles.where("species")));
+  if (by_number || by_mass) {
+    const char* key = by_mass ? "species_mass_fractions" : "species_number_fractions";
+    if (by_number && by_mass)
+      throw ConfigError(fmt::format("{}: give one of particles.species_number_fractions and "
+                                    "particles.species_mass_fractions", particles.where(key)));
+    const std::vector<double> w = particles.number_list(key, {}, Range{0.0, 1.0, true, false}, "(dimensionless)");
+    if (w.size() != names.size())
+      throw ConfigError(fmt::format("{} has {} values for the {} particles.species", particles.where(key), w.size(),
+                                    names.size()));
+    double sum = 0.0;
+    for (double x : w) sum += x;
+    if (std::fabs(sum - 1.0) > 1e-6) throw ConfigError(fmt::format("{} sum to {:.9g}, not 1 (within 1e-6)", particles.where(key), sum));
+    std::vector<double> rho;
+    for (const Species& sp : c.species) rho.push_back(sp.density);
+    const std::vector<double> p = number_fractions_from_mass(w, by_mass ? rho : std::vector<double>(w.size(), 1.0));
+    for (std::size_t k = 0; k < p.size(); ++k) c.species[k].number_fraction = p[k];
+  }
+  double mean = 0.0;
+  for (const Species& sp : c.species) mean += sp.number_fraction * sp.density;
+  c.density = c.species.size() > 1 ? mean : c.species[0].density;
+}
+
+// The [[wall]] entries' materials (their `material`, or contact.wall_material) into
+// c.wall_materials and each Wall::material.
+void resolve_wall_materials(SiloConfig& c) {
+  for (WallSpec& w : c.walls) {
+    if (w.material.empty()) continue;
+    if (c.contact_model.normal == NormalModel::linear)
+      throw ConfigError(fmt::format("{} is read by contact.model = \"hertz_mindlin\" (with [[material]])", w.material_where));
+    const int m = c.materials.find(w.material);
+    if (m < 0) throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", w.material_where, w.material));
+    const auto at = std::find(c.wall_materials.begin(), c.wall_materials.end(), m);
+    w.wall.material = static_cast<std::int32_t>(at - c.wall_materials.begin());
+    if (at == c.wall_materials.end()) c.wall_materials.push_back(m);
+  }
+}
 
 // [contact]: the model and its constants, for grain pairs and grain-wall contacts. contact.model
 // and contact.rolling are read only where given, so the effective config of a linear run without
 // them is what it was before these keys (its checkpoints resume).
-void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloConfig& c) {
+void read_contact(const ConfigSection& root, const ConfigSection& particles, const ConfigSection& contact, SiloConfig& c) {
   const Range pos = Range::positive(), nonneg = Range::non_negative();
   if (contact.has("model"))
     c.contact_model.normal = contact.string("model", "linear", {"linear", "hertz_mindlin"}) == "linear"
@@ -42,6 +134,13 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     for (const char* key : {"particle_material", "wall_material", "impact_velocity"})
       if (contact.has(key))
         throw ConfigError(fmt::format("{} is a key of contact.model = \"hertz_mindlin\"", contact.where(key)));
+    for (const char* key : {"species", "species_number_fractions", "species_mass_fractions"})
+      if (particles.has(key))
+        throw ConfigError(fmt::format("{} is read by contact.model = \"hertz_mindlin\": species are [[material]]s",
+                                      particles.where(key)));
+    if (!(c.density > 0.0)) c.density = particles.required_number("density", kDensity, "kg/m^3");
+    c.species = {Species{"", -1, c.density, 1.0}};
+    c.wall_materials = {-1};
     c.particle.kn = contact.number("kn", 1e8, pos, "N/m");
     c.particle.kt = contact.number("kt", 2.0 / 7.0 * c.particle.kn, nonneg, "N/m");
     // Damping as a rate, or from the pair restitution a user measures (one of the two).
@@ -77,27 +176,34 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
   if (c.materials.materials.empty())
     throw ConfigError(fmt::format("{} = \"hertz_mindlin\" needs at least one [[material]] (youngs_modulus, "
                                   "poisson_ratio, friction, restitution)", contact.where("model")));
-  const bool one = c.materials.materials.size() == 1;
-  c.particle_material = one ? contact.string("particle_material", c.materials.materials[0].name)
-                            : contact.required_string("particle_material");
+  read_species(particles, contact, c);
   c.wall_material = contact.string("wall_material", c.particle_material);
-  const int grain = c.materials.find(c.particle_material), wall = c.materials.find(c.wall_material);
-  if (grain < 0)
-    throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("particle_material"),
-                                  c.particle_material));
+  const int grain = c.species[0].material_index, wall = c.materials.find(c.wall_material);
   if (wall < 0)
     throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("wall_material"),
                                   c.wall_material));
-  const Material& gm = c.materials.materials[static_cast<std::size_t>(grain)];
-  if (gm.density > 0.0 && gm.density != c.density)
-    throw ConfigError(fmt::format("the grains' material \"{}\" has density {:g} kg/m^3 but particles.density = {:g} "
-                                  "kg/m^3: give one density (the grains' density is particles.density)", gm.name,
-                                  gm.density, c.density));
+  c.wall_materials = {wall};
   c.particle = c.materials.mix(grain, grain);
   c.wall = c.materials.mix(grain, wall);
-  if (!rolls && (c.particle.mu_roll > 0.0 || c.wall.mu_roll > 0.0) && !contact.has("rolling"))
-    throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
-                                  "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)", root.where("material")));
+}
+
+// A material with rolling friction needs the rolling piece (or contact.rolling = "none" said).
+void check_rolling(const ConfigSection& root, const ConfigSection& contact, const SiloConfig& c) {
+  if (c.contact_model.normal == NormalModel::linear || c.contact_model.rolling == RollingModel::constant_torque ||
+      contact.has("rolling"))
+    return;
+  for (const Species& a : c.species) {
+    for (const Species& b : c.species)
+      if (c.materials.mix(a.material_index, b.material_index).mu_roll > 0.0)
+        throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
+                                      "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)",
+                                      root.where("material")));
+    for (int m : c.wall_materials)
+      if (c.materials.mix(a.material_index, m).mu_roll > 0.0)
+        throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
+                                      "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)",
+                                      root.where("material")));
+  }
 }
 
 }  // namespace
@@ -113,7 +219,8 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.count = particles.required_integer("count", 1, 50'000'000);
   c.sizes = parse_size_distribution(particles);
   c.radius = c.sizes.reference_radius();
-  c.density = particles.required_number("density", Range{1.0, 1e5, false, false}, "kg/m^3");
+  // Required by the linear law; with [[material]]s only where a grain material gives no density.
+  if (particles.has("density")) c.density = particles.required_number("density", kDensity, "kg/m^3");
   // d = 2 r_p sets the defaults that scale with the grains; d_max = 2 r_max the room a grain needs.
   const double d = 2.0 * c.radius, d_max = 2.0 * c.sizes.radius_max;
 
@@ -125,9 +232,11 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.on_gpu = run.string("device", "cpu", {"cpu", "gpu"}) == "gpu";
 
   const ConfigSection contact = root.section("contact");
-  read_contact(root, contact, c);
+  read_contact(root, particles, contact, c);
 
   parse_silo_geometry(root, c, d_max);
+  resolve_wall_materials(c);
+  check_rolling(root, contact, c);
 
   const ConfigSection fill = root.section("fill");
   c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.35, false, false}, "(dimensionless)");
@@ -205,7 +314,13 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
     throw ConfigError(fmt::format("{}: contact.nu_n = {:g} 1/s overdamps the contact (kn = {:g} N/m, m_eff = {:g} kg): "
                                   "need nu_n < 2 sqrt(kn/m_eff) = {:g} 1/s", file.name(), c.particle.nu_n,
                                   c.particle.kn, m_heavy, 2.0 * std::sqrt(c.particle.kn / m_heavy)));
-  const CollisionFigures pair = pair_collision(c, c.sizes.radius_min);
+  // With several species the shortest of their pairs' (the light pairs of the stiff materials).
+  CollisionFigures pair = pair_collision(c, c.sizes.radius_min);
+  for (std::size_t a = 0; a < c.species.size(); ++a)
+    for (std::size_t b = a; b < c.species.size(); ++b) {
+      const CollisionFigures f = pair_collision(c, c.sizes.radius_min, a, b);
+      if (!(f.contact_time >= pair.contact_time)) pair = f;
+    }
   if (!std::isfinite(pair.contact_time))
     throw ConfigError(fmt::format("{}: the Hertz-Mindlin pair collision at contact.impact_velocity = {:g} m/s does not end "
                                   "(restitution {:g})", file.name(), c.impact_velocity, c.particle.restitution));
@@ -235,6 +350,15 @@ CollisionFigures pair_collision(const SiloConfig& c, double radius) {
   });
 }
 
+CollisionFigures pair_collision(const SiloConfig& c, double radius, std::size_t a, std::size_t b) {
+  if (c.species.size() <= 1) return pair_collision(c, radius);
+  const PairProperties pp = c.materials.mix(c.species.at(a).material_index, c.species.at(b).material_index);
+  const double ma = c.mass_of(radius, a), mb = c.mass_of(radius, b);
+  return dispatch_contact_model(c.contact_model, [&]<class Model>() {
+    return Model::collision(Model::make(pp), pair_m_eff(ma, mb), 0.5 * radius, c.impact_velocity);
+  });
+}
+
 CollisionFigures wall_collision(const SiloConfig& c) {
   return dispatch_contact_model(c.contact_model, [&]<class Model>() {
     return Model::collision(Model::make(c.wall), c.mass_of(c.radius), wall_r_eff(c.radius, 0.0),
@@ -242,10 +366,28 @@ CollisionFigures wall_collision(const SiloConfig& c) {
   });
 }
 
+namespace {
+
+// Each pair of species: its t_c and e for grains of radius r_p (several species only).
+std::string species_summary(const SiloConfig& c) {
+  if (c.species.size() <= 1) return "";
+  std::string out = "; species pairs (r_p grains):";
+  for (std::size_t a = 0; a < c.species.size(); ++a)
+    for (std::size_t b = a; b < c.species.size(); ++b) {
+      const CollisionFigures f = pair_collision(c, c.radius, a, b);
+      out += fmt::format(" {}-{} t_c = {:.4g} s, e = {:.4f};", c.species[a].material, c.species[b].material,
+                         f.contact_time, f.restitution);
+    }
+  out.pop_back();
+  return out;
+}
+
+}  // namespace
+
 std::string contact_summary(const SiloConfig& c) {
-  std::string rolling;
+  std::string rolling = species_summary(c);
   if (c.contact_model.rolling == RollingModel::constant_torque)
-    rolling = fmt::format("; rolling: constant torque, mu_r = {:g} (wall {:g})", c.particle.mu_roll,
+    rolling += fmt::format("; rolling: constant torque, mu_r = {:g} (wall {:g})", c.particle.mu_roll,
                           c.wall.mu_roll);
   const CollisionFigures wall = wall_collision(c);
   if (c.contact_model.normal == NormalModel::hertz_mindlin) {

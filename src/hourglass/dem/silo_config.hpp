@@ -9,6 +9,7 @@
 #include "hourglass/dem/contact/models.hpp"
 #include "hourglass/dem/materials.hpp"
 #include "hourglass/dem/size_distribution.hpp"
+#include "hourglass/dem/species.hpp"
 #include "hourglass/dem/wall_list.hpp"
 
 namespace hourglass {
@@ -31,7 +32,12 @@ struct SiloConfig {
   std::int64_t count = 0;
   SizeDistribution sizes;        // the grains' radii (size_distribution.hpp)
   double radius = 0.0;           // r_p [m]: the radius (mono), the number-mean radius otherwise
-  double density = 0.0;          // [kg/m^3]
+  double density = 0.0;          // [kg/m^3]; with several species their number-weighted mean
+  // The grain species (particles.species; one without it) and the walls' materials
+  // ([[material]] indices, contact.wall_material first; Wall::material indexes this list, -1: the
+  // linear law's one).
+  std::vector<Species> species;
+  std::vector<int> wall_materials;
   // [contact] (and [[material]], [[material_pair]])
   ContactChoice contact_model;       // contact.model, contact.rolling
   // What the chosen model is made of (Model::make), for grain pairs and grain-wall contacts: the
@@ -86,8 +92,10 @@ struct SiloConfig {
   // a run starts (initial.state): what a checkpoint's run identity compares (run_identity.hpp).
   std::map<std::string, std::string> effective;
 
-  // Mass of a grain of radius r [kg]; of a grain of radius r_p (mono) or the mean grain mass.
+  // Mass of a grain of radius r [kg] (of species k); of a grain of radius r_p (mono) or the mean
+  // grain mass.
   double mass_of(double r) const;
+  double mass_of(double r, std::size_t k) const;
   double particle_mass() const;
   double layer_area() const;     // horizontal cross-section of the silo [m^2]
 };
@@ -96,10 +104,11 @@ struct SiloConfig {
 // Reads and validates every key; throws ConfigError naming the key and the allowed range.
 SiloConfig parse_silo_config(const ConfigFile& file);
 
-// Head-on collision figures of the chosen model for two grains of radius r (m* = m(r)/2, R* = r/2)
-// and for an r_p grain on a plane wall (m* = m, R* = r_p), at the impact speed c.impact_velocity
-// (Hertz).
+// Head-on collision figures of the chosen model for two grains of radius r (m* = m(r)/2, R* = r/2;
+// of species a and b: their mixed material and m* of their masses) and for an r_p grain on a plane
+// wall (m* = m, R* = r_p), at the impact speed c.impact_velocity (Hertz).
 CollisionFigures pair_collision(const SiloConfig& c, double radius);
+CollisionFigures pair_collision(const SiloConfig& c, double radius, std::size_t a, std::size_t b);
 CollisionFigures wall_collision(const SiloConfig& c);
 
 // One line for the start of a run: the model, the pair and wall contact times and restitutions

@@ -23,6 +23,17 @@ EngineSettings engine_settings(const SiloConfig& c) {
   s.particle = c.particle;
   s.wall = c.wall;
   s.skin = c.skin;
+  // Several species or wall materials: the table of every pair of them (one of each: the two above).
+  if (c.species.size() > 1 || c.wall_materials.size() > 1) {
+    MaterialGrid& g = s.materials;
+    g.species = static_cast<std::uint32_t>(c.species.size());
+    g.wall_materials = static_cast<std::uint32_t>(c.wall_materials.size());
+    for (const Species& a : c.species) {
+      for (const Species& b : c.species) g.pair.push_back(c.materials.mix(a.material_index, b.material_index));
+    }
+    for (const Species& a : c.species)
+      for (int m : c.wall_materials) g.wall.push_back(c.materials.mix(a.material_index, m));
+  }
   return s;
 }
 
@@ -102,6 +113,9 @@ void SiloSimulation::check_sanity() const {
 void SiloSimulation::fill_gas() {
   const double rmax = config_.sizes.radius_max, d = 2.0 * rmax;
   const std::vector<double> radius = draw_radii(config_.sizes, config_.seed, static_cast<std::size_t>(config_.count));
+  std::vector<double> fractions;
+  for (const Species& sp : config_.species) fractions.push_back(sp.number_fraction);
+  const std::vector<std::uint16_t> species = assign_species(fractions, config_.seed, radius.size());
   const double top = rmax + geometry().gas_height(config_.count, config_.sizes.mean_volume(), config_.fill_fraction, rmax);
   double lo[3], hi[3];
   domain(lo, hi);
@@ -148,7 +162,8 @@ void SiloSimulation::fill_gas() {
   for (std::size_t k = 0; k < order.size(); ++k) place[static_cast<std::size_t>(order[k])] = k;
   for (std::size_t k = 0; k < px.size(); ++k) {
     const std::size_t q = place[k];
-    engine_.particles.add(static_cast<std::int64_t>(k), px[q], py[q], pz[q], radius[k], config_.mass_of(radius[k]));
+    engine_.particles.add(static_cast<std::int64_t>(k), px[q], py[q], pz[q], radius[k],
+                          config_.mass_of(radius[k], species[k]), species[k]);
   }
   engine_.particles_changed();
 }
@@ -394,6 +409,7 @@ void SiloSimulation::write_checkpoint(const std::string& path, const std::functi
   w.put("id", std::span<const std::int64_t>(st.particles.id));
   for (int f = 0; f < ParticleStore::kFieldCount; ++f)
     w.put(std::string("particle_") + ParticleStore::kFieldNames[f], std::span<const double>(st.particles.column(f)));
+  w.put("particle_species", std::span<const std::int32_t>(st.particles.species_column()));
   w.put("ref_x", std::span<const double>(st.ref_x));
   w.put("ref_y", std::span<const double>(st.ref_y));
   w.put("ref_z", std::span<const double>(st.ref_z));
@@ -480,6 +496,16 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
                                 ParticleStore::kFieldNames[f], values.size(), n));
     st.particles.set_column(f, values);
   }
+  // Checkpoints from before species: every grain of species 0.
+  if (r.contains("particle_species")) {
+    const std::vector<std::int32_t> species = r.int32s("particle_species");
+    if (species.size() != n)
+      throw IoError(fmt::format("checkpoint '{}' is corrupt: particle_species has {} values for {} particles", path,
+                                species.size(), n));
+    for (std::int32_t k : species)
+      if (k < 0 || k > 65535) throw IoError(fmt::format("checkpoint '{}' is corrupt: particle_species {}", path, k));
+    st.particles.set_species_column(species);
+  }
   st.particles.n_owned = n;
   if (static_cast<std::size_t>(r.scalar_int64("n_owned")) != n)
     throw IoError(fmt::format("checkpoint '{}' is corrupt: n_owned does not match the particle arrays", path));
@@ -559,13 +585,18 @@ void SiloSimulation::load_initial_state(const std::string& path) {
       throw ConfigError(fmt::format("{}: initial.state '{}' does not hold grains of this deck's size distribution: {}",
                                     config_.config_name, path, why));
   }
-  // Each grain's mass and inertia follow its radius and this deck's density.
+  // Each grain's species is one of this deck's, and its mass and inertia follow its radius and
+  // its species' density.
   for (std::size_t i = 0; i < ck.state.particles.size(); ++i) {
-    const double ri = ck.state.particles.radius(i), mi = config_.mass_of(ri);
+    const std::size_t k = ck.state.particles.species(i);
+    if (k >= config_.species.size())
+      throw ConfigError(fmt::format("{}: initial.state '{}' has a grain of species {} but the deck has {} species",
+                                    config_.config_name, path, k, config_.species.size()));
+    const double ri = ck.state.particles.radius(i), mi = config_.mass_of(ri, k);
     if (std::fabs(ck.state.particles.mass(i) - mi) > 1e-12 * mi)
       throw ConfigError(fmt::format("{}: initial.state '{}' has a grain of radius {:g} m and mass {:g} kg, but "
-                                    "particles.density = {:g} kg/m^3 gives {:g} kg", config_.config_name, path, ri,
-                                    ck.state.particles.mass(i), config_.density, mi));
+                                    "its species' density {:g} kg/m^3 gives {:g} kg", config_.config_name, path, ri,
+                                    ck.state.particles.mass(i), mi / (4.0 / 3.0 * M_PI * ri * ri * ri), mi));
   }
   // The state's history and velocities are kept. A state taken while its outlet was open (a
   // flowing silo, or a fill that ended when it opened) discharges at once: closing the plate under

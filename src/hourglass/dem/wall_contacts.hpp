@@ -49,13 +49,15 @@ template <ContactLaw Model, bool Exact>
 
 // The wall contacts of candidates from wc on whose grain is below g1; returns the next candidate.
 // One copy per model, so that every sweep runs the same machine code (HOURGLASS_DEM_ONE_COPY). A
-// mesh wall's kMeshSlots candidates are taken together (mesh_wall.hpp).
+// mesh wall's kMeshSlots candidates are taken together (mesh_wall.hpp). The Params of a contact:
+// wall_params[species * wall_materials + the wall's material].
 template <ContactLaw Model, bool Exact>
 [[HOURGLASS_DEM_ONE_COPY]] std::uint32_t wall_contacts(std::uint32_t wc, std::uint32_t g1, const std::vector<std::uint32_t>& wall_particle,
                                               const std::int32_t* wall_index, const Wall* walls,
                                               const TriangleMesh* meshes, const GrainMotion* gm,
                                               const GrainSpin* gs, GrainLoad* gl, double* WS,
-                                              const typename Model::Params& pw, double dt, double magic_f,
+                                              const typename Model::Params* wall_params,
+                                              std::uint32_t wall_materials, double dt, double magic_f,
                                               double magic_t, WallContacts* record, const std::int64_t* ids) {
   constexpr int H = Model::kHistory;
   static_assert(H <= kHistoryWidth, "the history is stored kHistoryWidth doubles per wall candidate");
@@ -64,6 +66,7 @@ template <ContactLaw Model, bool Exact>
     const Wall& w = walls[static_cast<std::size_t>(wall_index[wc])];
     const GrainMotion& m = gm[i];
     const GrainSpin& sp = gs[i];
+    const typename Model::Params& pw = wall_params[sp.species * wall_materials + static_cast<std::uint32_t>(w.material)];
     double* s = WS + kHistoryWidth * static_cast<std::size_t>(wc);
     const double ri = m.radius;
     if (w.kind == WallKind::mesh) {

@@ -112,6 +112,10 @@ std::vector<WallSpec> parse_wall_list(const ConfigSection& root, const std::stri
       }
     }
     spec.name = s.string("name", name);
+    if (s.has("material")) {
+      spec.material = s.string("material", "");
+      spec.material_where = s.where("material");
+    }
     out.push_back(std::move(spec));
   }
   return out;

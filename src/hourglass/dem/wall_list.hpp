@@ -16,6 +16,8 @@ namespace hourglass::dem {
 struct WallSpec {
   Wall wall;               // the geometry; for a mesh only its kind
   std::string name;
+  std::string material;    // its [[material]] ("": contact.wall_material); `where` it was given
+  std::string material_where;
   std::string mesh_file;   // resolved against the deck's directory
   double scale = 1.0;
   double translate[3] = {0, 0, 0};

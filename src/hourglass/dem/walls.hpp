@@ -33,6 +33,7 @@ struct Wall {
   WallKind kind = WallKind::plane;
   std::int32_t axis = 2;
   std::int32_t mesh = -1;     // index of the mesh (kind mesh)
+  std::int32_t material = 0;  // the wall's material (EngineSettings::materials; 0 with one)
   double origin[3] = {0, 0, 0};
   double normal[3] = {0, 0, 1};
   double lo[3] = {-INFINITY, -INFINITY, -INFINITY};

@@ -38,6 +38,8 @@ class DeviceCore {
     if (walls.size() > static_cast<std::size_t>(kMaxWalls)) throw std::runtime_error("device engine: more than 32 walls");
     for (const dem::Wall& w : walls)
       if (w.kind == dem::WallKind::mesh) throw std::runtime_error("device engine: mesh walls are not supported yet");
+    if (!settings_.materials.empty())
+      throw std::runtime_error("device engine: several grain species or wall materials are not supported yet");
     n_ = static_cast<std::uint32_t>(p.size());
     time_ = st.time; step_ = st.step; time_origin_ = st.time_origin; step_origin_ = st.step_origin;
     rebuilds_ = st.rebuilds;

@@ -38,6 +38,7 @@ void validate(const std::string& path, const Snapshot& s) {
   if (!s.angular_velocity.empty()) check_size(path, "angular_velocity", s.angular_velocity.size(), 3 * n);
   check_size(path, "radius", s.radius.size(), n);
   check_size(path, "mass", s.mass.size(), n);
+  if (!s.species.empty()) check_size(path, "species", s.species.size(), n);
   const auto& p = s.pair_contacts;
   check_size(path, "pair_contacts.j", p.j.size(), p.i.size());
   check_size(path, "pair_contacts.force", p.force.size(), 3 * p.i.size());
@@ -114,6 +115,8 @@ void write_contents(const std::string& path, hid_t file, const Snapshot& s, cons
     write_element(path, all.get(), "id", H5T_NATIVE_INT64, {1, n}, s.id.data(), nullptr, s, false);
     write_element(path, all.get(), "radius", H5T_NATIVE_DOUBLE, {1, n}, s.radius.data(), "m", s, false);
     write_element(path, all.get(), "mass", H5T_NATIVE_DOUBLE, {1, n}, s.mass.data(), "kg", s, false);
+    if (!s.species.empty())
+      write_element(path, all.get(), "species", H5T_NATIVE_INT32, {1, n}, s.species.data(), nullptr, s, false);
   }
   if (s.has_contacts) {
     Handle contacts = create_group(path, file, "contacts");
@@ -305,6 +308,10 @@ void read_contents(const std::string& path, hid_t file, Snapshot& s, SnapshotMet
     s.angular_velocity.clear();
   r.doubles(base + "/radius/value", {1, n}, s.radius);
   r.doubles(base + "/mass/value", {1, n}, s.mass);
+  if (io_detail::link_exists(file, base + "/species"))
+    r.integers<std::int32_t>(base + "/species/value", {1, n}, H5T_NATIVE_INT32, s.species);
+  else
+    s.species.clear();
 
   s.has_contacts = io_detail::link_exists(file, "contacts");
   auto& p = s.pair_contacts;
