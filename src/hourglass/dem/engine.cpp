@@ -54,10 +54,10 @@ void Engine::set_quanta(double rmax) {
 void Engine::make_params() {
   const MaterialGrid& g = settings.materials;
   const std::uint32_t S = g.empty() ? 1 : g.species, M = g.empty() ? 1 : g.wall_materials;
-  if (!g.empty() && (S == 0 || S > 65536 || M == 0 || g.pair.size() != std::size_t{S} * S ||
+  if (!g.empty() && (S == 0 || S > 16 || M == 0 || g.pair.size() != std::size_t{S} * S ||
                      g.wall.size() != std::size_t{S} * M))
     throw std::invalid_argument("EngineSettings::materials: the tables must be species x species and species x "
-                                "wall_materials");
+                                "wall_materials, with 1 to 16 species");
   for (std::size_t i = 0; i < particles.size(); ++i)
     if (particles.spin[i].species >= S)
       throw std::invalid_argument("a grain's species is not in EngineSettings::materials (" +

@@ -47,7 +47,7 @@ namespace hourglass::dem {
 // material, EngineSettings::particle and ::wall. The tables are made into the model's Params at each
 // list rebuild (pair_kernel.hpp gathers a contact's by its species pair).
 struct MaterialGrid {
-  std::uint32_t species = 1, wall_materials = 1;
+  std::uint32_t species = 1, wall_materials = 1;  // species: at most 16
   std::vector<PairProperties> pair, wall;
   bool empty() const { return pair.empty(); }
 };

@@ -257,13 +257,17 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   auto flush = [&]() __attribute__((always_inline)) {
     // One species: the Params of every contact are pp (or the table's one entry).
     if (mixed) evaluate_pair_block<Model, true>(nb, blk, gm, gs, S, pp, tables.pair, tables.species, dt);
-    else evaluate_pair_block<Model, false>(nb, blk, gm, gs, S, tables.pair[0], tables.pair, 1, dt);
+    else evaluate_pair_block<Model, false>(nb, blk, gm, gs, S, tables.pair[0], nullptr, 1, dt);
     // On several threads every contribution is first rounded to a multiple of the quantum, which
     // makes the sums exact.
     add_block_loads<Exact>(nb, blk, gl, b1, spill, magic_f, magic_t);
     if constexpr (Record) {
       PairContacts& rp = *rec_p;
-      for (std::uint32_t q = 0; q < nb; ++q) {
+      // In list order (several species: the kernel sorted the block by species pair).
+      std::vector<std::uint32_t> order(nb);
+      for (std::uint32_t q = 0; q < nb; ++q) order[q] = q;
+      if (mixed) std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return blk.k[a] < blk.k[b]; });
+      for (const std::uint32_t q : order) {
         const GrainMotion &a = gm[blk_i[q]], &b = gm[blk_j[q]];
         rp.i.push_back(p.id[blk_i[q]]); rp.j.push_back(p.id[blk_j[q]]);
         rp.force.insert(rp.force.end(), {blk.f[0][q], blk.f[1][q], blk.f[2][q]});

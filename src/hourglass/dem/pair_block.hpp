@@ -17,6 +17,8 @@ constexpr std::uint32_t kMaxTouch = 64;
 constexpr std::uint32_t kListPrefetch = 1024;
 // Touching pairs evaluated together in SIMD lanes.
 constexpr std::uint32_t kBlock = 512;
+// Species pairs the pair kernel sorts a block by (EngineSettings::materials: at most 16 species).
+constexpr std::uint32_t kMaxSpecies = 16, kMaxPairTypes = kMaxSpecies * kMaxSpecies;
 
 // A block of touching pairs (i < j in list order, so i never decreases along the block) and the
 // per-contact arrays the SIMD kernel reads and writes with unit stride.
@@ -24,7 +26,7 @@ struct PairBlock {
   // Fields of each side staged per contact: x y z radius vx vy vz mass (GrainMotion) wx wy wz.
   static constexpr int kFields = 11;
   alignas(64) std::uint32_t i[kBlock + 8], j[kBlock + 8], k[kBlock + 8];  // 8 spare for the vector tail
-  alignas(64) std::uint32_t pair[kBlock];  // several species: the contact's species pair (pair_kernel.hpp)
+  alignas(64) std::uint32_t pair[kBlock];  // several species: each contact's species pair (pair_kernel.hpp)
   alignas(64) double own[kFields][kBlock], other[kFields][kBlock];
   alignas(64) double spring[kHistoryWidth][kBlock];  // the contacts' springs after the step
   alignas(64) double f[3][kBlock], ti[3][kBlock], tj[3][kBlock];

@@ -39,8 +39,8 @@ void read_species(const ConfigSection& particles, const ConfigSection& contact, 
                                     "not both", contact.where("particle_material")));
     names = particles.string_list("species", {});
     if (names.empty()) throw ConfigError(fmt::format("{} must name at least one [[material]]", particles.where("species")));
-    if (names.size() > 256)
-      throw ConfigError(fmt::format("{} names {} species; at most 256", particles.where("species"), names.size()));
+    if (names.size() > 16)
+      throw ConfigError(fmt::format("{} names {} species; at most 16", particles.where("species"), names.size()));
     for (std::size_t k = 0; k < names.size(); ++k) {
       if (t.find(names[k]) < 0)
         throw ConfigError(fmt::format("{}: no [[material]] is named \"{}\"", particles.where("species"), names[k]));
