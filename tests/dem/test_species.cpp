@@ -161,7 +161,7 @@ std::string two_species_deck(const std::string& extra_particles = "", const std:
   return R"([run]
 seed = 3
 dt = 6e-5
-discharge_time = 0.3
+discharge_time = 0.2
 
 [particles]
 count = 600

@@ -76,6 +76,7 @@ void expect_same(const Snapshot& a, const Snapshot& b) {
   EXPECT_EQ(a.angular_velocity, b.angular_velocity);
   EXPECT_EQ(a.radius, b.radius);
   EXPECT_EQ(a.mass, b.mass);
+  EXPECT_EQ(a.species, b.species);
   EXPECT_EQ(a.has_contacts, b.has_contacts);
   EXPECT_EQ(a.pair_contacts.i, b.pair_contacts.i);
   EXPECT_EQ(a.pair_contacts.j, b.pair_contacts.j);
@@ -114,6 +115,20 @@ TEST(SnapshotFile, RoundTripKeepsEveryFieldBitForBit) {
   EXPECT_EQ(back_meta.box_hi.y, meta.box_hi.y);
   // Only the published file is left: no temporary sibling.
   EXPECT_EQ(dir.entries(), std::vector<std::string>{snap_name(s.step)});
+}
+
+// Several species: each grain's species as the H5MD `species` element; one species: none written.
+TEST(SnapshotFile, SpeciesRoundTripWhereGiven) {
+  TempDir dir;
+  Snapshot s = make_snapshot(12, 3, 1);
+  const std::string one = dir.file("one.h5"), two = dir.file("two.h5");
+  write_snapshot_file(one, s, make_meta());
+  EXPECT_TRUE(read_snapshot_file(one).species.empty());
+  for (std::size_t n = 0; n < s.size(); ++n) s.species.push_back(static_cast<std::int32_t>(n % 3));
+  write_snapshot_file(two, s, make_meta());
+  expect_same(s, read_snapshot_file(two));
+  s.species.pop_back();
+  EXPECT_THROW(write_snapshot_file(dir.file("bad.h5"), s, make_meta()), hourglass::IoError);
 }
 
 TEST(SnapshotFile, RoundTripOf2DDataWithoutContactsOrSpin) {

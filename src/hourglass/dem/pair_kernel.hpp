@@ -82,9 +82,9 @@ template <ContactLaw Model, bool Mixed>
   static_assert(H <= kHistoryWidth, "the history is stored kHistoryWidth doubles per contact");
   using Params = typename Model::Params;
   // Contacts [group[g], group[g + 1]) are of species pair pair_of[g] (one group without Mixed).
-  std::uint32_t groups = 1;
-  std::uint32_t group[kMaxPairTypes + 1] = {0, nb};
-  std::uint32_t pair_of[kMaxPairTypes] = {0};
+  constexpr std::uint32_t kGroups = Mixed ? kMaxPairTypes : 1;
+  std::uint32_t groups = 1, group[kGroups + 1], pair_of[kGroups];
+  group[0] = 0; group[1] = nb; pair_of[0] = 0;
   if constexpr (Mixed) groups = sort_by_species_pair(nb, blk, spin, species, group, pair_of);
   else (void)table, (void)species;
   for (std::uint32_t q = nb; q < nb + 8; ++q) {

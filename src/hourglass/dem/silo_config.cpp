@@ -28,77 +28,6 @@ namespace {
 const Range kFriction{0.0, 10.0, false, false};
 const Range kDensity{1.0, 1e5, false, false};
 
-// particles.species (hertz_mindlin): the grains' materials, their densities and number fractions.
-// Without it one species, contact.particle_material.
-void read_species(const ConfigSection& particles, const ConfigSection& contact, SiloConfig& c) {
-  const MaterialTable& t = c.materials;
-  std::vector<std::string> names;
-  if (particles.has("species")) {
-    if (contact.has("particle_material"))
-      throw ConfigError(fmt::format("{}: give the grains' materials as particles.species or as contact.particle_material, "
-                                    "not both", contact.where("particle_material")));
-    names = particles.string_list("species", {});
-    if (names.empty()) throw ConfigError(fmt::format("{} must name at least one [[material]]", particles.where("species")));
-    if (names.size() > 16)
-      throw ConfigError(fmt::format("{} names {} species; at most 16", particles.where("species"), names.size()));
-    for (std::size_t k = 0; k < names.size(); ++k) {
-      if (t.find(names[k]) < 0)
-        throw ConfigError(fmt::format("{}: no [[material]] is named \"{}\"", particles.where("species"), names[k]));
-      for (std::size_t j = 0; j < k; ++j)
-        if (names[j] == names[k])
-          throw ConfigError(fmt::format("{}: the species \"{}\" is listed twice", particles.where("species"), names[k]));
-    }
-    c.particle_material = names[0];
-  } else {
-    const bool one = t.materials.size() == 1;
-    c.particle_material = one ? contact.string("particle_material", t.materials[0].name)
-                              : contact.required_string("particle_material");
-    if (t.find(c.particle_material) < 0)
-      throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("particle_material"),
-                                    c.particle_material));
-    names = {c.particle_material};
-  }
-  for (const std::string& n : names) {
-    Species sp;
-    sp.material = n;
-    sp.material_index = t.find(n);
-    const Material& m = t.materials[static_cast<std::size_t>(sp.material_index)];
-    if (m.density > 0.0 && c.density > 0.0 && m.density != c.density)
-      throw ConfigError(fmt::format("the grains' material \"{}\" has density {:g} kg/m^3 but particles.density = {:g} "
-                                    "kg/m^3: give one density (particles.density serves the materials that give none)",
-                                    m.name, m.density, c.density));
-    sp.density = m.density > 0.0 ? m.density : c.density;
-    if (!(sp.density > 0.0))
-      throw ConfigError(fmt::format("{}: required: the grains' material \"{}\" gives no density",
-                                    particles.where("density"), m.name));
-    c.species.push_back(sp);
-  }
-  const bool by_number = particles.has("species_number_fractions"), by_mass = particles.has("species_mass_fractions");
-  if (names.size() > 1 && by_number == by_mass)
-    throw ConfigError(fmt::format("{}: give exactly one of particles.species_number_fractions and "
-                                  "particles.species_mass_fractions", particles.where("species")));
-  if (by_number || by_mass) {
-    const char* key = by_mass ? "species_mass_fractions" : "species_number_fractions";
-    if (by_number && by_mass)
-      throw ConfigError(fmt::format("{}: give one of particles.species_number_fractions and "
-                                    "particles.species_mass_fractions", particles.where(key)));
-    const std::vector<double> w = particles.number_list(key, {}, Range{0.0, 1.0, true, false}, "(dimensionless)");
-    if (w.size() != names.size())
-      throw ConfigError(fmt::format("{} has {} values for the {} particles.species", particles.where(key), w.size(),
-                                    names.size()));
-    double sum = 0.0;
-    for (double x : w) sum += x;
-    if (std::fabs(sum - 1.0) > 1e-6) throw ConfigError(fmt::format("{} sum to {:.9g}, not 1 (within 1e-6)", particles.where(key), sum));
-    std::vector<double> rho;
-    for (const Species& sp : c.species) rho.push_back(sp.density);
-    const std::vector<double> p = number_fractions_from_mass(w, by_mass ? rho : std::vector<double>(w.size(), 1.0));
-    for (std::size_t k = 0; k < p.size(); ++k) c.species[k].number_fraction = p[k];
-  }
-  double mean = 0.0;
-  for (const Species& sp : c.species) mean += sp.number_fraction * sp.density;
-  c.density = c.species.size() > 1 ? mean : c.species[0].density;
-}
-
 // The [[wall]] entries' materials (their `material`, or contact.wall_material) into
 // c.wall_materials and each Wall::material.
 void resolve_wall_materials(SiloConfig& c) {
@@ -176,7 +105,11 @@ void read_contact(const ConfigSection& root, const ConfigSection& particles, con
   if (c.materials.materials.empty())
     throw ConfigError(fmt::format("{} = \"hertz_mindlin\" needs at least one [[material]] (youngs_modulus, "
                                   "poisson_ratio, friction, restitution)", contact.where("model")));
-  read_species(particles, contact, c);
+  c.species = read_species(particles, contact, c.materials, c.density);
+  c.particle_material = c.species[0].material;
+  double mean = 0.0;
+  for (const Species& sp : c.species) mean += sp.number_fraction * sp.density;
+  c.density = c.species.size() > 1 ? mean : c.species[0].density;
   c.wall_material = contact.string("wall_material", c.particle_material);
   const int grain = c.species[0].material_index, wall = c.materials.find(c.wall_material);
   if (wall < 0)

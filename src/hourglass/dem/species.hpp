@@ -1,11 +1,17 @@
 #pragma once
-// The grain species of a run (particles.species: each a [[material]]): their number fractions
-// from the deck's number or mass fractions, and the species of every grain, by id.
+// The grain species of a run (particles.species: each a [[material]]): the deck's keys, their
+// number fractions from number or mass fractions, and the species of every grain, by id.
 #include <cstdint>
 #include <string>
 #include <vector>
 
+namespace hourglass {
+class ConfigSection;
+}
+
 namespace hourglass::dem {
+
+struct MaterialTable;
 
 struct Species {
   std::string material;     // the [[material]] name ("" for the linear law's one species)
@@ -13,6 +19,13 @@ struct Species {
   double density = 0.0;     // [kg/m^3]
   double number_fraction = 1.0;
 };
+
+// Reads particles.species (each a [[material]] of t) with particles.species_number_fractions or
+// species_mass_fractions, or without it one species, contact.particle_material. A species' density
+// is its material's, else `density` (particles.density; 0: not given). Throws ConfigError naming
+// the key, or the name no [[material]] has.
+std::vector<Species> read_species(const ConfigSection& particles, const ConfigSection& contact, const MaterialTable& t,
+                                  double density);
 
 // Number fractions from fractions by mass of species of these densities (the same size
 // distribution for all: a mass fraction w_k is a number fraction ~ w_k / rho_k), normalised.
