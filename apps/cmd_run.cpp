@@ -274,6 +274,10 @@ int run_simulation(const RunOptions& opt) {
                                       opt.config, w.name));
   if (on_gpu && mpi::active())
     throw ConfigError("--device gpu under mpirun: the decomposed run is CPU only; run the GPU engine without mpirun");
+  if (on_gpu && (config.species.size() > 1 || config.wall_materials.size() > 1))
+    throw ConfigError(fmt::format("{}: the GPU engine has one grain species and one wall material for now (this deck has "
+                                  "{} and {}): run it with run.device = \"cpu\"",
+                                  opt.config, config.species.size(), config.wall_materials.size()));
   if (on_gpu) gpu::require_cuda_device();
   const std::string out_dir = opt.out_given ? opt.out : std::string("run_out");
   const bool resume = !opt.resume.empty();

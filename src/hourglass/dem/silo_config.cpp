@@ -1,5 +1,6 @@
 #include "hourglass/dem/silo_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <utility>
@@ -14,6 +15,10 @@ namespace hourglass::dem {
 
 double SiloConfig::mass_of(double r) const { return density * 4.0 / 3.0 * M_PI * r * r * r; }
 
+double SiloConfig::mass_of(double r, std::size_t k) const {
+  return (species.size() > 1 ? species.at(k).density : density) * 4.0 / 3.0 * M_PI * r * r * r;
+}
+
 double SiloConfig::particle_mass() const { return sizes.mono() ? mass_of(radius) : density * sizes.mean_volume(); }
 
 double SiloConfig::layer_area() const { return SiloGeometry(*this).layer_area(); }
@@ -21,6 +26,22 @@ double SiloConfig::layer_area() const { return SiloGeometry(*this).layer_area();
 namespace {
 
 const Range kFriction{0.0, 10.0, false, false};
+const Range kDensity{1.0, 1e5, false, false};
+
+// The [[wall]] entries' materials (their `material`, or contact.wall_material) into
+// c.wall_materials and each Wall::material.
+void resolve_wall_materials(SiloConfig& c) {
+  for (WallSpec& w : c.walls) {
+    if (w.material.empty()) continue;
+    if (c.contact_model.normal == NormalModel::linear)
+      throw ConfigError(fmt::format("{} is read by contact.model = \"hertz_mindlin\" (with [[material]])", w.material_where));
+    const int m = c.materials.find(w.material);
+    if (m < 0) throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", w.material_where, w.material));
+    const auto at = std::find(c.wall_materials.begin(), c.wall_materials.end(), m);
+    w.wall.material = static_cast<std::int32_t>(at - c.wall_materials.begin());
+    if (at == c.wall_materials.end()) c.wall_materials.push_back(m);
+  }
+}
 
 // The linear law's constants as given: contact.kn, kt, nu_n (or restitution), nu_t; walls the same.
 void read_linear_constants(const ConfigSection& contact, SiloConfig& c) {
@@ -83,7 +104,7 @@ void read_linear_moduli(const ConfigSection& contact, SiloConfig& c) {
 // [contact]: the model and its constants, for grain pairs and grain-wall contacts. contact.model
 // and contact.rolling are read only where given, so the effective config of a linear run without
 // them is what it was before these keys (its checkpoints resume).
-void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloConfig& c) {
+void read_contact(const ConfigSection& root, const ConfigSection& particles, const ConfigSection& contact, SiloConfig& c) {
   if (contact.has("model"))
     c.contact_model.normal = contact.string("model", "linear", {"linear", "hertz_mindlin"}) == "linear"
                                  ? NormalModel::linear : NormalModel::hertz_mindlin;
@@ -99,6 +120,13 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
     for (const char* key : {"particle_material", "wall_material"})
       if (contact.has(key))
         throw ConfigError(fmt::format("{} is a key of contact.model = \"hertz_mindlin\"", contact.where(key)));
+    for (const char* key : {"species", "species_number_fractions", "species_mass_fractions"})
+      if (particles.has(key))
+        throw ConfigError(fmt::format("{} is read by contact.model = \"hertz_mindlin\": species are [[material]]s",
+                                      particles.where(key)));
+    if (!(c.density > 0.0)) c.density = particles.required_number("density", kDensity, "kg/m^3");
+    c.species = {Species{"", -1, c.density, 1.0}};
+    c.wall_materials = {-1};
     if (contact.has("youngs_modulus")) {
       read_linear_moduli(contact, c);
     } else {
@@ -132,27 +160,38 @@ void read_contact(const ConfigSection& root, const ConfigSection& contact, SiloC
   if (c.materials.materials.empty())
     throw ConfigError(fmt::format("{} = \"hertz_mindlin\" needs at least one [[material]] (youngs_modulus, "
                                   "poisson_ratio, friction, restitution)", contact.where("model")));
-  const bool one = c.materials.materials.size() == 1;
-  c.particle_material = one ? contact.string("particle_material", c.materials.materials[0].name)
-                            : contact.required_string("particle_material");
+  c.species = read_species(particles, contact, c.materials, c.density);
+  c.particle_material = c.species[0].material;
+  double mean = 0.0;
+  for (const Species& sp : c.species) mean += sp.number_fraction * sp.density;
+  c.density = c.species.size() > 1 ? mean : c.species[0].density;
   c.wall_material = contact.string("wall_material", c.particle_material);
-  const int grain = c.materials.find(c.particle_material), wall = c.materials.find(c.wall_material);
-  if (grain < 0)
-    throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("particle_material"),
-                                  c.particle_material));
+  const int grain = c.species[0].material_index, wall = c.materials.find(c.wall_material);
   if (wall < 0)
     throw ConfigError(fmt::format("{} = \"{}\": no [[material]] has that name", contact.where("wall_material"),
                                   c.wall_material));
-  const Material& gm = c.materials.materials[static_cast<std::size_t>(grain)];
-  if (gm.density > 0.0 && gm.density != c.density)
-    throw ConfigError(fmt::format("the grains' material \"{}\" has density {:g} kg/m^3 but particles.density = {:g} "
-                                  "kg/m^3: give one density (the grains' density is particles.density)", gm.name,
-                                  gm.density, c.density));
+  c.wall_materials = {wall};
   c.particle = c.materials.mix(grain, grain);
   c.wall = c.materials.mix(grain, wall);
-  if (!rolls && (c.particle.mu_roll > 0.0 || c.wall.mu_roll > 0.0) && !contact.has("rolling"))
-    throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
-                                  "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)", root.where("material")));
+}
+
+// A material with rolling friction needs the rolling piece (or contact.rolling = "none" said).
+void check_rolling(const ConfigSection& root, const ConfigSection& contact, const SiloConfig& c) {
+  if (c.contact_model.normal == NormalModel::linear || c.contact_model.rolling == RollingModel::constant_torque ||
+      contact.has("rolling"))
+    return;
+  for (const Species& a : c.species) {
+    for (const Species& b : c.species)
+      if (c.materials.mix(a.material_index, b.material_index).mu_roll > 0.0)
+        throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
+                                      "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)",
+                                      root.where("material")));
+    for (int m : c.wall_materials)
+      if (c.materials.mix(a.material_index, m).mu_roll > 0.0)
+        throw ConfigError(fmt::format("{}: a material has rolling_friction > 0 but contact.rolling is not set: give "
+                                      "contact.rolling = \"constant_torque\" (or \"none\" to ignore it)",
+                                      root.where("material")));
+  }
 }
 
 }  // namespace
@@ -168,7 +207,8 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.count = particles.required_integer("count", 1, 50'000'000);
   c.sizes = parse_size_distribution(particles);
   c.radius = c.sizes.reference_radius();
-  c.density = particles.required_number("density", Range{1.0, 1e5, false, false}, "kg/m^3");
+  // Required by the linear law; with [[material]]s only where a grain material gives no density.
+  if (particles.has("density")) c.density = particles.required_number("density", kDensity, "kg/m^3");
   // d = 2 r_p sets the defaults that scale with the grains; d_max = 2 r_max the room a grain needs.
   const double d = 2.0 * c.radius, d_max = 2.0 * c.sizes.radius_max;
   file.set_grain_diameter(d);  // lengths after [particles] may be given as "12 d"
@@ -181,12 +221,14 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
   c.on_gpu = run.string("device", "cpu", {"cpu", "gpu"}) == "gpu";
 
   const ConfigSection contact = root.section("contact");
-  read_contact(root, contact, c);
+  read_contact(root, particles, contact, c);
 
   parse_silo_geometry(root, c, d_max);
   if (c.face_wall_mu >= 0.0 && c.geometry != Geometry::slab)
     throw ConfigError(fmt::format("{} is the friction of the slab's plates: silo.geometry = \"slab\" only",
                                   contact.where("face_wall_mu")));
+  resolve_wall_materials(c);
+  check_rolling(root, contact, c);
 
   const ConfigSection fill = root.section("fill");
   c.fill_fraction = fill.number("volume_fraction", 0.3, Range{0.01, 0.35, false, false}, "(dimensionless)");
@@ -264,7 +306,13 @@ SiloConfig parse_silo_config(const ConfigFile& file) {
     throw ConfigError(fmt::format("{}: contact.nu_n = {:g} 1/s overdamps the contact (kn = {:g} N/m, m_eff = {:g} kg): "
                                   "need nu_n < 2 sqrt(kn/m_eff) = {:g} 1/s", file.name(), c.particle.nu_n,
                                   c.particle.kn, m_heavy, 2.0 * std::sqrt(c.particle.kn / m_heavy)));
-  const CollisionFigures pair = pair_collision(c, c.sizes.radius_min);
+  // With several species the shortest of their pairs' (the light pairs of the stiff materials).
+  CollisionFigures pair = pair_collision(c, c.sizes.radius_min);
+  for (std::size_t a = 0; a < c.species.size(); ++a)
+    for (std::size_t b = a; b < c.species.size(); ++b) {
+      const CollisionFigures f = pair_collision(c, c.sizes.radius_min, a, b);
+      if (!(f.contact_time >= pair.contact_time)) pair = f;
+    }
   if (!std::isfinite(pair.contact_time))
     throw ConfigError(fmt::format("{}: the Hertz-Mindlin pair collision at contact.impact_velocity = {:g} m/s does not end "
                                   "(restitution {:g})", file.name(), c.impact_velocity, c.particle.restitution));
@@ -294,6 +342,15 @@ CollisionFigures pair_collision(const SiloConfig& c, double radius) {
   });
 }
 
+CollisionFigures pair_collision(const SiloConfig& c, double radius, std::size_t a, std::size_t b) {
+  if (c.species.size() <= 1) return pair_collision(c, radius);
+  const PairProperties pp = c.materials.mix(c.species.at(a).material_index, c.species.at(b).material_index);
+  const double ma = c.mass_of(radius, a), mb = c.mass_of(radius, b);
+  return dispatch_contact_model(c.contact_model, [&]<class Model>() {
+    return Model::collision(Model::make(pp), pair_m_eff(ma, mb), 0.5 * radius, c.impact_velocity);
+  });
+}
+
 CollisionFigures wall_collision(const SiloConfig& c) {
   return dispatch_contact_model(c.contact_model, [&]<class Model>() {
     return Model::collision(Model::make(c.wall), c.mass_of(c.radius), wall_r_eff(c.radius, 0.0),
@@ -301,10 +358,28 @@ CollisionFigures wall_collision(const SiloConfig& c) {
   });
 }
 
+namespace {
+
+// Each pair of species: its t_c and e for grains of radius r_p (several species only).
+std::string species_summary(const SiloConfig& c) {
+  if (c.species.size() <= 1) return "";
+  std::string out = "; species pairs (r_p grains):";
+  for (std::size_t a = 0; a < c.species.size(); ++a)
+    for (std::size_t b = a; b < c.species.size(); ++b) {
+      const CollisionFigures f = pair_collision(c, c.radius, a, b);
+      out += fmt::format(" {}-{} t_c = {:.4g} s, e = {:.4f};", c.species[a].material, c.species[b].material,
+                         f.contact_time, f.restitution);
+    }
+  out.pop_back();
+  return out;
+}
+
+}  // namespace
+
 std::string contact_summary(const SiloConfig& c) {
-  std::string rolling;
+  std::string rolling = species_summary(c);
   if (c.contact_model.rolling == RollingModel::constant_torque)
-    rolling = fmt::format("; rolling: constant torque, mu_r = {:g} (wall {:g})", c.particle.mu_roll,
+    rolling += fmt::format("; rolling: constant torque, mu_r = {:g} (wall {:g})", c.particle.mu_roll,
                           c.wall.mu_roll);
   const CollisionFigures wall = wall_collision(c);
   if (c.contact_model.normal == NormalModel::hertz_mindlin) {
