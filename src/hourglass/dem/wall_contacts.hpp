@@ -64,10 +64,10 @@ template <ContactLaw Model, bool Exact>
   for (; wc < wall_particle.size() && wall_particle[wc] < g1; ++wc) {
     const std::uint32_t i = wall_particle[wc];
     const Wall& w = walls[static_cast<std::size_t>(wall_index[wc])];
-    const typename Model::Params pww = params_on_wall(pw, w);
     const GrainMotion& m = gm[i];
     const GrainSpin& sp = gs[i];
-    const typename Model::Params& pw = wall_params[sp.species * wall_materials + static_cast<std::uint32_t>(w.material)];
+    const typename Model::Params pww =
+        params_on_wall(wall_params[sp.species * wall_materials + static_cast<std::uint32_t>(w.material)], w);
     double* s = WS + kHistoryWidth * static_cast<std::size_t>(wc);
     const double ri = m.radius;
     if (w.kind == WallKind::mesh) {
