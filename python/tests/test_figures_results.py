@@ -243,7 +243,7 @@ def test_checked_in_results_name_no_machine_path():
     for top in (RESULTS, peer):
         for folder, _, names in os.walk(top):
             for name in names:
-                if name.endswith((".md", ".json", ".toml", ".txt", ".csv", ".log")):
+                if name.endswith((".md", ".json", ".toml", ".txt", ".csv", ".log", ".sh", ".py", ".stl")):
                     with open(os.path.join(folder, name), encoding="utf-8") as f:
                         text = f.read()
                     m = bad.search(text)

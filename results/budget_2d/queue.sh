@@ -2,7 +2,12 @@
 # The 2D budget's runs, one at a time: each line of the queue file is "ROW RP BINARY DECK [--set ...]";
 # every run starts from the baseline's settled fill (baseline/fill/checkpoint.h5; the gap rows from
 # their own fill) and opens at once. A finished run (run_info.json with t_end, marker .done) is skipped.
-cd /work/runs/slab_budget
+#   results/budget_2d/queue.sh QUEUE_FILE [RUN_DIR]    (RUN_DIR: default runs/slab_budget in the repository)
+set -u
+queue=$(realpath "${1:?usage: queue.sh QUEUE_FILE [RUN_DIR]}")
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+mkdir -p "${2:-$repo/runs/slab_budget}"
+cd "${2:-$repo/runs/slab_budget}"
 while read -r row rp bin deck args; do
   [ -z "$row" ] && continue
   case $row in \#*) continue;; esac
@@ -43,4 +48,4 @@ while read -r row rp bin deck args; do
      --set outlet.half_width=$R --set fill.settle_min_time=0 --set fill.settle_energy=1 \
      --set initial.state=\"$PWD/$fill\" $args > $row/R$rp.log 2>> queue.log && touch $out/.done
   echo "$(date -u +%T) end $out rc $?" >> queue.log
-done < "$1"
+done < "$queue"
