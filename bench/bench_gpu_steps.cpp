@@ -81,22 +81,21 @@ int rate(const hd::SiloConfig& c, long grains, long steps, const std::string& ba
   hd::Engine& e = sim.engine();
   double seconds = 0.0;
   std::int64_t rebuilds = 0;
-  if (backend == "cpu") {
-    e.run(1);
-    const std::int64_t b0 = e.rebuild_count();
+  // One warm-up step (the first list build and forces), then `steps` timed; either engine.
+  auto timed_steps = [&](auto& engine) {
+    engine.run(1);
+    const std::int64_t b0 = engine.rebuild_count();
     const auto t0 = std::chrono::steady_clock::now();
-    e.run(steps);
+    engine.run(steps);
     seconds = seconds_since(t0);
-    rebuilds = e.rebuild_count() - b0;
+    rebuilds = engine.rebuild_count() - b0;
+  };
+  if (backend == "cpu") {
+    timed_steps(e);
   } else {
     hg::DeviceEngine dev(e.settings, backend_of(backend));
     dev.load(e.export_state(), e.walls);
-    dev.run(1);
-    const std::int64_t b0 = dev.rebuild_count();
-    const auto t0 = std::chrono::steady_clock::now();
-    dev.run(steps);
-    seconds = seconds_since(t0);
-    rebuilds = dev.rebuild_count() - b0;
+    timed_steps(dev);
     e.import_state(dev.state());
   }
   std::printf("{\"mode\": \"rate\", \"backend\": \"%s\", \"device\": \"%s\", \"threads\": %d, \"grains\": %ld, "

@@ -70,24 +70,24 @@ void expect_flowing(const hd::EngineState& s, std::int64_t rebuilds) {
             << rebuilds << " list builds\n";
 }
 
-}  // namespace
-
-TEST(DeviceEngineHost, LinearLawSameBitsAsTheCpuEngineOnOneAndTwoThreads) {
-  const std::vector<std::int64_t> chunks = {1, 600, 899};
+// The device run in `chunks` of steps against the CPU engine's on 1 and 2 threads, bit for bit.
+void expect_cpu_bits_on_one_and_two_threads(bool hertz, const std::vector<std::int64_t>& chunks,
+                                            const std::string& label) {
   std::int64_t rebuilds = 0;
-  const hd::EngineState dev = device_run(false, chunks, &rebuilds);
+  const hd::EngineState dev = device_run(hertz, chunks, &rebuilds);
   for (const int threads : {1, 2})
-    expect_same_bits(dev, cpu_run(false, chunks, threads), "linear, 1500 steps, " + std::to_string(threads) + " threads");
+    expect_same_bits(dev, cpu_run(hertz, chunks, threads), label + ", 1500 steps, " + std::to_string(threads) + " threads");
   expect_flowing(dev, rebuilds);
 }
 
+}  // namespace
+
+TEST(DeviceEngineHost, LinearLawSameBitsAsTheCpuEngineOnOneAndTwoThreads) {
+  expect_cpu_bits_on_one_and_two_threads(false, {1, 600, 899}, "linear");
+}
+
 TEST(DeviceEngineHost, HertzMindlinWithRollingSameBitsAsTheCpuEngineOnOneAndTwoThreads) {
-  const std::vector<std::int64_t> chunks = {500, 1000};
-  std::int64_t rebuilds = 0;
-  const hd::EngineState dev = device_run(true, chunks, &rebuilds);
-  for (const int threads : {1, 2})
-    expect_same_bits(dev, cpu_run(true, chunks, threads), "Hertz-Mindlin, 1500 steps, " + std::to_string(threads) + " threads");
-  expect_flowing(dev, rebuilds);
+  expect_cpu_bits_on_one_and_two_threads(true, {500, 1000}, "Hertz-Mindlin");
 }
 
 TEST(DeviceEngineHost, SameBitsRunToRunAndAfterAHandOverToTheCpuEngine) {
