@@ -180,11 +180,11 @@ class Engine {
   bool pair_touches(std::uint32_t i, std::uint32_t j) const;
   // Thread t's share of one step (engine_step.cpp); `epoch` numbers the sweep for the head and
   // spill flags, `next` collects what the kicks tell of the next drift.
-  template <class Model, bool Record, bool Drift, bool Exact>
+  template <class Model, bool Record, bool Drift>
   void sweep(int t, std::uint64_t epoch, NextDrift& next);
-  // The sweep instance for the run's contact model and a step's flags (Exact: the exact sums, which every run uses).
+  // The sweep instance for the run's contact model and a step's flags (every sweep sums exactly).
   using SweepFn = void (*)(Engine*, int, std::uint64_t, NextDrift&);
-  SweepFn sweep_of(bool record, bool drift, bool exact) const;
+  SweepFn sweep_of(bool record, bool drift) const;
   // The exact-sum quanta for the largest radius rmax, from the model's reference force.
   void set_quanta(double rmax);
   // The model's Params of settings.materials (params_), after checking that every grain's species

@@ -54,7 +54,7 @@ void Engine::run_halo(std::int64_t n) {
     if (static_cast<int>(next.size()) != threads) next.resize(static_cast<std::size_t>(threads));
     if (static_cast<int>(sums_.out_of_range.size()) < threads) sums_.out_of_range.resize(static_cast<std::size_t>(threads), 0);
     const std::uint64_t epoch = ++sched_.epoch;
-    const SweepFn step_sweep = sweep_of(record_first && s == 0, false, true);
+    const SweepFn step_sweep = sweep_of(record_first && s == 0, false);
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
       const int t = omp_get_thread_num();

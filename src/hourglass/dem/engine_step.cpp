@@ -25,21 +25,17 @@ constexpr std::uint32_t kChunk = 1024;
 constexpr double kLagMarginOfSkin = 0.05;
 }  // namespace
 
-Engine::SweepFn Engine::sweep_of(bool record, bool drift, bool exact) const {
+Engine::SweepFn Engine::sweep_of(bool record, bool drift) const {
   // The model is dispatched here, once per step and thread, never per contact.
   return dispatch_contact_model(settings.model, [&]<class Model>() -> SweepFn {
-    // Indexed by record * 4 + drift * 2 + exact.
-    static constexpr SweepFn kSweeps[8] = {
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, false, false>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, false, true>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, true, false>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, true, true>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, false, false>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, false, true>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, true, false>(t, ep, w); },
-        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, true, true>(t, ep, w); },
+    // Indexed by record * 2 + drift.
+    static constexpr SweepFn kSweeps[4] = {
+        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, false>(t, ep, w); },
+        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, false, true>(t, ep, w); },
+        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, false>(t, ep, w); },
+        [](Engine* e, int t, std::uint64_t ep, NextDrift& w) { e->sweep<Model, true, true>(t, ep, w); },
     };
-    return kSweeps[(record ? 4 : 0) + (drift ? 2 : 0) + (exact ? 1 : 0)];
+    return kSweeps[(record ? 2 : 0) + (drift ? 1 : 0)];
   });
 }
 
@@ -61,7 +57,7 @@ void Engine::ensure_ready() {
   {
     const int t = omp_get_thread_num();
     NextDrift next;
-    sweep_of(false, false, true)(this, t, epoch, next);
+    sweep_of(false, false)(this, t, epoch, next);
   }
   if (halo_ && halo_->any_all(std::find(sums_.out_of_range.begin(), sums_.out_of_range.end(), 1) != sums_.out_of_range.end()))
     sums_.out_of_range.assign(sums_.out_of_range.size(), 1);  // every domain stops alike
@@ -152,7 +148,7 @@ void Engine::run(std::int64_t n) {
         }
       }
       NextDrift next;
-      sweep_of(record_first && s == 0, !rebuild_now, true)(this, t, epoch, next);
+      sweep_of(record_first && s == 0, !rebuild_now)(this, t, epoch, next);
       CpuScheduler::StepReport& mine = reports[t];
       mine.step[epoch & 3] = next;
       mine.epoch.store(epoch, std::memory_order_release);
@@ -200,7 +196,7 @@ double Engine::predicted_displacement() const {
   return worst;
 }
 
-template <class Model, bool Record, bool Drift, bool Exact>
+template <class Model, bool Record, bool Drift>
 void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   const int T = sched_.ranges();
   ParticleStore& p = particles;
@@ -257,7 +253,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
   // Grains [a, e) have their complete force: the second half kick (not of the ghosts). `shared`:
   // their records were read by other threads in this step (see kick_grains).
   auto kick = [&](std::uint32_t a, std::uint32_t e, bool shared) {
-    kick_grains<Exact>(gm, gs, gl, rx, ry, rz, a, std::min(e, own_n), h, dt, g, shared, next, load_magnitude);
+    kick_grains(gm, gs, gl, rx, ry, rz, a, std::min(e, own_n), h, dt, g, shared, next, load_magnitude);
   };
 
   PairBlock blk;  // ~150 kB of the thread's stack
@@ -272,7 +268,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
     else evaluate_pair_block<Model, false>(nb, blk, gm, gs, S, tables.pair[0], nullptr, 1, dt);
     // On several threads every contribution is first rounded to a multiple of the quantum, which
     // makes the sums exact.
-    add_block_loads<Exact>(nb, blk, gl, b1, spill, magic_f, magic_t);
+    add_block_loads(nb, blk, gl, b1, spill, magic_f, magic_t);
     if constexpr (Record) {
       PairContacts& rp = *rec_p;
       // In list order (several species: the kernel sorted the block by species pair).
@@ -301,7 +297,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
       nb = touch_test(k0, k1, off[b1], owner, nbr, gm, S, blk, nb);
     }
     flush();
-    wc = wall_contacts<Model, Exact>(wc, g1, list_.wall_particle, list_.wall_index.data(), walls.data(), meshes.data(), gm,
+    wc = wall_contacts<Model>(wc, g1, list_.wall_particle, list_.wall_index.data(), walls.data(), meshes.data(), gm,
                                      gs, gl, WS, tables.wall, tables.wall_materials, dt,
                               magic_f, magic_t, Record ? rec_w : nullptr, p.id.data());
   };
@@ -380,7 +376,7 @@ void Engine::sweep(const int t, const std::uint64_t epoch, NextDrift& next) {
     }
     kick(b0, head_end, true);
   }
-  if (Exact && !load_magnitude.within(f_limit, t_limit)) sums_.out_of_range[ts] = 1;
+  if (!load_magnitude.within(f_limit, t_limit)) sums_.out_of_range[ts] = 1;
   if (timed) {
     CpuScheduler::ThreadClock& clock = sched_.thread_clock[ts];
     clock.busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start - waited).count();

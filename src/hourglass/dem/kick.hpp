@@ -56,15 +56,14 @@ class LoadMagnitude {
 };
 
 // The second half kick of grains [a, e), and what it tells of their next drift (the largest into
-// `next`, the squared drift speed only with Exact) and of their loads' magnitudes (Exact). One
+// `next`, and the squared drift speed) and of their loads' magnitudes (the exact sums' range). One
 // copy for every sweep, as for the pair kernel: a grain must get the same bits whichever part of
 // a range it is in (HOURGLASS_DEM_ONE_COPY). The maxima are carried in locals: through the
 // caller's memory each grain's maximum waited for the store of the one before (4-5 % of a
 // one-thread step). `shared`: the records were read by other threads in this step (a head, read
 // by the lower ranges' tails), and each store would wait until their copies are dropped; they are
 // asked for ahead (a head's kick took 53 cycles a grain, ~30 with that).
-template <bool Exact>
-[[HOURGLASS_DEM_ONE_COPY]] void kick_grains(GrainMotion* __restrict gm, GrainSpin* __restrict gs, const GrainLoad* __restrict gl,
+[[HOURGLASS_DEM_ONE_COPY]] inline void kick_grains(GrainMotion* __restrict gm, GrainSpin* __restrict gs, const GrainLoad* __restrict gl,
                                    const double* rx, const double* ry, const double* rz, std::uint32_t a, std::uint32_t e,
                                    double h, double dt, const double (&g)[3], bool shared, NextDrift& next,
                                    LoadMagnitude& magnitude) {
@@ -75,10 +74,10 @@ template <bool Exact>
       __builtin_prefetch(&gm[i + kSharedKickAhead], 1, 3);
       __builtin_prefetch(&gs[i + kSharedKickAhead], 1, 3);
     }
-    if constexpr (Exact) m.add(gl[i]);
-    const NextDrift d = kick_grain<Exact>(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]);
+    m.add(gl[i]);
+    const NextDrift d = kick_grain<true>(gm[i], gs[i], gl[i], h, dt, g, rx[i], ry[i], rz[i]);
     worst = std::max(worst, d.disp2);
-    if constexpr (Exact) speed2 = std::max(speed2, d.speed2);
+    speed2 = std::max(speed2, d.speed2);
   }
   next.disp2 = worst;
   next.speed2 = speed2;

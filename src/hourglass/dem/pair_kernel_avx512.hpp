@@ -159,11 +159,10 @@ std::uint32_t touch_test(std::uint32_t k0, std::uint32_t k1, std::uint32_t k_end
 
 // Adds the forces and torques of a block's nb evaluated contacts into the grains' records in
 // contact order: the owner i is always in the thread's range, the partner j may be in a later one
-// (j >= b1: into the spill rows). Exact: every contribution first rounded to a multiple of the
+// (j >= b1: into the spill rows). Every contribution first rounded to a multiple of the
 // quantum. 8 contacts at a time: their outputs transposed into (x, y, z, 0) quads, each added to
 // a record's force or torque half (x y z 1/m | x y z -) by one 4-lane add; the 0 leaves 1/m as it
 // is. Same additions in the same order as the portable loop, 4 instead of 12.
-template <bool Exact>
 [[gnu::always_inline]] inline void add_block_loads(std::uint32_t nb, const PairBlock& blk, GrainLoad* __restrict gl,
                                                    std::uint32_t b1, double* __restrict spill, double magic_f,
                                                    double magic_t) {
@@ -175,10 +174,7 @@ template <bool Exact>
   alignas(64) double quads[3][32];
   const __m512d vmf = _mm512_set1_pd(magic_f), vmt = _mm512_set1_pd(magic_t);
   for (std::uint32_t q0 = 0; q0 < nb; q0 += 8) {
-    auto lanes = [&](const double* x, const __m512d magic) {
-      if constexpr (Exact) return quantized_lanes(x, magic);
-      else return _mm512_load_pd(x);
-    };
+    auto lanes = [&](const double* x, const __m512d magic) { return quantized_lanes(x, magic); };
     transposed_quads(lanes(o_fx + q0, vmf), lanes(o_fy + q0, vmf), lanes(o_fz + q0, vmf), quads[0]);
     transposed_quads(lanes(o_ti[0] + q0, vmt), lanes(o_ti[1] + q0, vmt), lanes(o_ti[2] + q0, vmt), quads[1]);
     transposed_quads(lanes(o_tj[0] + q0, vmt), lanes(o_tj[1] + q0, vmt), lanes(o_tj[2] + q0, vmt), quads[2]);

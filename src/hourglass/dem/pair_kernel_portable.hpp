@@ -25,7 +25,6 @@ void stage_fields(std::uint32_t nb, const std::uint32_t* idx, const GrainMotion*
 }
 
 // Adds a block's forces and torques into the grains' records (see the AVX-512 form).
-template <bool Exact>
 [[gnu::always_inline]] inline void add_block_loads(std::uint32_t nb, const PairBlock& blk, GrainLoad* __restrict gl,
                                                    std::uint32_t b1, double* __restrict spill, double magic_f,
                                                    double magic_t) {
@@ -34,7 +33,7 @@ template <bool Exact>
   const double* o_fx = blk.f[0]; const double* o_fy = blk.f[1]; const double* o_fz = blk.f[2];
   const double* const o_ti[3] = {blk.ti[0], blk.ti[1], blk.ti[2]};
   const double* const o_tj[3] = {blk.tj[0], blk.tj[1], blk.tj[2]};
-  auto value = [&](double x, double magic) { return Exact ? quantized(x, magic) : x; };
+  auto value = [&](double x, double magic) { return quantized(x, magic); };
   for (std::uint32_t q = 0; q < nb; ++q) {
     double* bi = &gl[blk_i[q]].fx;
     const std::uint32_t j = blk_j[q];

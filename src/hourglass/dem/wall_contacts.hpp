@@ -22,7 +22,7 @@ namespace {
 // One wall contact's force on grain i (normal n from the wall to the centre, `dist` from the
 // contact point q, the wall's curvature at q for R*), its spring s, into the grain's load and the
 // record. The wall is at rest: v_j = w_j = 0, and rj = 0 (no lever arm).
-template <ContactLaw Model, bool Exact>
+template <ContactLaw Model>
 [[gnu::always_inline]] inline void wall_force(std::uint32_t i, std::int32_t wall, const GrainMotion& m, const GrainSpin& sp,
                                               GrainLoad& l, double* s, const typename Model::Params& pw, double dt,
                                               double curvature, double nx, double ny, double nz, double dist, double qx,
@@ -32,14 +32,8 @@ template <ContactLaw Model, bool Exact>
   const ContactInput in{nx, ny, nz, ri - dist, ri, 0.0, wall_r_eff(ri, curvature),
                         m.mass, m.vx, m.vy, m.vz, sp.wx, sp.wy, sp.wz, 0.0, 0.0, 0.0, dt};
   const ContactOutput co = Model::evaluate(pw, in, s);
-  if constexpr (Exact) {
-    l.fx += quantized(co.fx, magic_f); l.fy += quantized(co.fy, magic_f); l.fz += quantized(co.fz, magic_f);
-    l.tx += quantized(co.tix, magic_t); l.ty += quantized(co.tiy, magic_t); l.tz += quantized(co.tiz, magic_t);
-  } else {
-    (void)magic_f; (void)magic_t;
-    l.fx += co.fx; l.fy += co.fy; l.fz += co.fz;
-    l.tx += co.tix; l.ty += co.tiy; l.tz += co.tiz;
-  }
+  l.fx += quantized(co.fx, magic_f); l.fy += quantized(co.fy, magic_f); l.fz += quantized(co.fz, magic_f);
+  l.tx += quantized(co.tix, magic_t); l.ty += quantized(co.tiy, magic_t); l.tz += quantized(co.tiz, magic_t);
   if (record) {
     record->id.push_back(ids[i]); record->wall.push_back(wall);
     record->force.insert(record->force.end(), {co.fx, co.fy, co.fz});
@@ -51,7 +45,7 @@ template <ContactLaw Model, bool Exact>
 // One copy per model, so that every sweep runs the same machine code (HOURGLASS_DEM_ONE_COPY). A
 // mesh wall's kMeshSlots candidates are taken together (mesh_wall.hpp). The Params of a contact:
 // wall_params[species * wall_materials + the wall's material].
-template <ContactLaw Model, bool Exact>
+template <ContactLaw Model>
 [[HOURGLASS_DEM_ONE_COPY]] std::uint32_t wall_contacts(std::uint32_t wc, std::uint32_t g1, const std::vector<std::uint32_t>& wall_particle,
                                               const std::int32_t* wall_index, const Wall* walls,
                                               const TriangleMesh* meshes, const GrainMotion* gm,
@@ -81,7 +75,7 @@ template <ContactLaw Model, bool Exact>
           continue;
         }
         const MeshContact& mc = sc.slot[k];
-        wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], sk, pww, dt, 0.0, mc.normal[0], mc.normal[1],
+        wall_force<Model>(i, wall_index[wc], m, sp, gl[i], sk, pww, dt, 0.0, mc.normal[0], mc.normal[1],
                                  mc.normal[2], mc.distance, mc.point[0], mc.point[1], mc.point[2], magic_f, magic_t,
                                  record, ids);
       }
@@ -90,7 +84,7 @@ template <ContactLaw Model, bool Exact>
     }
     WallTouch tw;
     if (!wall_touch<H>(w, m.x, m.y, m.z, ri, s, tw)) continue;
-    wall_force<Model, Exact>(i, wall_index[wc], m, sp, gl[i], s, pww, dt, wall_curvature(w), tw.nx, tw.ny, tw.nz, tw.dist,
+    wall_force<Model>(i, wall_index[wc], m, sp, gl[i], s, pww, dt, wall_curvature(w), tw.nx, tw.ny, tw.nz, tw.dist,
                              tw.qx, tw.qy, tw.qz, magic_f, magic_t, record, ids);
   }
   return wc;
