@@ -259,10 +259,6 @@ int run_simulation(const RunOptions& opt) {
   const ConfigFile file = ConfigFile::parse(deck.text, opt.config, deck.line_labels);
   const analysis::InSituConfig insitu_config = analysis::read_insitu_config(file);  // before the unknown-key check
   dem::SiloConfig config = dem::parse_silo_config(file);
-  // A run started from initial.state records the key in DIR/config.toml, the deck --resume asks for; the key
-  // only says where step 0 came from (it is not part of the effective config), so a resume passes over it.
-  const std::string ignored_initial_state = opt.resume.empty() ? std::string() : config.initial_state;
-  if (!opt.resume.empty()) config.initial_state.clear();
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const bool on_gpu = opt.device.empty() ? config.on_gpu : opt.device == "gpu";
   // The device is asked for before anything is written: a build or machine without one refuses here.
@@ -306,10 +302,12 @@ int run_simulation(const RunOptions& opt) {
   if (mpi::active()) decompose(sim, threads);
   bool adopt_run_id = false;
   if (resume) {
-    if (!ignored_initial_state.empty())
+    // A run started from initial.state records the key in DIR/config.toml, the deck --resume asks for; it
+    // only says where step 0 came from (initialize() reads it, a resume does not; not in the effective config).
+    if (!config.initial_state.empty())
       msg.say(fmt::format("hourglass run: note: initial.state = '{}' is not read on --resume: the run continues from "
                           "its checkpoint",
-                          ignored_initial_state));
+                          config.initial_state));
     sim.restore_checkpoint(opt.resume);
     adopt_run_id = accept_checkpoint(sim, dir, config, opt, msg);
   } else {
